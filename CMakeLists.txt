@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(mssfem VERSION 0.1.0 LANGUAGES C CXX)
+
+option(MSSFEM_WERROR "Treat compiler warnings as errors" ON)
+option(MSSFEM_WITH_DEALII "Build the deal.II FEM reference, the experiments and their tests" ON)
+option(MSSFEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # deal.II's cached defaults would make this Debug (-O0): be explicit.
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(MssfemWarnings)
+include(MssfemDependencies)
+
+enable_testing()
+
+add_subdirectory(mesh)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mss/CMakeLists.txt)
+  add_subdirectory(mss)
+endif()
+if(MSSFEM_WITH_DEALII)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem_reference/CMakeLists.txt)
+    add_subdirectory(fem_reference)
+  endif()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/experiments/CMakeLists.txt)
+    add_subdirectory(experiments)
+  endif()
+endif()
+add_subdirectory(bench)
+add_subdirectory(tests)

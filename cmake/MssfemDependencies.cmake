@@ -1,0 +1,22 @@
+# Third-party dependencies, all from Debian 12 packages (see scripts/setup).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+
+# SuiteSparse 5.12 ships no CMake config: headers live in include/suitesparse.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+set(_ss_libs cholmod umfpack amd colamd camd ccolamd suitesparseconfig)
+set(SUITESPARSE_LIBRARIES "")
+foreach(_lib IN LISTS _ss_libs)
+  find_library(SUITESPARSE_${_lib}_LIBRARY ${_lib} REQUIRED)
+  list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${_lib}_LIBRARY})
+endforeach()
+add_library(mssfem_suitesparse INTERFACE)
+add_library(mssfem::suitesparse ALIAS mssfem_suitesparse)
+target_include_directories(mssfem_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(mssfem_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
+
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry IOPLY)
+
+find_package(GTest REQUIRED)
+find_package(benchmark QUIET)

@@ -1,0 +1,14 @@
+add_library(mssfem_mesh
+  src/atomic_file.cpp
+  src/geometry.cpp
+  src/hex_mesh.cpp
+  src/problem.cpp
+  src/surface.cpp
+  src/surface_io.cpp
+  src/vtk_io.cpp)
+add_library(mssfem::mesh ALIAS mssfem_mesh)
+target_include_directories(mssfem_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mssfem_mesh
+  PUBLIC Eigen3::Eigen
+  PRIVATE mssfem::options OpenMP::OpenMP_CXX
+          VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOGeometry VTK::IOPLY)

@@ -1,0 +1,93 @@
+#pragma once
+// One description of an elastic problem on a brick mesh: material, named boundary sets and
+// loads. Both the MSS (mss/) and the deal.II reference (fem_reference/) consume it, so they see
+// the same mesh, the same sets and the same discrete loads.
+#include <Eigen/Core>
+#include <array>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mssfem/mesh/hex_mesh.hpp"
+
+namespace mssfem::mesh {
+
+/// Isotropic linear-elastic material. Admissible: E > 0, -1 < nu < 0.5, rho >= 0.
+struct Material {
+  double E = 1.0;    ///< Young's modulus, Pa
+  double nu = 0.3;   ///< Poisson's ratio, dimensionless
+  double rho = 0.0;  ///< density, kg/m^3
+};
+/// Throws InputError naming the parameter and its admissible range.
+void validate(const Material& m);
+
+/// A named boundary set: boundary faces (for tractions, and deal.II boundary ids) and the nodes
+/// they touch; a node-only set (faces empty) may carry Dirichlet conditions and point loads.
+struct BoundarySet {
+  std::vector<BrickFace> faces;  ///< boundary faces, sorted
+  std::vector<int> nodes;        ///< node indices, sorted, unique
+};
+
+/// Boundary faces whose centroid lies on the plane x[axis] = value (within tol * brick size).
+BoundarySet faces_on_plane(const HexMesh& mesh, int axis, double value, double tol = 1e-9);
+/// Boundary faces whose rest centroid satisfies the predicate.
+BoundarySet faces_where(const HexMesh& mesh,
+                        const std::function<bool(const Eigen::Vector3d&)>& centroid_predicate);
+/// Nodes whose rest position satisfies the predicate (no faces).
+BoundarySet nodes_where(const HexMesh& mesh,
+                        const std::function<bool(const Eigen::Vector3d&)>& position_predicate);
+
+/// Prescribed displacement on the nodes of a set, on the selected components.
+struct Dirichlet {
+  std::string set;
+  std::array<bool, 3> components = {true, true, true};
+  Eigen::Vector3d value = Eigen::Vector3d::Zero();  ///< metres
+};
+
+/// Uniform traction (force per rest area) on the faces of a set.
+struct SurfaceTraction {
+  std::string set;
+  Eigen::Vector3d traction = Eigen::Vector3d::Zero();  ///< Pa
+};
+
+/// Force on each node of a set.
+struct PointLoad {
+  std::string set;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< N, applied to every node of the set
+};
+
+/// The full description: mesh, material, named sets and loads.
+struct Problem {
+  HexMesh mesh;
+  Material material;
+  std::map<std::string, BoundarySet> sets;
+  std::vector<Dirichlet> dirichlet;
+  std::vector<SurfaceTraction> tractions;
+  std::vector<PointLoad> point_loads;
+  std::optional<Eigen::Vector3d> gravity;  ///< m/s^2; body force rho * g when set
+
+  const BoundarySet& set(const std::string& name) const;  ///< throws InputError if unknown
+};
+
+/// Checks the material, that every referenced set exists and is not empty, that tractions act
+/// on face sets, and that gravity comes with rho > 0. Throws InputError naming the item.
+void validate(const Problem& p);
+
+/// Total rest area of a set's faces, m^2.
+double set_area(const HexMesh& mesh, const BoundarySet& s);
+
+/// Traction (Pa) whose resultant over the set's faces is the given force (N).
+Eigen::Vector3d traction_for_resultant(const Problem& p, const std::string& set,
+                                       const Eigen::Vector3d& resultant);
+
+/// #N by 3 Q1-consistent nodal loads, N: a uniform traction puts 1/4 of each face's force on each
+/// face corner; gravity puts rho g V/8 on each brick corner; point loads add as given.
+Eigen::MatrixX3d consistent_nodal_loads(const Problem& p);
+
+/// Dirichlet values per degree of freedom 3*node + component, sorted by dof; a later condition
+/// on the same dof overrides an earlier one.
+std::map<int, double> dirichlet_dofs(const Problem& p);
+
+}  // namespace mssfem::mesh

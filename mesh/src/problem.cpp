@@ -1,0 +1,165 @@
+#include "mssfem/mesh/problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "mssfem/mesh/error.hpp"
+
+namespace mssfem::mesh {
+namespace {
+
+BoundarySet from_faces(const HexMesh& mesh, std::vector<BrickFace> faces) {
+  BoundarySet s;
+  std::sort(faces.begin(), faces.end());
+  std::set<int> nodes;
+  for (const auto& f : faces)
+    for (int c : face_corners(f.face)) nodes.insert(mesh.bricks(f.brick, c));
+  s.faces = std::move(faces);
+  s.nodes.assign(nodes.begin(), nodes.end());
+  return s;
+}
+
+std::string vec_str(const Eigen::Vector3d& v) {
+  std::ostringstream o;
+  o << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return o.str();
+}
+
+}  // namespace
+
+void validate(const Material& m) {
+  std::ostringstream msg;
+  if (!(m.E > 0.0) || !std::isfinite(m.E)) {
+    msg << "material: Young's modulus E = " << m.E << " Pa (must be > 0)";
+    throw InputError(msg.str());
+  }
+  if (!(m.nu > -1.0 && m.nu < 0.5)) {
+    msg << "material: Poisson's ratio nu = " << m.nu
+        << " (must satisfy -1 < nu < 0.5; 0.5 is incompressible and has no finite lambda)";
+    throw InputError(msg.str());
+  }
+  if (!(m.rho >= 0.0) || !std::isfinite(m.rho)) {
+    msg << "material: density rho = " << m.rho << " kg/m^3 (must be >= 0)";
+    throw InputError(msg.str());
+  }
+}
+
+BoundarySet faces_on_plane(const HexMesh& mesh, int axis, double value, double tol) {
+  if (axis < 0 || axis > 2) throw InputError("plane axis " + std::to_string(axis) + " (must be 0, 1 or 2)");
+  std::vector<BrickFace> faces;
+  for (const auto& f : boundary_faces(mesh)) {
+    if (f.axis() != axis) continue;
+    const double c = face_centroid(mesh, f)[axis];
+    if (std::abs(c - value) <= tol * mesh.sizes(f.brick, axis)) faces.push_back(f);
+  }
+  return from_faces(mesh, std::move(faces));
+}
+
+BoundarySet faces_where(const HexMesh& mesh,
+                        const std::function<bool(const Eigen::Vector3d&)>& pred) {
+  std::vector<BrickFace> faces;
+  for (const auto& f : boundary_faces(mesh))
+    if (pred(face_centroid(mesh, f))) faces.push_back(f);
+  return from_faces(mesh, std::move(faces));
+}
+
+BoundarySet nodes_where(const HexMesh& mesh,
+                        const std::function<bool(const Eigen::Vector3d&)>& pred) {
+  BoundarySet s;
+  for (int i = 0; i < mesh.num_nodes(); ++i)
+    if (pred(mesh.nodes.row(i).transpose())) s.nodes.push_back(i);
+  return s;
+}
+
+const BoundarySet& Problem::set(const std::string& name) const {
+  const auto it = sets.find(name);
+  if (it == sets.end()) {
+    std::string known;
+    for (const auto& [n, s] : sets) known += (known.empty() ? "" : ", ") + n;
+    throw InputError("boundary set '" + name + "' is not defined (defined: " +
+                     (known.empty() ? "none" : known) + ")");
+  }
+  return it->second;
+}
+
+void validate(const Problem& p) {
+  validate(p.mesh);
+  validate(p.material);
+  const auto non_empty = [&](const std::string& name, const std::string& use) -> const BoundarySet& {
+    const BoundarySet& s = p.set(name);
+    if (s.nodes.empty()) throw InputError(use + " on boundary set '" + name + "', which selects no node");
+    return s;
+  };
+  for (const auto& d : p.dirichlet) {
+    non_empty(d.set, "Dirichlet condition");
+    if (!d.value.allFinite()) throw InputError("Dirichlet condition on '" + d.set + "': non-finite value");
+  }
+  for (const auto& t : p.tractions) {
+    const BoundarySet& s = non_empty(t.set, "surface traction");
+    if (s.faces.empty())
+      throw InputError("surface traction on '" + t.set + "': the set has nodes but no faces");
+    if (!t.traction.allFinite()) throw InputError("surface traction on '" + t.set + "': non-finite value");
+  }
+  for (const auto& l : p.point_loads) {
+    non_empty(l.set, "point load");
+    if (!l.force.allFinite()) throw InputError("point load on '" + l.set + "': non-finite force");
+  }
+  if (p.gravity) {
+    if (!p.gravity->allFinite()) throw InputError("gravity: non-finite value");
+    if (!(p.material.rho > 0.0))
+      throw InputError("gravity " + vec_str(*p.gravity) + " m/s^2 needs a density rho > 0 (got " +
+                       std::to_string(p.material.rho) + ")");
+  }
+  for (const auto& [name, s] : p.sets)
+    for (int n : s.nodes)
+      if (n < 0 || n >= p.mesh.num_nodes())
+        throw InputError("boundary set '" + name + "' refers to node " + std::to_string(n) +
+                         " (mesh has " + std::to_string(p.mesh.num_nodes()) + ")");
+}
+
+double set_area(const HexMesh& mesh, const BoundarySet& s) {
+  double a = 0.0;
+  for (const auto& f : s.faces) a += face_area(mesh, f);
+  return a;
+}
+
+Eigen::Vector3d traction_for_resultant(const Problem& p, const std::string& name,
+                                       const Eigen::Vector3d& resultant) {
+  const BoundarySet& s = p.set(name);
+  const double area = set_area(p.mesh, s);
+  if (!(area > 0.0)) throw InputError("boundary set '" + name + "' has no faces (zero area)");
+  return resultant / area;
+}
+
+Eigen::MatrixX3d consistent_nodal_loads(const Problem& p) {
+  Eigen::MatrixX3d f = Eigen::MatrixX3d::Zero(p.mesh.num_nodes(), 3);
+  for (const auto& t : p.tractions) {
+    for (const auto& face : p.set(t.set).faces) {
+      const Eigen::RowVector3d quarter = 0.25 * face_area(p.mesh, face) * t.traction.transpose();
+      for (int c : face_corners(face.face)) f.row(p.mesh.bricks(face.brick, c)) += quarter;
+    }
+  }
+  if (p.gravity) {
+    for (int b = 0; b < p.mesh.num_bricks(); ++b) {
+      const double V = p.mesh.sizes.row(b).prod();
+      const Eigen::RowVector3d eighth = p.material.rho * V / 8.0 * p.gravity->transpose();
+      for (int a = 0; a < 8; ++a) f.row(p.mesh.bricks(b, a)) += eighth;
+    }
+  }
+  for (const auto& l : p.point_loads)
+    for (int n : p.set(l.set).nodes) f.row(n) += l.force.transpose();
+  return f;
+}
+
+std::map<int, double> dirichlet_dofs(const Problem& p) {
+  std::map<int, double> dofs;
+  for (const auto& d : p.dirichlet)
+    for (int n : p.set(d.set).nodes)
+      for (int c = 0; c < 3; ++c)
+        if (d.components[static_cast<size_t>(c)]) dofs[3 * n + c] = d.value[c];
+  return dofs;
+}
+
+}  // namespace mssfem::mesh

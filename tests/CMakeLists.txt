@@ -1,0 +1,22 @@
+# Tests mirror the library folders. Each subfolder registers its gtest executables with
+# mssfem_add_test(); tests labelled "mpi" or "dealii" are not part of the sanitizer build.
+include(GoogleTest)
+
+function(mssfem_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main mssfem::options)
+  target_compile_definitions(${name} PRIVATE
+    MSSFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MSSFEM_SHARED_DOCS_DIR="${PROJECT_SOURCE_DIR}/../shared/docs")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
+foreach(dir mesh mss fem_reference experiments)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    if(MSSFEM_WITH_DEALII OR NOT dir MATCHES "fem_reference|experiments")
+      add_subdirectory(${dir})
+    endif()
+  endif()
+endforeach()
