@@ -1,3 +1,4 @@
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -79,6 +80,10 @@ VoxelGrid voxelize(const TriangleSurface& s, const Eigen::Vector3d& h, SurfaceRe
   if (report) *report = r;
   const Eigen::Vector3d lo = s.vertices.colwise().minCoeff();
   const Eigen::Vector3d hi = s.vertices.colwise().maxCoeff();
+  for (int d = 0; d < 3; ++d)
+    if (!(hi[d] - lo[d] > 0.0))
+      throw InputError(std::string("voxelize: the surface is flat (zero extent along ") + "xyz"[d] +
+                       "): it encloses nothing");
   VoxelGrid g;
   g.h = h;
   long long total = 1;
@@ -99,7 +104,7 @@ VoxelGrid voxelize(const TriangleSurface& s, const Eigen::Vector3d& h, SurfaceRe
                                                          (static_cast<double>(j) + 0.5) * h.y(),
                                                          (static_cast<double>(k) + 0.5) * h.z());
     // |w| so that an inward-oriented surface works too; robust to holes (Jacobson et al. 2013).
-    g.on[static_cast<size_t>(idx)] = std::abs(winding_number(s, c)) > 0.5 ? 1 : 0;
+    g.on[static_cast<size_t>(idx)] = std::abs(winding_number(s, c)) > 0.5 + 1e-6 ? 1 : 0;
   }
   if (g.count() == 0) {
     std::ostringstream m;

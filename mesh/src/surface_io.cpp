@@ -2,6 +2,7 @@
 #include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Simple_cartesian.h>
 
+#include <Eigen/Geometry>
 #include <array>
 #include <filesystem>
 #include <fstream>

@@ -1,0 +1,4 @@
+mssfem_add_test(test_mesh
+  SOURCES test_geometry.cpp test_problem.cpp test_surface.cpp test_vtk_io.cpp
+  LIBS mssfem::mesh
+  LABELS unit)

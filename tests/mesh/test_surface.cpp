@@ -1,0 +1,129 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/geometry.hpp"
+#include "mssfem/mesh/surface.hpp"
+
+using namespace mssfem::mesh;
+
+namespace {
+// Icosphere of radius r: an icosahedron subdivided `levels` times, vertices pushed to the sphere.
+TriangleSurface icosphere(double r, int levels) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back(0.5 * (v[static_cast<size_t>(a)] + v[static_cast<size_t>(b)]));
+      return mid[key] = static_cast<int>(v.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> g;
+    for (const auto& tri : f) {
+      const int a = midpoint(tri[0], tri[1]), b = midpoint(tri[1], tri[2]), c = midpoint(tri[2], tri[0]);
+      g.push_back({tri[0], a, c});
+      g.push_back({tri[1], b, a});
+      g.push_back({tri[2], c, b});
+      g.push_back({a, b, c});
+    }
+    f = g;
+  }
+  TriangleSurface s;
+  s.vertices.resize(static_cast<Eigen::Index>(v.size()), 3);
+  for (size_t i = 0; i < v.size(); ++i) s.vertices.row(static_cast<Eigen::Index>(i)) = r * v[i].normalized();
+  s.triangles.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (size_t i = 0; i < f.size(); ++i)
+    s.triangles.row(static_cast<Eigen::Index>(i)) << f[i][0], f[i][1], f[i][2];
+  return s;
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("mssfem_test_" + name)).string();
+}
+}  // namespace
+
+TEST(Surface, WindingNumberOfClosedSphere) {
+  const TriangleSurface s = icosphere(1.0, 3);
+  EXPECT_NEAR(winding_number(s, {0.1, 0.2, -0.3}), 1.0, 1e-10);
+  EXPECT_NEAR(winding_number(s, {1.5, 0.0, 0.2}), 0.0, 1e-10);
+  const SurfaceReport r = analyse(s);
+  EXPECT_EQ(r.boundary_edges, 0);
+  EXPECT_EQ(r.nonmanifold_edges, 0);
+  EXPECT_EQ(r.components, 1);
+}
+
+TEST(Surface, VoxelizedSphereVolumeFromStl) {
+  // Written and read back through the STL reader.
+  const double R = 0.05;
+  const std::string path = temp_path("sphere.stl");
+  write_stl(path, icosphere(R, 4));
+  const TriangleSurface s = read_surface(path);
+  EXPECT_EQ(s.triangles.rows(), 20 * 256);
+  SurfaceReport rep;
+  const double h = R / 10.0;
+  const VoxelGrid g = voxelize(s, Eigen::Vector3d::Constant(h), &rep);
+  const HexMesh m = build_hex_mesh(g);
+  EXPECT_NO_THROW(validate(m));
+  const double enclosed = rep.enclosed_volume;  // polyhedron volume, slightly below 4/3 pi R^3
+  EXPECT_NEAR(enclosed / (4.0 / 3.0 * M_PI * R * R * R), 1.0, 0.01);
+  // Bricks inside ~ volume / brick volume: the centre rule has O(h/R) boundary error, here < 3 %.
+  EXPECT_NEAR(m.num_bricks() * h * h * h / enclosed, 1.0, 0.03);
+  std::filesystem::remove(path);
+}
+
+TEST(Surface, HolesAreToleratedAndReported) {
+  TriangleSurface s = icosphere(1.0, 3);
+  // Punch a hole: drop 6 triangles.
+  s.triangles.conservativeResize(s.triangles.rows() - 6, 3);
+  SurfaceReport rep;
+  const HexMesh m = build_hex_mesh(voxelize(s, Eigen::Vector3d::Constant(0.1), &rep));
+  EXPECT_GT(rep.boundary_edges, 0);
+  const HexMesh closed = build_hex_mesh(voxelize(icosphere(1.0, 3), Eigen::Vector3d::Constant(0.1)));
+  EXPECT_NEAR(static_cast<double>(m.num_bricks()) / closed.num_bricks(), 1.0, 0.02);
+}
+
+TEST(Surface, OffObjAndBadFiles) {
+  const std::string off = temp_path("tet.off");
+  {
+    std::ofstream f(off);
+    f << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  }
+  const TriangleSurface tet = read_surface(off);
+  EXPECT_EQ(tet.vertices.rows(), 4);
+  EXPECT_EQ(tet.triangles.rows(), 4);
+  EXPECT_NEAR(analyse(tet).enclosed_volume, 1.0 / 6.0, 1e-15);
+  const std::string obj = temp_path("quad.obj");
+  {
+    std::ofstream f(obj);  // a single open square patch: encloses nothing
+    f << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+  }
+  const TriangleSurface patch = read_surface(obj);
+  EXPECT_EQ(patch.triangles.rows(), 2);
+  EXPECT_THROW(voxelize(patch, Eigen::Vector3d::Constant(0.1)), mssfem::InputError);
+  // Brick size larger than the shape.
+  EXPECT_THROW(voxelize(tet, Eigen::Vector3d::Constant(5.0)), mssfem::InputError);
+  const std::string garbage = temp_path("garbage.stl");
+  {
+    std::ofstream f(garbage, std::ios::binary);
+    f << "solid x\nthis is not an stl\n";
+  }
+  EXPECT_THROW(read_surface(garbage), mssfem::InputError);
+  const std::string empty = temp_path("empty.off");
+  { std::ofstream f(empty); }
+  EXPECT_THROW(read_surface(empty), mssfem::InputError);
+  EXPECT_THROW(read_surface(temp_path("missing.ply")), mssfem::InputError);
+  EXPECT_THROW(read_surface(off + ".txt"), mssfem::InputError);
+  for (const auto& p : {off, obj, garbage, empty}) std::filesystem::remove(p);
+}
