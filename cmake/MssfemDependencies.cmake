@@ -20,3 +20,6 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeom
 
 find_package(GTest REQUIRED)
 find_package(benchmark QUIET)
+
+find_package(CLI11 2.1 REQUIRED CONFIG)
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
