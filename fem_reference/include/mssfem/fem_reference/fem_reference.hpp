@@ -1,0 +1,129 @@
+#pragma once
+// Small-strain isotropic linear elasticity with deal.II on the SAME brick mesh, boundary sets and
+// loads as the mass-spring model (mssfem::mesh::Problem): the ground truth every MSS error is
+// measured against. This header deliberately includes no deal.II header (pimpl / Eigen types), so
+// code that includes it stays cheap to compile.
+//
+// Serial and distributed runs share one code path: a parallel::distributed::Triangulation (p4est)
+// on MPI_COMM_SELF (serial) or MPI_COMM_WORLD (FemOptions::distributed). MPI is initialised on
+// first use if the caller has not done so (tests); programs run under mpirun should create an
+// MpiSession at the top of main().
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mssfem/mesh/problem.hpp"
+
+namespace mssfem::fem_reference {
+
+/// A vector field of the rest position (metres in, metres / N per m^3 out).
+using VectorField = std::function<Eigen::Vector3d(const Eigen::Vector3d&)>;
+
+struct FemOptions {
+  enum class Solver {
+    Auto,    ///< Direct when the DOF count is <= direct_max_dofs, AmgCg otherwise
+    Direct,  ///< SparseDirectUMFPACK on one rank, Amesos KLU when distributed
+    AmgCg    ///< CG + Trilinos ML AMG with the six rigid-body modes as near-null space
+  };
+  int degree = 1;       ///< FE_Q degree p in {1, 2, 3}
+  int refinements = 0;  ///< global refinements r of the brick mesh (each brick -> 8^r cells)
+  Solver solver = Solver::Auto;
+  long long direct_max_dofs = 20000;  ///< Auto switches to AmgCg above this
+  double cg_rtol = 1e-10;             ///< CG stops at |r| <= cg_rtol |b|
+  int max_iterations = 1000;          ///< CG iteration limit; exceeding it is a SolverError
+  bool distributed = false;  ///< true: partition over MPI_COMM_WORLD (collective on all ranks)
+  bool verbose = false;      ///< progress on stderr (rank 0)
+
+  // Hooks for verification (patch test, manufactured solutions); empty by default.
+  VectorField vertex_transform;  ///< applied to every vertex after refinement (distorted meshes)
+  VectorField extra_body_force;  ///< N/m^3, added to rho g
+  VectorField exact_solution;    ///< when set, FemSolution::l2_error is computed
+};
+
+struct FemSolution {
+  Eigen::MatrixX3d u_at_points;  ///< displacement at each sample point, metres (on every rank)
+  double max_abs_u = 0;          ///< max_n |u_at_points.row(n)|
+  long long dofs = 0;
+  long long cells = 0;
+  int degree = 1;
+  int refinements = 0;
+  int mpi_ranks = 1;
+  std::string solver;            ///< "direct-umfpack", "direct-amesos-klu" or "amg-cg"
+  int iterations = 0;            ///< CG iterations (0 for direct)
+  double relative_residual = 0;  ///< |A u - b| / |b| after the solve
+  double setup_s = 0, assemble_s = 0, solve_s = 0, evaluate_s = 0, output_s = 0, total_s = 0;
+  double l2_error = -1;  ///< ||u_h - u_exact||_L2 when FemOptions::exact_solution is set
+};
+
+/// Solves the problem; evaluates u at sample_points (#P x 3 rest positions inside the mesh,
+/// tolerance ~1e-6 of a cell) and writes displacement, stress (sigma_xx..sigma_xy) and von Mises
+/// to a .vtu when vtu_path is not empty. Throws InputError for bad problems (unknown or empty
+/// sets, no Dirichlet condition, a face in two used sets, sample points outside the mesh, bad
+/// options) and SolverError when the solver fails (CG not converged within max_iterations,
+/// singular matrix, non-finite result). Collective over MPI_COMM_WORLD when options.distributed.
+FemSolution solve_fem(const mesh::Problem& problem, const FemOptions& options,
+                      const Eigen::MatrixX3d& sample_points, const std::string& vtu_path = "");
+
+/// One refinement step of a converged reference, (degree, refinements).
+struct RefinementStep {
+  int degree = 2;
+  int refinements = 0;
+};
+
+struct ConvergenceOptions {
+  /// Tried in order until converged; steps whose estimated DOF count exceeds max_dofs are skipped.
+  std::vector<RefinementStep> steps = {{2, 0}, {2, 1}, {3, 1}, {2, 2}, {3, 2}, {2, 3}};
+  double tolerance = 1e-3;  ///< max_n |u_k - u_{k-1}| / max_n |u_k| below this = converged
+  long long max_dofs = 1500000;
+  bool require_converged = true;  ///< throw SolverError (with the table) when not converged
+  FemOptions fem;                 ///< solver settings; degree/refinements are overwritten
+};
+
+struct ConvergenceRow {
+  int degree = 0;
+  int refinements = 0;
+  long long dofs = 0;
+  double change = -1;  ///< relative change vs the previous row (-1 for the first)
+  double max_abs_u = 0;
+  int iterations = 0;
+  double seconds = 0;  ///< wall time of solve_fem
+  std::string solver;
+};
+
+struct ConvergedReference {
+  FemSolution solution;  ///< the finest solution computed (the reference)
+  std::vector<ConvergenceRow> table;
+  bool converged = false;
+  double final_change = -1;
+  std::string table_text() const;  ///< human-readable table
+};
+
+/// Refines along options.steps until the sampled displacements change by less than tolerance;
+/// never returns an unconverged field silently (converged = false, or SolverError when
+/// require_converged). The last row's solution is returned.
+ConvergedReference converged_reference(const mesh::Problem& problem,
+                                       const Eigen::MatrixX3d& sample_points,
+                                       const ConvergenceOptions& options = {});
+
+/// RAII wrapper around deal.II's MPI_InitFinalize (also initialises p4est and Trilinos); create
+/// one at the top of main() in programs run under mpirun. One thread per rank.
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Rank and size in MPI_COMM_WORLD (initialises MPI if needed).
+int mpi_rank();
+int mpi_size();
+
+}  // namespace mssfem::fem_reference

@@ -1,0 +1,83 @@
+// Converged reference: refine (degree, refinements) until the sampled field stops changing.
+// No deal.II here.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/mesh/error.hpp"
+
+namespace mssfem::fem_reference {
+
+namespace {
+// Upper estimate of the DOF count of Q_p on the mesh refined r times (3 per support point).
+long long estimated_dofs(const mesh::Problem& p, const RefinementStep& s) {
+  const double per_axis = std::pow(2.0, s.refinements) * s.degree;
+  return static_cast<long long>(3.0 * p.mesh.num_bricks() * std::pow(per_axis + 1.0, 3.0));
+}
+}  // namespace
+
+std::string ConvergedReference::table_text() const {
+  std::ostringstream s;
+  s << "  p  r        DOFs     change    max|u|        iters  seconds  solver\n";
+  for (const auto& r : table) {
+    char line[200];
+    std::snprintf(line, sizeof line, "  %d  %d  %10lld  %9.3e  %12.6e  %5d  %7.2f  %s\n", r.degree,
+                  r.refinements, r.dofs, r.change, r.max_abs_u, r.iterations, r.seconds,
+                  r.solver.c_str());
+    s << line;
+  }
+  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change << ")\n";
+  return s.str();
+}
+
+ConvergedReference converged_reference(const mesh::Problem& problem,
+                                       const Eigen::MatrixX3d& sample_points,
+                                       const ConvergenceOptions& options) {
+  if (options.steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
+  if (!(options.tolerance > 0))
+    throw InputError("fem_reference: convergence tolerance must be > 0");
+  if (sample_points.rows() == 0)
+    throw InputError("fem_reference: convergence needs at least one sample point");
+  ConvergedReference ref;
+  Eigen::MatrixX3d previous;
+  for (const auto& step : options.steps) {
+    if (!ref.table.empty() && estimated_dofs(problem, step) > options.max_dofs) continue;
+    FemOptions o = options.fem;
+    o.degree = step.degree;
+    o.refinements = step.refinements;
+    FemSolution s = solve_fem(problem, o, sample_points);
+    ConvergenceRow row;
+    row.degree = step.degree;
+    row.refinements = step.refinements;
+    row.dofs = s.dofs;
+    row.max_abs_u = s.max_abs_u;
+    row.iterations = s.iterations;
+    row.seconds = s.total_s;
+    row.solver = s.solver;
+    if (previous.rows() > 0) {
+      const double scale = s.max_abs_u > 0 ? s.max_abs_u : 1.0;
+      row.change = (s.u_at_points - previous).rowwise().norm().maxCoeff() / scale;
+      ref.final_change = row.change;
+    }
+    previous = s.u_at_points;
+    ref.solution = std::move(s);
+    ref.table.push_back(row);
+    if (options.fem.verbose && mpi_rank() == 0)
+      std::cerr << "fem_reference: convergence step Q" << row.degree << " r" << row.refinements
+                << ": " << row.dofs << " DOFs, change " << row.change << "\n";
+    if (row.change >= 0 && row.change < options.tolerance) {
+      ref.converged = true;
+      break;
+    }
+  }
+  if (!ref.converged && options.require_converged)
+    throw SolverError("fem_reference: reference not converged to " +
+                      std::to_string(options.tolerance) + " within max_dofs " +
+                      std::to_string(options.max_dofs) + ":\n" + ref.table_text());
+  return ref;
+}
+
+}  // namespace mssfem::fem_reference

@@ -1,0 +1,730 @@
+// The only translation unit that includes deal.II: mesh conversion, assembly, solvers, point
+// evaluation and VTK output of small-strain isotropic linear elasticity.
+#include <deal.II/base/function.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/mpi_remote_point_evaluation.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_renumbering.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_solver.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
+#include <deal.II/numerics/vector_tools.h>
+#include <deal.II/numerics/vector_tools_evaluate.h>
+
+#include <Teuchos_ParameterList.hpp>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/mesh/error.hpp"
+
+namespace mssfem::fem_reference {
+
+namespace {
+
+using namespace dealii;
+constexpr int dim = 3;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void ensure_mpi() {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (initialized) return;
+  static int argc = 1;
+  static char name[] = "mssfem_fem_reference";
+  static char* args[] = {name, nullptr};
+  static char** argv = args;
+  static Utilities::MPI::MPI_InitFinalize session(argc, argv, 1);
+}
+
+std::string where() {
+  return "fem_reference: ";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Input checks (the errors name the offending item).
+
+void check_input(const mesh::Problem& p, const FemOptions& o, const Eigen::MatrixX3d& points) {
+  if (o.degree < 1 || o.degree > 3)
+    throw InputError(where() + "degree " + std::to_string(o.degree) + " is not in {1, 2, 3}");
+  if (o.refinements < 0 || o.refinements > 8)
+    throw InputError(where() + "refinements " + std::to_string(o.refinements) +
+                     " is not in [0, 8]");
+  if (!(o.cg_rtol > 0 && o.cg_rtol < 1))
+    throw InputError(where() + "cg_rtol must be in (0, 1), got " + std::to_string(o.cg_rtol));
+  if (o.max_iterations < 1)
+    throw InputError(where() + "max_iterations must be >= 1, got " +
+                     std::to_string(o.max_iterations));
+  const auto& m = p.material;
+  if (!(m.E > 0) || !std::isfinite(m.E))
+    throw InputError(where() + "Young's modulus E = " + std::to_string(m.E) + " must be > 0");
+  if (!(m.nu > -1 && m.nu < 0.5))
+    throw InputError(where() + "Poisson's ratio nu = " + std::to_string(m.nu) +
+                     " must be in (-1, 0.5)");
+  if (!(m.rho >= 0) || !std::isfinite(m.rho))
+    throw InputError(where() + "density rho = " + std::to_string(m.rho) + " must be >= 0");
+  const auto& mesh = p.mesh;
+  if (mesh.num_bricks() == 0) throw InputError(where() + "the mesh has no bricks");
+  for (int b = 0; b < mesh.num_bricks(); ++b)
+    for (int a = 0; a < 8; ++a)
+      if (mesh.bricks(b, a) < 0 || mesh.bricks(b, a) >= mesh.num_nodes())
+        throw InputError(where() + "brick " + std::to_string(b) + " has corner index " +
+                         std::to_string(mesh.bricks(b, a)) + " outside [0, " +
+                         std::to_string(mesh.num_nodes()) + ")");
+  if (!mesh.nodes.allFinite()) throw InputError(where() + "mesh nodes are not finite");
+
+  auto find = [&](const std::string& what, const std::string& name) -> const mesh::BoundarySet& {
+    auto it = p.sets.find(name);
+    if (it == p.sets.end())
+      throw InputError(where() + what + " refers to unknown boundary set '" + name + "'");
+    if (it->second.faces.empty() && it->second.nodes.empty())
+      throw InputError(where() + what + " acts on boundary set '" + name +
+                       "', which is empty (no faces, no nodes)");
+    for (int n : it->second.nodes)
+      if (n < 0 || n >= mesh.num_nodes())
+        throw InputError(where() + "boundary set '" + name + "' has node " + std::to_string(n) +
+                         " outside the mesh");
+    for (const auto& f : it->second.faces)
+      if (f.brick < 0 || f.brick >= mesh.num_bricks() || f.face < 0 || f.face > 5)
+        throw InputError(where() + "boundary set '" + name + "' has an invalid face (brick " +
+                         std::to_string(f.brick) + ", face " + std::to_string(f.face) + ")");
+    return it->second;
+  };
+  if (p.dirichlet.empty())
+    throw InputError(where() +
+                     "no Dirichlet condition: the model is unconstrained (its 6 rigid-body modes "
+                     "make the stiffness singular); prescribe displacements on a boundary set");
+  for (const auto& d : p.dirichlet) {
+    find("Dirichlet condition", d.set);
+    if (!d.components[0] && !d.components[1] && !d.components[2])
+      throw InputError(where() + "Dirichlet condition on set '" + d.set + "' selects no component");
+    if (!d.value.allFinite())
+      throw InputError(where() + "Dirichlet value on set '" + d.set + "' is not finite");
+  }
+  for (const auto& t : p.tractions) {
+    const auto& s = find("surface traction", t.set);
+    if (s.faces.empty())
+      throw InputError(where() + "surface traction acts on boundary set '" + t.set +
+                       "', which has no faces");
+    if (!t.traction.allFinite())
+      throw InputError(where() + "traction on set '" + t.set + "' is not finite");
+  }
+  for (const auto& l : p.point_loads) {
+    const auto& s = find("point load", l.set);
+    if (s.nodes.empty())
+      throw InputError(where() + "point load acts on boundary set '" + l.set +
+                       "', which has no nodes");
+    if (!l.force.allFinite())
+      throw InputError(where() + "point load on set '" + l.set + "' is not finite");
+  }
+  if (p.gravity && !p.gravity->allFinite()) throw InputError(where() + "gravity is not finite");
+  if (points.size() > 0 && !points.allFinite())
+    throw InputError(where() + "sample points are not finite");
+  mesh::validate(p);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Mesh conversion.
+
+struct BoundaryIds {
+  std::map<std::string, types::boundary_id> id_of_set;  // sets used by Dirichlet or traction
+};
+
+// Creates the coarse triangulation (one cell per brick, same vertices) with boundary ids of
+// the used face sets; returns the coarse cell of each brick.
+BoundaryIds build_triangulation(const mesh::Problem& p,
+                                parallel::distributed::Triangulation<dim>& tria) {
+  const auto& mesh = p.mesh;
+  std::vector<Point<dim>> vertices(static_cast<size_t>(mesh.num_nodes()));
+  for (int n = 0; n < mesh.num_nodes(); ++n)
+    vertices[static_cast<size_t>(n)] =
+        Point<dim>(mesh.nodes(n, 0), mesh.nodes(n, 1), mesh.nodes(n, 2));
+  std::vector<CellData<dim>> cells(static_cast<size_t>(mesh.num_bricks()));
+  for (int b = 0; b < mesh.num_bricks(); ++b) {
+    auto& c = cells[static_cast<size_t>(b)];
+    for (int a = 0; a < 8; ++a)  // a = sx + 2 sy + 4 sz is deal.II's lexicographic hex order
+      c.vertices[static_cast<unsigned>(a)] = static_cast<unsigned>(mesh.bricks(b, a));
+    c.material_id = 0;
+  }
+  try {
+    tria.create_triangulation(vertices, cells, SubCellData());
+  } catch (const std::exception& e) {
+    throw InputError(where() + "deal.II rejected the brick mesh: " + e.what());
+  }
+
+  // Coarse cells by brick: matched through their vertex indices (robust to any reordering).
+  std::map<std::array<unsigned, 8>, int> brick_of_key;
+  for (int b = 0; b < mesh.num_bricks(); ++b) {
+    std::array<unsigned, 8> key;
+    for (int a = 0; a < 8; ++a)
+      key[static_cast<size_t>(a)] = static_cast<unsigned>(mesh.bricks(b, a));
+    brick_of_key[key] = b;
+  }
+  std::vector<Triangulation<dim>::cell_iterator> cell_of_brick(
+      static_cast<size_t>(mesh.num_bricks()), tria.end());
+  for (auto cell = tria.begin(0); cell != tria.end(0); ++cell) {
+    std::array<unsigned, 8> key;
+    for (unsigned v = 0; v < 8; ++v) key[v] = cell->vertex_index(v);
+    auto it = brick_of_key.find(key);
+    if (it == brick_of_key.end())
+      throw SolverError(where() + "internal: coarse cell " + std::to_string(cell->index()) +
+                        " matches no brick");
+    cell_of_brick[static_cast<size_t>(it->second)] = cell;
+  }
+
+  BoundaryIds ids;
+  auto use = [&](const std::string& name) {
+    if (ids.id_of_set.count(name)) return;
+    const auto& s = p.sets.at(name);
+    if (s.faces.empty()) return;  // node-only set: no boundary id
+    const auto id = static_cast<types::boundary_id>(ids.id_of_set.size() + 1);
+    ids.id_of_set[name] = id;
+  };
+  for (const auto& d : p.dirichlet) use(d.set);
+  for (const auto& t : p.tractions) use(t.set);
+
+  std::map<std::pair<int, int>, std::string> owner;  // (brick, face) -> set name
+  for (const auto& [name, id] : ids.id_of_set) {
+    for (const auto& f : p.sets.at(name).faces) {
+      auto cell = cell_of_brick[static_cast<size_t>(f.brick)];
+      const unsigned face_no = static_cast<unsigned>(f.face);  // 2 axis + side = deal.II's
+      if (!cell->face(face_no)->at_boundary())
+        throw InputError(where() + "boundary set '" + name + "' has face " +
+                         std::to_string(f.face) + " of brick " + std::to_string(f.brick) +
+                         ", which is not on the mesh boundary");
+      auto [it, inserted] = owner.emplace(std::make_pair(f.brick, f.face), name);
+      if (!inserted && it->second != name)
+        throw InputError(where() + "face " + std::to_string(f.face) + " of brick " +
+                         std::to_string(f.brick) + " belongs to both boundary sets '" + it->second +
+                         "' and '" + name + "', which carry different conditions; split the sets");
+      cell->face(face_no)->set_boundary_id(id);
+    }
+  }
+  return ids;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Post-processing: stress and von Mises from the displacement gradient.
+
+class StressPostprocessor : public DataPostprocessor<dim> {
+ public:
+  StressPostprocessor(double lambda, double mu) : lambda_(lambda), mu_(mu) {}
+
+  void evaluate_vector_field(const DataPostprocessorInputs::Vector<dim>& in,
+                             std::vector<Vector<double>>& out) const override {
+    for (size_t q = 0; q < in.solution_gradients.size(); ++q) {
+      const auto& g = in.solution_gradients[q];  // g[component][direction]
+      double eps[3][3];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          eps[i][j] = 0.5 * (g[static_cast<unsigned>(i)][j] + g[static_cast<unsigned>(j)][i]);
+      const double tr = eps[0][0] + eps[1][1] + eps[2][2];
+      double s[3][3];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) s[i][j] = 2 * mu_ * eps[i][j] + (i == j ? lambda_ * tr : 0.0);
+      auto& o = out[q];
+      o[0] = s[0][0];
+      o[1] = s[1][1];
+      o[2] = s[2][2];
+      o[3] = s[1][2];
+      o[4] = s[0][2];
+      o[5] = s[0][1];
+      o[6] = std::sqrt(0.5 * ((s[0][0] - s[1][1]) * (s[0][0] - s[1][1]) +
+                              (s[1][1] - s[2][2]) * (s[1][1] - s[2][2]) +
+                              (s[2][2] - s[0][0]) * (s[2][2] - s[0][0])) +
+                       3 * (s[1][2] * s[1][2] + s[0][2] * s[0][2] + s[0][1] * s[0][1]));
+    }
+  }
+  std::vector<std::string> get_names() const override {
+    return {"sigma_xx", "sigma_yy", "sigma_zz", "sigma_yz", "sigma_xz", "sigma_xy", "von_mises"};
+  }
+  std::vector<DataComponentInterpretation::DataComponentInterpretation>
+  get_data_component_interpretation() const override {
+    return std::vector<DataComponentInterpretation::DataComponentInterpretation>(
+        7, DataComponentInterpretation::component_is_scalar);
+  }
+  UpdateFlags get_needed_update_flags() const override { return update_gradients; }
+
+ private:
+  double lambda_, mu_;
+};
+
+class FieldFunction : public Function<dim> {
+ public:
+  explicit FieldFunction(VectorField f) : Function<dim>(dim), f_(std::move(f)) {}
+  void vector_value(const Point<dim>& x, Vector<double>& v) const override {
+    const Eigen::Vector3d r = f_(Eigen::Vector3d(x[0], x[1], x[2]));
+    for (unsigned c = 0; c < dim; ++c) v[c] = r[c];
+  }
+  double value(const Point<dim>& x, const unsigned c) const override {
+    return f_(Eigen::Vector3d(x[0], x[1], x[2]))[c];
+  }
+
+ private:
+  VectorField f_;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen::MatrixX3d& pts,
+                       const std::string& vtu_path) {
+  const auto t_start = Clock::now();
+  const MPI_Comm comm = o.distributed ? MPI_COMM_WORLD : MPI_COMM_SELF;
+  const unsigned n_ranks = Utilities::MPI::n_mpi_processes(comm);
+  const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
+  const bool talk = o.verbose && root && Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  FemSolution sol;
+  sol.degree = o.degree;
+  sol.refinements = o.refinements;
+  sol.mpi_ranks = static_cast<int>(n_ranks);
+
+  const double E = p.material.E, nu = p.material.nu;
+  const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
+  const double mu = E / (2 * (1 + nu));
+
+  // --- mesh
+  parallel::distributed::Triangulation<dim> tria(comm);
+  const BoundaryIds ids = build_triangulation(p, tria);
+  if (o.refinements > 0) tria.refine_global(static_cast<unsigned>(o.refinements));
+  if (o.vertex_transform) {
+    GridTools::transform(
+        [&](const Point<dim>& x) {
+          const Eigen::Vector3d y = o.vertex_transform(Eigen::Vector3d(x[0], x[1], x[2]));
+          return Point<dim>(y[0], y[1], y[2]);
+        },
+        tria);
+  }
+  sol.cells = static_cast<long long>(tria.n_global_active_cells());
+
+  const MappingQ<dim> mapping(1);
+  const FESystem<dim> fe(FE_Q<dim>(static_cast<unsigned>(o.degree)), dim);
+  DoFHandler<dim> dof_handler(tria);
+  dof_handler.distribute_dofs(fe);
+  // x, y, z of each support point consecutive: what ML's "PDE equations" = 3 expects.
+  DoFRenumbering::support_point_wise(dof_handler);
+  sol.dofs = static_cast<long long>(dof_handler.n_dofs());
+  const IndexSet owned = dof_handler.locally_owned_dofs();
+  IndexSet relevant;
+  DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
+  if (talk)
+    std::cerr << where() << "Q" << o.degree << " r=" << o.refinements << ": " << sol.cells
+              << " cells, " << sol.dofs << " DOFs on " << n_ranks << " rank(s)\n";
+
+  // --- Dirichlet conditions, in order (a later condition on the same DOF overrides)
+  const int n_nodes = p.mesh.num_nodes();
+  std::map<types::global_dof_index, double> prescribed;
+  for (const auto& d : p.dirichlet) {
+    const auto& set = p.sets.at(d.set);
+    std::vector<bool> mask_bits(dim);
+    for (unsigned c = 0; c < dim; ++c) mask_bits[c] = d.components[c];
+    const ComponentMask mask(mask_bits);
+    if (auto it = ids.id_of_set.find(d.set); it != ids.id_of_set.end()) {
+      std::map<types::global_dof_index, double> bv;
+      Vector<double> value(dim);
+      for (unsigned c = 0; c < dim; ++c) value[c] = d.value[c];
+      VectorTools::interpolate_boundary_values(mapping, dof_handler, it->second,
+                                               Functions::ConstantFunction<dim>(value), bv, mask);
+      for (const auto& [dof, v] : bv) prescribed[dof] = v;
+    }
+    // Nodes of the set (all of a node-only set; for a face set these are the face corners).
+    std::vector<char> in_set(static_cast<size_t>(n_nodes), 0);
+    for (int n : set.nodes) in_set[static_cast<size_t>(n)] = 1;
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      if (cell->is_artificial()) continue;
+      for (unsigned v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v) {
+        const unsigned vi = cell->vertex_index(v);  // coarse vertices keep their index
+        if (vi >= static_cast<unsigned>(n_nodes) || !in_set[vi]) continue;
+        for (unsigned k = 0; k < fe.n_dofs_per_vertex(); ++k) {
+          const unsigned c = fe.system_to_component_index(v * fe.n_dofs_per_vertex() + k).first;
+          if (d.components[c]) prescribed[cell->vertex_dof_index(v, k)] = d.value[c];
+        }
+      }
+    }
+  }
+  AffineConstraints<double> constraints;
+  constraints.reinit(relevant);
+  DoFTools::make_hanging_node_constraints(dof_handler, constraints);
+  for (const auto& [dof, v] : prescribed) {
+    if (!relevant.is_element(dof)) continue;
+    constraints.add_line(dof);
+    constraints.set_inhomogeneity(dof, v);
+  }
+  constraints.close();
+  const double n_prescribed = Utilities::MPI::sum(
+      static_cast<double>(std::count_if(prescribed.begin(), prescribed.end(),
+                                        [&](const auto& e) { return owned.is_element(e.first); })),
+      comm);
+  if (n_prescribed < 1)
+    throw InputError(where() + "the Dirichlet conditions constrain no degree of freedom");
+
+  // --- assembly
+  const auto t_asm = Clock::now();
+  sol.setup_s = seconds_since(t_start);
+  TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
+  DoFTools::make_sparsity_pattern(dof_handler, sp, constraints, false,
+                                  Utilities::MPI::this_mpi_process(comm));
+  sp.compress();
+  TrilinosWrappers::SparseMatrix matrix;
+  matrix.reinit(sp);
+  TrilinosWrappers::MPI::Vector rhs(owned, comm);
+
+  Eigen::Vector3d body = Eigen::Vector3d::Zero();
+  if (p.gravity) body = p.material.rho * *p.gravity;
+  std::map<types::boundary_id, Eigen::Vector3d> traction_of_id;
+  for (const auto& t : p.tractions) {
+    const auto id = ids.id_of_set.at(t.set);
+    traction_of_id.try_emplace(id, Eigen::Vector3d::Zero()).first->second += t.traction;
+  }
+
+  const QGauss<dim> quad(static_cast<unsigned>(o.degree + 1));
+  const QGauss<dim - 1> face_quad(static_cast<unsigned>(o.degree + 1));
+  FEValues<dim> fev(
+      mapping, fe, quad,
+      update_values | update_gradients | update_JxW_values | update_quadrature_points);
+  FEFaceValues<dim> fefv(mapping, fe, face_quad,
+                         update_values | update_JxW_values | update_quadrature_points);
+  const unsigned ndpc = fe.n_dofs_per_cell();
+  const unsigned nq = quad.size();
+  FullMatrix<double> cell_matrix(ndpc, ndpc);
+  Vector<double> cell_rhs(ndpc);
+  std::vector<types::global_dof_index> local_dofs(ndpc);
+  std::vector<unsigned> comp(ndpc);
+  for (unsigned i = 0; i < ndpc; ++i) comp[i] = fe.system_to_component_index(i).first;
+  std::vector<Tensor<1, dim>> grads(ndpc);
+  std::map<types::global_dof_index, double> point_force;  // owned, unconstrained DOFs
+  std::vector<Eigen::Vector3d> node_force;
+  if (!p.point_loads.empty()) {
+    node_force.assign(static_cast<size_t>(n_nodes), Eigen::Vector3d::Zero());
+    for (const auto& l : p.point_loads)
+      for (int n : p.sets.at(l.set).nodes) node_force[static_cast<size_t>(n)] += l.force;
+  }
+
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fev.reinit(cell);
+    cell_matrix = 0;
+    cell_rhs = 0;
+    for (unsigned q = 0; q < nq; ++q) {
+      const double jxw = fev.JxW(q);
+      for (unsigned i = 0; i < ndpc; ++i) grads[i] = fev.shape_grad(i, q);
+      Eigen::Vector3d f = body;
+      if (o.extra_body_force) {
+        const auto& x = fev.quadrature_point(q);
+        f += o.extra_body_force(Eigen::Vector3d(x[0], x[1], x[2]));
+      }
+      for (unsigned i = 0; i < ndpc; ++i) {
+        const unsigned ci = comp[i];
+        const Tensor<1, dim>& gi = grads[i];
+        for (unsigned j = i; j < ndpc; ++j) {
+          const unsigned cj = comp[j];
+          const Tensor<1, dim>& gj = grads[j];
+          double a = lambda * gi[ci] * gj[cj] + mu * gi[cj] * gj[ci];
+          if (ci == cj) a += mu * (gi * gj);
+          cell_matrix(i, j) += a * jxw;
+        }
+        cell_rhs(i) += fev.shape_value(i, q) * f[ci] * jxw;
+      }
+    }
+    for (unsigned i = 0; i < ndpc; ++i)
+      for (unsigned j = 0; j < i; ++j) cell_matrix(i, j) = cell_matrix(j, i);
+
+    for (unsigned fno = 0; fno < GeometryInfo<dim>::faces_per_cell; ++fno) {
+      if (!cell->face(fno)->at_boundary()) continue;
+      auto it = traction_of_id.find(cell->face(fno)->boundary_id());
+      if (it == traction_of_id.end()) continue;
+      fefv.reinit(cell, fno);
+      for (unsigned q = 0; q < face_quad.size(); ++q)
+        for (unsigned i = 0; i < ndpc; ++i)
+          cell_rhs(i) += fefv.shape_value(i, q) * it->second[comp[i]] * fefv.JxW(q);
+    }
+    cell->get_dof_indices(local_dofs);
+    constraints.distribute_local_to_global(cell_matrix, cell_rhs, local_dofs, matrix, rhs);
+
+    if (!node_force.empty()) {
+      for (unsigned v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v) {
+        const unsigned vi = cell->vertex_index(v);
+        if (vi >= static_cast<unsigned>(n_nodes)) continue;
+        for (unsigned k = 0; k < fe.n_dofs_per_vertex(); ++k) {
+          const auto dof = cell->vertex_dof_index(v, k);
+          const unsigned c = fe.system_to_component_index(v * fe.n_dofs_per_vertex() + k).first;
+          if (owned.is_element(dof) && !constraints.is_constrained(dof))
+            point_force[dof] = node_force[vi][c];  // assignment: once per DOF
+        }
+      }
+    }
+  }
+  if (!point_force.empty()) {
+    std::vector<types::global_dof_index> idx;
+    std::vector<double> val;
+    for (const auto& [dof, f] : point_force) {
+      idx.push_back(dof);
+      val.push_back(f);
+    }
+    rhs.add(idx, val);
+  }
+  matrix.compress(VectorOperation::add);
+  rhs.compress(VectorOperation::add);
+  sol.assemble_s = seconds_since(t_asm);
+
+  // --- solve
+  const auto t_solve = Clock::now();
+  TrilinosWrappers::MPI::Vector x(owned, comm);
+  const double rhs_norm = rhs.l2_norm();
+  FemOptions::Solver which = o.solver;
+  if (which == FemOptions::Solver::Auto)
+    which = sol.dofs <= o.direct_max_dofs ? FemOptions::Solver::Direct : FemOptions::Solver::AmgCg;
+  if (rhs_norm == 0) {
+    sol.solver = "none (zero load)";
+  } else if (which == FemOptions::Solver::Direct && n_ranks == 1) {
+    sol.solver = "direct-umfpack";
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
+    SparsityPattern spp;
+    spp.copy_from(dsp);
+    SparseMatrix<double> a(spp);
+    for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r)
+      for (auto e = matrix.begin(r); e != matrix.end(r); ++e) a.set(r, e->column(), e->value());
+    Vector<double> b(dof_handler.n_dofs());
+    for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r) b[r] = rhs[r];
+    SparseDirectUMFPACK umf;
+    try {
+      umf.initialize(a);
+      umf.solve(b);
+    } catch (const std::exception& e) {
+      throw SolverError(where() +
+                        "UMFPACK failed (singular stiffness: are the rigid-body "
+                        "modes constrained?): " +
+                        e.what());
+    }
+    for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r) x[r] = b[r];
+    x.compress(VectorOperation::insert);
+  } else if (which == FemOptions::Solver::Direct) {
+    sol.solver = "direct-amesos-klu";
+    SolverControl control(1, 0);
+    TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Klu");
+    TrilinosWrappers::SolverDirect direct(control, data);
+    try {
+      direct.solve(matrix, x, rhs);
+    } catch (const std::exception& e) {
+      throw SolverError(where() + "Amesos KLU failed (singular stiffness?): " + e.what());
+    }
+  } else {
+    sol.solver = "amg-cg";
+    // Six rigid-body modes (3 translations, 3 rotations about the mesh centroid) at the support
+    // points of the locally owned DOFs, in ML's layout (mode-major, local row order).
+    std::map<types::global_dof_index, Point<dim>> support;
+    DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
+    std::vector<IndexSet> comp_dofs;
+    for (unsigned c = 0; c < dim; ++c) {
+      std::vector<bool> bits(dim, false);
+      bits[c] = true;
+      comp_dofs.push_back(DoFTools::extract_dofs(dof_handler, ComponentMask(bits)));
+    }
+    const Eigen::Vector3d centre = p.mesh.nodes.colwise().mean();
+    const size_t n_local = owned.n_elements();
+    std::vector<double> modes(6 * n_local, 0.0);
+    for (size_t k = 0; k < n_local; ++k) {
+      const auto dof = owned.nth_index_in_set(k);
+      unsigned c = 0;
+      while (c < dim && !comp_dofs[c].is_element(dof)) ++c;
+      const auto& sp_pt = support.at(dof);
+      const double X = sp_pt[0] - centre[0], Y = sp_pt[1] - centre[1], Z = sp_pt[2] - centre[2];
+      modes[c * n_local + k] = 1;  // translation along c
+      // rotations about x: (0,-Z,Y); about y: (Z,0,-X); about z: (-Y,X,0)
+      const double rx[3] = {0, -Z, Y}, ry[3] = {Z, 0, -X}, rz[3] = {-Y, X, 0};
+      modes[3 * n_local + k] = rx[c];
+      modes[4 * n_local + k] = ry[c];
+      modes[5 * n_local + k] = rz[c];
+    }
+    TrilinosWrappers::PreconditionAMG::AdditionalData data;
+    data.elliptic = true;
+    data.higher_order_elements = o.degree > 1;
+    data.n_cycles = 1;
+    data.w_cycle = false;
+    data.aggregation_threshold = 1e-4;
+    data.smoother_sweeps = 2;  // Chebyshev degree
+    data.smoother_type = "Chebyshev";
+    data.coarse_type = "Amesos-KLU";
+    data.output_details = false;
+    DoFTools::extract_constant_modes(dof_handler, ComponentMask(dim, true), data.constant_modes);
+    Teuchos::ParameterList list;
+    std::unique_ptr<Epetra_MultiVector> constant_modes;
+    data.set_parameters(list, constant_modes, matrix);
+    list.set("PDE equations", 3);
+    list.set("null space: type", "pre-computed");
+    list.set("null space: dimension", 6);
+    list.set("null space: vectors", modes.data());
+    TrilinosWrappers::PreconditionAMG amg;
+    amg.initialize(matrix, list);
+
+    SolverControl control(static_cast<unsigned>(o.max_iterations), o.cg_rtol * rhs_norm);
+    SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+    try {
+      cg.solve(matrix, x, rhs, amg);
+    } catch (const SolverControl::NoConvergence& e) {
+      std::ostringstream msg;
+      msg << where() << "AMG-CG did not converge within " << o.max_iterations
+          << " iterations (relative residual " << e.last_residual / rhs_norm << ", target "
+          << o.cg_rtol << ", " << sol.dofs << " DOFs, Q" << o.degree << ")";
+      throw SolverError(msg.str());
+    }
+    sol.iterations = static_cast<int>(control.last_step());
+  }
+  constraints.distribute(x);
+  {
+    // Residual of the constrained system as a check on every solver.
+    // (constrained rows hold diag * (x_i - g_i) and are zeroed below).
+    TrilinosWrappers::MPI::Vector r(owned, comm);
+    matrix.vmult(r, x);
+    r -= rhs;
+    for (const auto dof : owned)
+      if (constraints.is_constrained(dof)) r[dof] = 0;
+    r.compress(VectorOperation::insert);
+    sol.relative_residual = rhs_norm > 0 ? r.l2_norm() / rhs_norm : 0;
+  }
+  if (!std::isfinite(x.l2_norm()))
+    throw SolverError(where() + "the solution is not finite (" + sol.solver + ")");
+  if (sol.solver.rfind("direct", 0) == 0 && sol.relative_residual > 1e-6)
+    throw SolverError(where() + sol.solver + " returned relative residual " +
+                      std::to_string(sol.relative_residual) +
+                      ": the stiffness is (nearly) singular; are the rigid-body modes fixed?");
+  sol.solve_s = seconds_since(t_solve);
+  if (talk)
+    std::cerr << where() << sol.solver << ": " << sol.iterations << " iterations, residual "
+              << sol.relative_residual << ", assembly " << sol.assemble_s << " s, solve "
+              << sol.solve_s << " s\n";
+
+  TrilinosWrappers::MPI::Vector u(owned, relevant, comm);
+  u = x;
+
+  // --- point evaluation (every rank asks for all points, so every rank gets all values)
+  const auto t_eval = Clock::now();
+  sol.u_at_points.setZero(pts.rows(), 3);
+  if (pts.rows() > 0) {
+    std::vector<Point<dim>> points(static_cast<size_t>(pts.rows()));
+    for (Eigen::Index i = 0; i < pts.rows(); ++i)
+      points[static_cast<size_t>(i)] = Point<dim>(pts(i, 0), pts(i, 1), pts(i, 2));
+    Utilities::MPI::RemotePointEvaluation<dim> rpe(1e-8);
+    const auto values = VectorTools::point_values<dim>(mapping, dof_handler, u, points, rpe);
+    if (!rpe.all_points_found()) {
+      std::ostringstream msg;
+      msg << where() << "some sample points lie outside the mesh";
+      for (Eigen::Index i = 0; i < pts.rows(); ++i)
+        if (!rpe.point_found(static_cast<unsigned>(i))) {
+          msg << ", e.g. point " << i << " = (" << pts(i, 0) << ", " << pts(i, 1) << ", "
+              << pts(i, 2) << ")";
+          break;
+        }
+      throw InputError(msg.str());
+    }
+    for (Eigen::Index i = 0; i < pts.rows(); ++i)
+      for (int c = 0; c < dim; ++c)
+        sol.u_at_points(i, c) = values[static_cast<size_t>(i)][static_cast<unsigned>(c)];
+    sol.max_abs_u = sol.u_at_points.rowwise().norm().maxCoeff();
+  }
+  if (o.exact_solution) {
+    Vector<float> cellwise(tria.n_active_cells());
+    const FieldFunction exact(o.exact_solution);
+    VectorTools::integrate_difference(mapping, dof_handler, u, exact, cellwise,
+                                      QGauss<dim>(static_cast<unsigned>(o.degree + 2)),
+                                      VectorTools::L2_norm);
+    sol.l2_error = VectorTools::compute_global_error(tria, cellwise, VectorTools::L2_norm);
+  }
+  sol.evaluate_s = seconds_since(t_eval);
+
+  // --- VTK output
+  if (!vtu_path.empty()) {
+    const auto t_out = Clock::now();
+    StressPostprocessor stress(lambda, mu);
+    DataOut<dim> out;
+    out.attach_dof_handler(dof_handler);
+    std::vector<DataComponentInterpretation::DataComponentInterpretation> interp(
+        dim, DataComponentInterpretation::component_is_part_of_vector);
+    out.add_data_vector(u, std::vector<std::string>(dim, "displacement"),
+                        DataOut<dim>::type_dof_data, interp);
+    out.add_data_vector(u, stress);
+    Vector<float> subdomain(tria.n_active_cells());
+    subdomain = static_cast<float>(tria.locally_owned_subdomain());
+    out.add_data_vector(subdomain, "subdomain");
+    out.build_patches(mapping, static_cast<unsigned>(o.degree));
+    const std::string tmp = vtu_path + ".tmp";
+    out.write_vtu_in_parallel(tmp, comm);
+    MPI_Barrier(comm);
+    if (root && std::rename(tmp.c_str(), vtu_path.c_str()) != 0) {
+      std::remove(tmp.c_str());
+      throw InputError(where() + "cannot write '" + vtu_path + "'");
+    }
+    MPI_Barrier(comm);
+    sol.output_s = seconds_since(t_out);
+  }
+  sol.total_s = seconds_since(t_start);
+  return sol;
+}
+
+}  // namespace
+
+FemSolution solve_fem(const mesh::Problem& problem, const FemOptions& options,
+                      const Eigen::MatrixX3d& sample_points, const std::string& vtu_path) {
+  ensure_mpi();
+  check_input(problem, options, sample_points);
+  try {
+    return solve_impl(problem, options, sample_points, vtu_path);
+  } catch (const InputError&) {
+    throw;
+  } catch (const SolverError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw SolverError(where() + "deal.II/Trilinos failure: " + e.what());
+  }
+}
+
+struct MpiSession::Impl {
+  Impl(int& argc, char**& argv) : session(argc, argv, 1) {}
+  Utilities::MPI::MPI_InitFinalize session;
+};
+
+MpiSession::MpiSession(int& argc, char**& argv) : impl_(std::make_unique<Impl>(argc, argv)) {}
+MpiSession::~MpiSession() = default;
+
+int mpi_rank() {
+  ensure_mpi();
+  return static_cast<int>(Utilities::MPI::this_mpi_process(MPI_COMM_WORLD));
+}
+int mpi_size() {
+  ensure_mpi();
+  return static_cast<int>(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD));
+}
+
+}  // namespace mssfem::fem_reference
