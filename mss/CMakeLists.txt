@@ -1,0 +1,13 @@
+add_library(mssfem_mss
+  src/springs.cpp
+  src/corrective.cpp
+  src/force_model.cpp
+  src/modes.cpp
+  src/reduced.cpp
+  src/static_solver.cpp
+  src/dynamics.cpp)
+add_library(mssfem::mss ALIAS mssfem_mss)
+target_include_directories(mssfem_mss PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mssfem_mss
+  PUBLIC mssfem::mesh Eigen3::Eigen mssfem::suitesparse OpenMP::OpenMP_CXX
+  PRIVATE mssfem::options)

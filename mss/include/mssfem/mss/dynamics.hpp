@@ -1,0 +1,81 @@
+#pragma once
+// The paper's simulation loop (section 5.2): forces -> accelerations -> integration, with
+// symplectic Euler, velocity Verlet or implicit Euler (Newton per step), optional Rayleigh damping
+// C = alpha M + beta K0 (K0 the reduced rest tangent), a Gershgorin stable-step estimate and damped
+// (kinetic) dynamic relaxation to equilibrium.
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mssfem/mss/force_model.hpp"
+
+namespace mssfem::mss {
+
+enum class Integrator { symplectic_euler, velocity_verlet, implicit_euler };
+Integrator parse_integrator(const std::string& name);
+
+struct DynamicsState {
+  int step = 0;
+  double time = 0;
+  const Eigen::VectorXd* x = nullptr;  ///< positions, flat 3N
+  const Eigen::VectorXd* v = nullptr;  ///< velocities, flat 3N
+  double kinetic = 0;                  ///< 1/2 v^T M v, J
+  double spring_energy = 0;            ///< W(x), J
+  double total_energy = 0;             ///< kinetic + W - f_ext . (x - X), J
+};
+
+struct DynamicsOptions {
+  Integrator integrator = Integrator::velocity_verlet;
+  double dt = 0;        ///< time step, s; 0: safety * stable_time_step (explicit schemes)
+  double safety = 0.9;  ///< fraction of the stable step used when dt = 0
+  int steps = 1000;
+  double alpha = 0;  ///< mass-proportional damping, 1/s
+  double beta = 0;   ///< stiffness-proportional damping, s
+  bool allow_unstable =
+      false;  ///< explicit dt above the stable one: refuse (InputError) unless set
+  int newton_max_iterations = 25;  ///< implicit Euler
+  double newton_rtol = 1e-10;
+  /// Called after every step (and once at step 0); return false to stop.
+  std::function<bool(const DynamicsState&)> callback;
+};
+
+struct DynamicsResult {
+  Eigen::VectorXd x, v;
+  double dt = 0, stable_dt = 0, time = 0;
+  int steps = 0;
+  std::vector<double> total_energy;  ///< per step, starting with step 0
+  bool unstable_dt = false;          ///< dt above stable_dt (only with allow_unstable)
+};
+
+/// 2 / omega_max (damped: (2/omega)(sqrt(1 + xi^2) - xi)) with omega_max^2 bounded by
+/// Gershgorin on M^{-1} K at rest over the free DOFs. Throws InputError if a free DOF has no mass.
+double stable_time_step(const ForceModel& model, const std::vector<int>& fixed_dofs,
+                        double alpha = 0, double beta = 0);
+
+/// Integrates M a = forces(x) + f_ext - C v from (x0, v0) (rest and zero if null), Dirichlet DOFs
+/// held at X + u_D. Throws InputError for a bad dt and SolverError on NaN/Inf or Newton failure.
+DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
+                        const std::map<int, double>& dirichlet, const DynamicsOptions& opt,
+                        const Eigen::VectorXd* x0 = nullptr, const Eigen::VectorXd* v0 = nullptr);
+
+struct RelaxationOptions {
+  double rtol = 1e-10;  ///< |r| <= rtol (|f_ext| + |reactions|)
+  int max_steps = 2000000;
+  double safety = 0.9;  ///< fictitious masses m_i = sum_j |K_ij| / (safety ... ), dt = 1
+};
+struct RelaxationResult {
+  Eigen::VectorXd x;
+  Eigen::MatrixX3d displacements;
+  int steps = 0;
+  double residual = 0;
+};
+
+/// Damped dynamic relaxation to equilibrium: fictitious Gershgorin masses (dt = 1), kinetic
+/// damping (velocities zeroed at each kinetic-energy peak). Throws SolverError if not converged.
+RelaxationResult dynamic_relaxation(ForceModel& model, const Eigen::VectorXd& f_ext,
+                                    const std::map<int, double>& dirichlet,
+                                    const RelaxationOptions& opt = {});
+
+}  // namespace mssfem::mss

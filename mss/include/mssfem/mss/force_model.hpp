@@ -1,0 +1,121 @@
+#pragma once
+// One interface for both spring models (Baudet springs + corrective forces, Van Gelder springs).
+//
+// Sign convention (everything on flat 3N vectors, node-major x0 y0 z0 x1 ...):
+//  - energy(x)  = W(x), the elastic spring energy sum_s 1/2 k_s (l_s - L0_s)^2. The corrective
+//                 forces of the `deformation` (and `applied`) rule are NOT derived from an energy,
+//                 so W does not include them; energy(x) is the spring part only for every rule.
+//  - forces(x)  = internal nodal forces f = -dW/dx + f_corr(x): spring forces plus the
+//                 non-conservative corrective part. Equilibrium: forces(x) + f_ext = 0.
+//  - tangent(x) = K = -df/dx (corrective part included; unsymmetric for `deformation`).
+//  - energy_gradient(x) = dW/dx and energy_hessian(x) = d2W/dx2: the spring part only (IPC-style
+//                 names for optimisers), so energy_gradient = -forces when there is no corrective.
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/corrective.hpp"
+#include "mssfem/mss/springs.hpp"
+
+namespace mssfem::mss {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;
+
+/// Flat 3N vector from #N by 3 and back.
+Eigen::VectorXd flatten(const Eigen::MatrixX3d& m);
+Eigen::MatrixX3d unflatten(const Eigen::VectorXd& v);
+
+class ForceModel {
+ public:
+  virtual ~ForceModel() = default;
+  virtual int num_nodes() const = 0;
+  int num_dofs() const { return 3 * num_nodes(); }
+  /// Rest positions, flat 3N.
+  virtual const Eigen::VectorXd& rest_positions() const = 0;
+  /// Lumped nodal masses (#N), kg: rho V / 8 per brick corner summed (rho A / 4 in 2D).
+  virtual const Eigen::VectorXd& masses() const = 0;
+
+  virtual double energy(const Eigen::VectorXd& x) const = 0;
+  virtual Eigen::VectorXd forces(const Eigen::VectorXd& x) const = 0;
+  virtual SparseMatrix tangent(const Eigen::VectorXd& x) const = 0;
+  virtual Eigen::VectorXd energy_gradient(const Eigen::VectorXd& x) const = 0;
+  virtual SparseMatrix energy_hessian(const Eigen::VectorXd& x) const = 0;
+  /// True when tangent() is symmetric by construction (no corrective or the `trace` rule).
+  virtual bool symmetric_tangent() const = 0;
+  /// Scales load-dependent internal forces (the `applied` corrective rule) during load stepping.
+  virtual void set_load_scale(double /*s*/) {}
+  /// Planar models (2D) have every z DOF fixed; the solvers add them to the Dirichlet set.
+  virtual bool planar() const { return false; }
+};
+
+/// Springs plus optional corrective elements: the concrete model behind every factory.
+class MassSpringModel final : public ForceModel {
+ public:
+  MassSpringModel(Eigen::MatrixX3d rest_nodes, SpringSet springs, Eigen::VectorXd masses,
+                  std::optional<CorrectiveSet> corrective = std::nullopt, bool planar = false);
+
+  int num_nodes() const override { return static_cast<int>(masses_.size()); }
+  const Eigen::VectorXd& rest_positions() const override { return rest_; }
+  const Eigen::VectorXd& masses() const override { return masses_; }
+  double energy(const Eigen::VectorXd& x) const override;
+  Eigen::VectorXd forces(const Eigen::VectorXd& x) const override;
+  SparseMatrix tangent(const Eigen::VectorXd& x) const override;
+  Eigen::VectorXd energy_gradient(const Eigen::VectorXd& x) const override;
+  SparseMatrix energy_hessian(const Eigen::VectorXd& x) const override;
+  bool symmetric_tangent() const override;
+  void set_load_scale(double s) override { load_scale_ = s; }
+  bool planar() const override { return planar_; }
+
+  const SpringSet& springs() const { return springs_; }
+  const std::optional<CorrectiveSet>& corrective() const { return corrective_; }
+  CorrectiveSet* corrective_mutable() { return corrective_ ? &*corrective_ : nullptr; }
+  /// Spring forces only (= -energy_gradient) and corrective forces only, flat 3N.
+  Eigen::VectorXd spring_forces(const Eigen::VectorXd& x) const;
+  Eigen::VectorXd corrective_forces(const Eigen::VectorXd& x) const;
+
+ private:
+  SparseMatrix assemble(const Eigen::VectorXd& x, bool with_corrective) const;
+  void check(const Eigen::VectorXd& x) const;
+
+  Eigen::VectorXd rest_, masses_;
+  SpringSet springs_;
+  std::optional<CorrectiveSet> corrective_;
+  bool planar_ = false;
+  double load_scale_ = 1.0;
+  // node -> incident springs (CSR, fixed order) with sign +1 for q, -1 for p
+  std::vector<int> sp_ptr_, sp_idx_;
+  // node -> (element, corner) pairs (CSR, fixed order)
+  std::vector<int> co_ptr_, co_idx_;
+};
+
+enum class ModelKind { baudet, vangelder };
+ModelKind parse_model_kind(const std::string& name);  ///< "baudet" | "vangelder"
+
+struct ModelOptions {
+  ModelKind kind = ModelKind::baudet;
+  CorrectiveRule rule = CorrectiveRule::deformation;  ///< Baudet only
+  int tets_per_brick = 6;                             ///< Van Gelder 3D only: 5 or 6
+  NegativeStiffness negative_stiffness = NegativeStiffness::reject;
+};
+
+/// Lumped masses rho V0 / 8 per brick corner, summed (model.md section 4).
+Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho);
+
+/// 3D model on a brick mesh. Throws InputError for bad material (E, nu, rho) or bricks.
+std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
+                                            const mesh::Material& material,
+                                            const ModelOptions& opt = {});
+/// 2D Baudet model on rectangles (z = 0, planar).
+std::unique_ptr<MassSpringModel> make_baudet_model_2d(const RectMesh& mesh,
+                                                      const mesh::Material& material,
+                                                      CorrectiveRule rule);
+/// 2D Van Gelder model on triangles (z = 0, planar); masses rho |T| / 3 per vertex.
+std::unique_ptr<MassSpringModel> make_vangelder_model_2d(const Eigen::MatrixX2d& nodes,
+                                                         const Eigen::MatrixX3i& triangles,
+                                                         const mesh::Material& material);
+
+}  // namespace mssfem::mss

@@ -1,0 +1,53 @@
+#pragma once
+// Dirichlet elimination (free/fixed DOF maps) and the sparse linear solves shared by the static
+// and implicit dynamic solvers.
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mssfem/mss/static_solver.hpp"
+
+namespace mssfem::mss {
+
+/// Splits n DOFs into free and fixed ones (fixed sorted as given).
+class ReducedSystem {
+ public:
+  ReducedSystem(int n, std::vector<int> fixed);
+  int num_free() const { return static_cast<int>(free_.size()); }
+  const std::vector<int>& free_dofs() const { return free_; }
+  const std::vector<int>& fixed_dofs() const { return fixed_; }
+  Eigen::VectorXd gather(const Eigen::VectorXd& v) const;        ///< free entries
+  Eigen::VectorXd gather_fixed(const Eigen::VectorXd& v) const;  ///< fixed entries
+  Eigen::VectorXd scatter(const Eigen::VectorXd& vf) const;      ///< free -> full, 0 elsewhere
+  SparseMatrix extract_ff(const SparseMatrix& K) const;          ///< K[free, free]
+  SparseMatrix extract_fd(const SparseMatrix& K) const;          ///< K[free, fixed]
+
+ private:
+  int n_;
+  std::vector<int> fixed_, free_, map_;  // map_: dof -> free index or -(fixed index) - 1
+};
+
+/// Factor-then-solve wrapper: CHOLMOD supernodal / UMFPACK with the pattern analysed once, CG /
+/// BiCGSTAB, or a dense truncated pseudo-inverse (minimum-norm steps for singular systems).
+class LinearSolve {
+ public:
+  LinearSolve(LinearSolver kind, const StaticOptions& opt, bool pseudo_inverse);
+  ~LinearSolve();
+  LinearSolve(const LinearSolve&) = delete;
+  LinearSolve& operator=(const LinearSolve&) = delete;
+  /// `where` names the step/iteration in error messages.
+  void factor(const SparseMatrix& A, const std::string& where);
+  Eigen::VectorXd solve(const Eigen::VectorXd& b, const std::string& where);
+  std::string name() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// True if |A - A^T|_max <= rel |A|_max.
+bool numerically_symmetric(const SparseMatrix& A, double rel = 1e-12);
+
+}  // namespace mssfem::mss

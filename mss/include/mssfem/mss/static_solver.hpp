@@ -1,0 +1,67 @@
+#pragma once
+// Quasi-static equilibrium forces(x) + lambda f_ext = 0 by Newton-Raphson with load stepping and
+// a backtracking line search on the residual norm; Dirichlet DOFs eliminated and ramped with the
+// load. Sparse solves: CHOLMOD supernodal for a symmetric reduced tangent, UMFPACK otherwise
+// (pattern analysed once, refactored per iteration), or CG / BiCGSTAB for large meshes.
+#include <Eigen/Core>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/force_model.hpp"
+
+namespace mssfem::mss {
+
+enum class LinearSolver {
+  automatic,  ///< CHOLMOD if the reduced tangent is symmetric (relative 1e-12), else UMFPACK
+  cholmod,    ///< Eigen::CholmodSupernodalLLT (falls back to UMFPACK if not positive definite)
+  umfpack,    ///< Eigen::UmfPackLU
+  iterative   ///< CG + IncompleteCholesky (symmetric) or BiCGSTAB + IncompleteLUT
+};
+LinearSolver parse_linear_solver(const std::string& name);
+
+/// What to do with a singular reduced rest tangent (zero-energy modes, model.md section 5).
+enum class SingularPolicy {
+  minimum_norm,  ///< dense pseudo-inverse Newton steps if the load is orthogonal to the modes
+  fail           ///< throw SolverError naming the mode count
+};
+
+struct StaticOptions {
+  int load_steps = 1;
+  int max_iterations = 50;  ///< per load step
+  double rtol = 1e-10;      ///< converged when |r| <= rtol |load| (+ atol)
+  double atol = 0;          ///< absolute floor, N
+  LinearSolver linear = LinearSolver::automatic;
+  double iterative_tol = 1e-12;
+  int iterative_max_iterations = 20000;
+  SingularPolicy singular = SingularPolicy::minimum_norm;
+  int max_dense_dofs = 3000;       ///< zero-mode detection / pseudo-inverse limit
+  int line_search_max = 12;        ///< halvings
+  double divergence_factor = 1e6;  ///< |r| above this times the step's reference: diverged
+  int max_stagnant = 4;            ///< consecutive line-search failures: stagnation
+};
+
+struct StaticResult {
+  Eigen::VectorXd x;                           ///< final positions, flat 3N
+  Eigen::MatrixX3d displacements;              ///< #N by 3, metres
+  Eigen::VectorXd reactions;                   ///< forces(x) + f_ext at every DOF (0 at free DOFs)
+  std::vector<int> iterations;                 ///< Newton iterations per load step
+  std::vector<std::vector<double>> residuals;  ///< |r| history per load step (before each step)
+  int zero_energy_modes = 0;                   ///< counted when the reduced system is small enough
+  bool singular = false;                       ///< solved by minimum-norm steps
+  std::string linear_solver;  ///< "cholmod" | "umfpack" | "cg" | "bicgstab" | "pinv"
+};
+
+/// Equilibrium of `model` under f_ext (flat 3N, N) and prescribed displacements (dof -> metres).
+/// Planar models add their z DOFs as fixed. Throws SolverError naming the load step and the cause
+/// (NaN/Inf, divergence, stagnation, no convergence, singular tangent).
+StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
+                          const std::map<int, double>& dirichlet, const StaticOptions& opt = {});
+
+/// Builds the model of the problem (mesh, material, consistent nodal loads, Dirichlet sets) and
+/// solves it. Throws InputError for invalid input (before any solve).
+StaticResult solve_static(const mesh::Problem& problem, const ModelOptions& model = {},
+                          const StaticOptions& opt = {});
+
+}  // namespace mssfem::mss

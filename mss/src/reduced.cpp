@@ -1,0 +1,242 @@
+// Dirichlet elimination and linear solves (CHOLMOD, UMFPACK, CG/BiCGSTAB, dense pseudo-inverse).
+#include "mssfem/mss/reduced.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SVD>
+#include <Eigen/UmfPackSupport>
+#include <algorithm>
+#include <cmath>
+
+#include "mssfem/mesh/error.hpp"
+
+namespace mssfem::mss {
+
+ReducedSystem::ReducedSystem(int n, std::vector<int> fixed) : n_(n), fixed_(std::move(fixed)) {
+  map_.assign(static_cast<size_t>(n), 0);
+  for (size_t i = 0; i < fixed_.size(); ++i)
+    map_[static_cast<size_t>(fixed_[i])] = -static_cast<int>(i) - 1;
+  for (int d = 0; d < n; ++d)
+    if (map_[static_cast<size_t>(d)] == 0) {
+      map_[static_cast<size_t>(d)] = static_cast<int>(free_.size());
+      free_.push_back(d);
+    }
+}
+
+Eigen::VectorXd ReducedSystem::gather(const Eigen::VectorXd& v) const {
+  Eigen::VectorXd r(num_free());
+  for (size_t i = 0; i < free_.size(); ++i) r(static_cast<Eigen::Index>(i)) = v(free_[i]);
+  return r;
+}
+
+Eigen::VectorXd ReducedSystem::gather_fixed(const Eigen::VectorXd& v) const {
+  Eigen::VectorXd r(static_cast<Eigen::Index>(fixed_.size()));
+  for (size_t i = 0; i < fixed_.size(); ++i) r(static_cast<Eigen::Index>(i)) = v(fixed_[i]);
+  return r;
+}
+
+Eigen::VectorXd ReducedSystem::scatter(const Eigen::VectorXd& vf) const {
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(n_);
+  for (size_t i = 0; i < free_.size(); ++i) v(free_[i]) = vf(static_cast<Eigen::Index>(i));
+  return v;
+}
+
+SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<size_t>(K.nonZeros()));
+  for (int c = 0; c < K.outerSize(); ++c) {
+    const int fc = map_[static_cast<size_t>(c)];
+    if (fc < 0) continue;
+    for (SparseMatrix::InnerIterator it(K, c); it; ++it) {
+      const int fr = map_[static_cast<size_t>(it.row())];
+      if (fr >= 0) t.emplace_back(fr, fc, it.value());
+    }
+  }
+  SparseMatrix A(num_free(), num_free());
+  A.setFromTriplets(t.begin(), t.end());
+  return A;
+}
+
+SparseMatrix ReducedSystem::extract_fd(const SparseMatrix& K) const {
+  std::vector<Eigen::Triplet<double>> t;
+  for (int c = 0; c < K.outerSize(); ++c) {
+    const int dc = map_[static_cast<size_t>(c)];
+    if (dc >= 0) continue;
+    for (SparseMatrix::InnerIterator it(K, c); it; ++it) {
+      const int fr = map_[static_cast<size_t>(it.row())];
+      if (fr >= 0) t.emplace_back(fr, -dc - 1, it.value());
+    }
+  }
+  SparseMatrix A(num_free(), static_cast<Eigen::Index>(fixed_.size()));
+  A.setFromTriplets(t.begin(), t.end());
+  return A;
+}
+
+bool numerically_symmetric(const SparseMatrix& A, double rel) {
+  const SparseMatrix At = A.transpose();
+  const SparseMatrix D = A - At;
+  double amax = 0, dmax = 0;
+  for (int c = 0; c < A.outerSize(); ++c)
+    for (SparseMatrix::InnerIterator it(A, c); it; ++it)
+      amax = std::max(amax, std::abs(it.value()));
+  for (int c = 0; c < D.outerSize(); ++c)
+    for (SparseMatrix::InnerIterator it(D, c); it; ++it)
+      dmax = std::max(dmax, std::abs(it.value()));
+  return dmax <= rel * amax;
+}
+
+struct LinearSolve::Impl {
+  LinearSolver requested;
+  StaticOptions opt;
+  bool pinv = false;
+  enum Kind { none, cholmod, umfpack, cg, bicgstab, dense } kind = none;
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> chol;
+  Eigen::UmfPackLU<SparseMatrix> lu;
+  Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper,
+                           Eigen::IncompleteCholesky<double>>
+      cgs;
+  Eigen::BiCGSTAB<SparseMatrix, Eigen::IncompleteLUT<double>> bicg;
+  Eigen::MatrixXd pinv_matrix;
+  SparseMatrix A;
+  bool chol_analysed = false, lu_analysed = false;
+};
+
+LinearSolve::LinearSolve(LinearSolver kind, const StaticOptions& opt, bool pseudo_inverse)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->requested = kind;
+  impl_->opt = opt;
+  impl_->pinv = pseudo_inverse;
+}
+LinearSolve::~LinearSolve() = default;
+
+std::string LinearSolve::name() const {
+  switch (impl_->kind) {
+    case Impl::cholmod:
+      return "cholmod";
+    case Impl::umfpack:
+      return "umfpack";
+    case Impl::cg:
+      return "cg";
+    case Impl::bicgstab:
+      return "bicgstab";
+    case Impl::dense:
+      return "pinv";
+    case Impl::none:
+      break;
+  }
+  return "none";
+}
+
+void LinearSolve::factor(const SparseMatrix& A, const std::string& where) {
+  Impl& m = *impl_;
+  m.A = A;
+  if (m.pinv) {
+    m.kind = Impl::dense;
+    Eigen::BDCSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(A),
+                                       Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd& s = svd.singularValues();
+    Eigen::VectorXd inv = Eigen::VectorXd::Zero(s.size());
+    for (Eigen::Index i = 0; i < s.size(); ++i)
+      if (s(i) > 1e-9 * s(0)) inv(i) = 1 / s(i);  // truncated: minimum-norm step
+    m.pinv_matrix = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+    return;
+  }
+  const bool sym = numerically_symmetric(A);
+  const auto use_lu = [&] {
+    if (!m.lu_analysed) {
+      m.lu.analyzePattern(A);
+      m.lu_analysed = true;
+    }
+    m.lu.factorize(A);
+    if (m.lu.info() != Eigen::Success) {
+      throw SolverError("solve_static: " + where +
+                        ": UMFPACK could not factor the reduced tangent (singular matrix)");
+    }
+    m.kind = Impl::umfpack;
+  };
+  switch (m.requested) {
+    case LinearSolver::iterative:
+      if (sym) {
+        m.cgs.setTolerance(m.opt.iterative_tol);
+        m.cgs.setMaxIterations(m.opt.iterative_max_iterations);
+        m.cgs.compute(A);
+        m.kind = Impl::cg;
+      } else {
+        m.bicg.setTolerance(m.opt.iterative_tol);
+        m.bicg.setMaxIterations(m.opt.iterative_max_iterations);
+        m.bicg.compute(A);
+        m.kind = Impl::bicgstab;
+      }
+      if ((m.kind == Impl::cg ? m.cgs.info() : m.bicg.info()) != Eigen::Success) {
+        throw SolverError("solve_static: " + where + ": incomplete factorization failed");
+      }
+      return;
+    case LinearSolver::umfpack:
+      use_lu();
+      return;
+    case LinearSolver::automatic:
+    case LinearSolver::cholmod:
+      if (!sym && m.requested == LinearSolver::automatic) {
+        use_lu();
+        return;
+      }
+      if (!sym) {
+        throw SolverError("solve_static: " + where +
+                          ": CHOLMOD requested but the reduced tangent is not symmetric (use "
+                          "umfpack or automatic)");
+      }
+      if (!m.chol_analysed) {
+        m.chol.analyzePattern(A);
+        m.chol_analysed = true;
+      }
+      m.chol.factorize(A);
+      if (m.chol.info() == Eigen::Success) {
+        m.kind = Impl::cholmod;
+      } else {
+        use_lu();  // not positive definite (e.g. compression): unsymmetric-capable LU
+      }
+      return;
+  }
+}
+
+Eigen::VectorXd LinearSolve::solve(const Eigen::VectorXd& b, const std::string& where) {
+  Impl& m = *impl_;
+  Eigen::VectorXd x;
+  switch (m.kind) {
+    case Impl::dense:
+      return m.pinv_matrix * b;
+    case Impl::cholmod:
+      x = m.chol.solve(b);
+      break;
+    case Impl::umfpack:
+      x = m.lu.solve(b);
+      break;
+    case Impl::cg:
+      x = m.cgs.solve(b);
+      if (m.cgs.info() != Eigen::Success)
+        throw SolverError("solve_static: " + where + ": CG did not converge in " +
+                          std::to_string(m.cgs.iterations()) + " iterations");
+      break;
+    case Impl::bicgstab:
+      x = m.bicg.solve(b);
+      if (m.bicg.info() != Eigen::Success)
+        throw SolverError("solve_static: " + where + ": BiCGSTAB did not converge in " +
+                          std::to_string(m.bicg.iterations()) + " iterations");
+      break;
+    case Impl::none:
+      throw SolverError("solve_static: solve before factor");
+  }
+  const double bn = b.norm();
+  const double rel = bn > 0 ? (m.A * x - b).norm() / bn : 0.0;
+  if (!x.allFinite() || rel > 1e-6) {
+    throw SolverError("solve_static: " + where +
+                      ": the reduced tangent is singular or ill-conditioned (relative linear "
+                      "residual " +
+                      std::to_string(rel) +
+                      "); the mesh may have zero-energy "
+                      "modes (model.md section 5)");
+  }
+  return x;
+}
+
+}  // namespace mssfem::mss

@@ -1,0 +1,224 @@
+// Newton-Raphson with load stepping, line search and Dirichlet elimination (issue 3).
+#include "mssfem/mss/static_solver.hpp"
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mss/modes.hpp"
+#include "mssfem/mss/reduced.hpp"
+
+namespace mssfem::mss {
+
+LinearSolver parse_linear_solver(const std::string& name) {
+  if (name == "automatic" || name == "auto") return LinearSolver::automatic;
+  if (name == "cholmod") return LinearSolver::cholmod;
+  if (name == "umfpack") return LinearSolver::umfpack;
+  if (name == "iterative") return LinearSolver::iterative;
+  throw InputError("linear solver '" + name +
+                   "' is unknown; expected automatic, cholmod, umfpack or iterative");
+}
+
+namespace {
+
+std::string where(int step, int steps, int it) {
+  std::ostringstream os;
+  os << "load step " << step << "/" << steps << ", iteration " << it;
+  return os.str();
+}
+
+double safe_norm(ForceModel& model, const ReducedSystem& rs, const Eigen::VectorXd& x,
+                 const Eigen::VectorXd& f) {
+  try {
+    const Eigen::VectorXd r = rs.gather(model.forces(x) + f);
+    const double n = r.norm();
+    return std::isfinite(n) ? n : std::numeric_limits<double>::infinity();
+  } catch (const SolverError&) {
+    return std::numeric_limits<double>::infinity();
+  }
+}
+
+}  // namespace
+
+StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
+                          const std::map<int, double>& dirichlet_in, const StaticOptions& opt) {
+  const int n = model.num_dofs();
+  if (f_ext.size() != n) {
+    throw InputError("solve_static: load vector has " + std::to_string(f_ext.size()) +
+                     " entries, expected " + std::to_string(n));
+  }
+  if (opt.load_steps < 1 || opt.max_iterations < 1 || !(opt.rtol > 0)) {
+    throw InputError("solve_static: load_steps and max_iterations must be >= 1 and rtol > 0");
+  }
+  if (!f_ext.allFinite()) throw InputError("solve_static: load vector is not finite");
+  std::map<int, double> dirichlet = dirichlet_in;
+  if (model.planar())
+    for (int i = 0; i < model.num_nodes(); ++i) dirichlet.emplace(3 * i + 2, 0.0);
+  std::vector<int> fixed;
+  Eigen::VectorXd uD(static_cast<Eigen::Index>(dirichlet.size()));
+  for (const auto& [dof, val] : dirichlet) {
+    if (dof < 0 || dof >= n)
+      throw InputError("solve_static: Dirichlet dof " + std::to_string(dof) + " out of range");
+    if (!std::isfinite(val))
+      throw InputError("solve_static: Dirichlet value at dof " + std::to_string(dof) +
+                       " is not finite");
+    uD(static_cast<Eigen::Index>(fixed.size())) = val;
+    fixed.push_back(dof);
+  }
+  ReducedSystem rs(n, fixed);
+  StaticResult res;
+  Eigen::VectorXd x = model.rest_positions();
+
+  // Zero-energy modes of the reduced rest tangent (model.md section 5).
+  bool use_pinv = false;
+  if (rs.num_free() > 0 && rs.num_free() <= opt.max_dense_dofs) {
+    model.set_load_scale(0.0);
+    const ZeroModeReport rep = count_zero_energy_modes(model, fixed, &x, 1e-9, opt.max_dense_dofs);
+    res.zero_energy_modes = rep.zero_energy_modes;
+    if (rep.nullity > 0) {
+      std::ostringstream os;
+      os << "solve_static: the reduced rest stiffness is singular: " << rep.zero_energy_modes
+         << " zero-energy (twist) mode(s) and " << rep.rigid_modes
+         << " rigid-body mode(s) not removed by the Dirichlet set";
+      if (opt.singular == SingularPolicy::fail) throw SolverError(os.str());
+      // Solvable only if the load (with the prescribed-displacement coupling) is orthogonal to
+      // the left null space.
+      const SparseMatrix K0 = model.tangent(x);
+      Eigen::VectorXd b = rs.gather(f_ext);
+      if (uD.size() > 0) b -= rs.extract_fd(K0) * uD;
+      const double along = (rep.left_null.transpose() * b).norm();
+      if (along > 1e-8 * std::max(b.norm(), 1e-300)) {
+        os << "; the load is not orthogonal to them (component " << along << " of " << b.norm()
+           << "), so no equilibrium exists: constrain the mechanism";
+        throw SolverError(os.str());
+      }
+      use_pinv = true;
+      res.singular = true;
+    }
+  }
+
+  std::unique_ptr<LinearSolve> lin;
+  if (use_pinv) {
+    lin = std::make_unique<LinearSolve>(LinearSolver::automatic, opt, true);
+  } else {
+    lin = std::make_unique<LinearSolve>(opt.linear, opt, false);
+  }
+  const int steps = opt.load_steps;
+  double lambda_prev = 0;
+  for (int s = 1; s <= steps; ++s) {
+    const double lambda = static_cast<double>(s) / steps;
+    model.set_load_scale(lambda);
+    const Eigen::VectorXd f = lambda * f_ext;
+    std::vector<double> hist;
+    int it = 0, stagnant = 0;
+    double r_first = -1;
+    // Predictor with the prescribed-displacement increment: K_ff dx_f = r_f - K_fD du_D.
+    const Eigen::VectorXd dD = (lambda - lambda_prev) * uD;
+    if (dD.size() > 0 && dD.cwiseAbs().maxCoeff() > 0) {
+      const SparseMatrix K = model.tangent(x);
+      Eigen::VectorXd b = rs.gather(model.forces(x) + f) - rs.extract_fd(K) * dD;
+      lin->factor(rs.extract_ff(K), where(s, steps, it));
+      const Eigen::VectorXd dx = lin->solve(b, where(s, steps, it));
+      x += rs.scatter(dx);
+      for (size_t i = 0; i < fixed.size(); ++i) x(fixed[i]) += dD(static_cast<Eigen::Index>(i));
+      ++it;
+    }
+    for (;; ++it) {
+      Eigen::VectorXd R;
+      try {
+        R = model.forces(x) + f;
+      } catch (const SolverError& e) {
+        throw SolverError("solve_static: " + where(s, steps, it) + ": " + e.what());
+      }
+      const Eigen::VectorXd r = rs.gather(R);
+      const double rn = r.norm();
+      if (!std::isfinite(rn)) {
+        throw SolverError("solve_static: " + where(s, steps, it) +
+                          ": the residual is NaN or Inf (diverged)");
+      }
+      const double ref = f.norm() + rs.gather_fixed(R).norm();
+      hist.push_back(rn);
+      if (r_first < 0) r_first = std::max(rn, ref);
+      if (rn <= opt.rtol * ref + opt.atol) break;
+      if (rn > opt.divergence_factor * std::max(r_first, 1e-300)) {
+        throw SolverError("solve_static: " + where(s, steps, it) + ": diverged (residual " +
+                          std::to_string(rn) + " N grew above " +
+                          std::to_string(opt.divergence_factor) + " times its initial value)");
+      }
+      if (it >= opt.max_iterations) {
+        std::ostringstream os;
+        os << "solve_static: load step " << s << "/" << steps << ": no convergence in "
+           << opt.max_iterations << " iterations (residual " << rn << " N, tolerance "
+           << opt.rtol * ref + opt.atol << " N); try more load steps";
+        throw SolverError(os.str());
+      }
+      const SparseMatrix K = model.tangent(x);
+      lin->factor(rs.extract_ff(K), where(s, steps, it));
+      const Eigen::VectorXd dx = rs.scatter(lin->solve(r, where(s, steps, it)));
+      if (!dx.allFinite()) {
+        throw SolverError("solve_static: " + where(s, steps, it) +
+                          ": the Newton step is NaN or Inf (singular tangent)");
+      }
+      // Backtracking line search on |r|.
+      double alpha = 1, best = std::numeric_limits<double>::infinity(), best_alpha = 0;
+      bool ok = false;
+      for (int k = 0; k <= opt.line_search_max; ++k, alpha *= 0.5) {
+        const double rt = safe_norm(model, rs, x + alpha * dx, f);
+        if (rt < best) {
+          best = rt;
+          best_alpha = alpha;
+        }
+        if (rt <= (1 - 1e-4 * alpha) * rn) {
+          ok = true;
+          break;
+        }
+      }
+      if (!ok) {
+        if (++stagnant > opt.max_stagnant || !std::isfinite(best)) {
+          throw SolverError("solve_static: " + where(s, steps, it) +
+                            ": stagnated (the line search found no decrease of the residual " +
+                            std::to_string(rn) + " N in " + std::to_string(stagnant) +
+                            " consecutive iterations)");
+        }
+        alpha = best_alpha;
+      } else {
+        stagnant = 0;
+      }
+      x += alpha * dx;
+    }
+    res.iterations.push_back(it);
+    res.residuals.push_back(std::move(hist));
+    lambda_prev = lambda;
+  }
+  res.linear_solver = lin->name();
+  res.x = x;
+  res.displacements = unflatten(x - model.rest_positions());
+  Eigen::VectorXd R = model.forces(x) + f_ext;
+  res.reactions = Eigen::VectorXd::Zero(n);
+  for (int d : fixed) res.reactions(d) = R(d);
+  return res;
+}
+
+StaticResult solve_static(const mesh::Problem& problem, const ModelOptions& mopt,
+                          const StaticOptions& opt) {
+  mesh::validate(problem);
+  auto model = make_model(problem.mesh, problem.material, mopt);
+  const Eigen::MatrixX3d loads = mesh::consistent_nodal_loads(problem);
+  if (mopt.kind == ModelKind::baudet && mopt.rule == CorrectiveRule::applied) {
+    // `applied`: F_i of each brick is the external load on its +i face corners (exact for the
+    // single-brick tensile test, the paper's convention).
+    CorrectiveSet* cs = model->corrective_mutable();
+    for (int b = 0; b < problem.mesh.num_bricks(); ++b)
+      for (int i = 0; i < 3; ++i) {
+        double F = 0;
+        for (int a = 0; a < 8; ++a)
+          if ((a >> i) & 1) F += loads(problem.mesh.bricks(b, a), i);
+        cs->applied(b, i) = F;
+      }
+  }
+  return solve_static(*model, flatten(loads), mesh::dirichlet_dofs(problem), opt);
+}
+
+}  // namespace mssfem::mss
