@@ -1,0 +1,55 @@
+// Run under `mpirun -np 2`: the distributed solution (p4est partition, Trilinos MPI matrix) must
+// equal the serial one (each rank solves the same problem alone on MPI_COMM_SELF) to 1e-8
+// relative, for the distributed direct (Amesos KLU) and AMG-CG solvers, and every rank must get
+// every sampled value. Exit code 0 on success on all ranks.
+#include <mpi.h>
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "fem_test_util.hpp"
+#include "mssfem/fem_reference/fem_reference.hpp"
+
+namespace fr = mssfem::fem_reference;
+
+int main(int argc, char** argv) {
+  fr::MpiSession mpi(argc, argv);
+  const int rank = fr::mpi_rank(), size = fr::mpi_size();
+  int failures = 0;
+  try {
+    const auto p = fr::testing::cantilever({8, 2, 2});
+    const auto pts = fr::testing::free_nodes(p);
+    fr::FemOptions o;
+    o.degree = 2;
+    o.refinements = 1;
+    o.solver = fr::FemOptions::Solver::Direct;
+    const auto serial = fr::solve_fem(p, o, pts);  // MPI_COMM_SELF on every rank
+
+    o.distributed = true;
+    const auto dist_direct = fr::solve_fem(p, o, pts);
+    o.solver = fr::FemOptions::Solver::AmgCg;
+    o.cg_rtol = 1e-12;
+    const auto dist_amg = fr::solve_fem(p, o, pts, "fem_mpi_cantilever.vtu");
+
+    const double d1 = fr::testing::relative_difference(dist_direct.u_at_points, serial.u_at_points);
+    const double d2 = fr::testing::relative_difference(dist_amg.u_at_points, serial.u_at_points);
+    std::printf(
+        "rank %d/%d: %lld DOFs, serial %s, distributed %s diff %.3e, %s (%d its) diff %.3e\n", rank,
+        size, serial.dofs, serial.solver.c_str(), dist_direct.solver.c_str(), d1,
+        dist_amg.solver.c_str(), dist_amg.iterations, d2);
+    if (!(d1 < 1e-8)) ++failures;
+    if (!(d2 < 1e-8)) ++failures;
+    if (dist_direct.mpi_ranks != size || serial.mpi_ranks != 1) ++failures;
+    if (!(serial.max_abs_u > 0)) ++failures;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rank %d: %s\n", rank, e.what());
+    ++failures;
+  }
+  int total = 0;
+  MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+  if (rank == 0)
+    std::printf("%s (%d failures over %d ranks)\n", total ? "FAILED" : "PASSED", total, size);
+  return total == 0 ? 0 : 1;
+}
