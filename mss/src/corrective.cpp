@@ -1,6 +1,7 @@
 // Corrective forces (model.md section 4; 2D analogue of section 3) and their analytic Jacobian.
 #include "mssfem/mss/corrective.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "mssfem/mesh/error.hpp"

@@ -8,6 +8,10 @@
 
 namespace mssfem::mss {
 
+// Loops shorter than this run serially: forking threads costs more than the work (and spinning
+// OpenMP threads on a loaded machine cost far more).
+constexpr int kMinParallel = 4096;
+
 Eigen::VectorXd flatten(const Eigen::MatrixX3d& m) {
   Eigen::VectorXd v(3 * m.rows());
   for (Eigen::Index i = 0; i < m.rows(); ++i) v.segment<3>(3 * i) = m.row(i).transpose();
@@ -78,7 +82,7 @@ double MassSpringModel::energy(const Eigen::VectorXd& x) const {
   // A fixed-schedule reduction over a fixed thread count is not bitwise reproducible across
   // thread counts; the sum is done sequentially over per-spring terms computed in parallel.
   Eigen::VectorXd w(S);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (S > kMinParallel)
   for (int s = 0; s < S; ++s) {
     const double l =
         (x.segment<3>(3 * springs_.nodes(s, 1)) - x.segment<3>(3 * springs_.nodes(s, 0))).norm();
@@ -93,7 +97,7 @@ Eigen::VectorXd MassSpringModel::spring_forces(const Eigen::VectorXd& x) const {
   check(x);
   const int S = springs_.num_springs(), n = num_nodes();
   Eigen::Matrix<double, 3, Eigen::Dynamic> fq(3, S);  // force on node q of spring s
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (S > kMinParallel)
   for (int s = 0; s < S; ++s) {
     const Eigen::Vector3d d =
         x.segment<3>(3 * springs_.nodes(s, 1)) - x.segment<3>(3 * springs_.nodes(s, 0));
@@ -103,7 +107,7 @@ Eigen::VectorXd MassSpringModel::spring_forces(const Eigen::VectorXd& x) const {
                       : Eigen::Vector3d::Zero();
   }
   Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kMinParallel)
   for (int i = 0; i < n; ++i) {
     Eigen::Vector3d acc = Eigen::Vector3d::Zero();
     for (int t = sp_ptr_[i]; t < sp_ptr_[i + 1]; ++t) {
@@ -123,10 +127,10 @@ Eigen::VectorXd MassSpringModel::corrective_forces(const Eigen::VectorXd& x) con
   const CorrectiveSet& cs = *corrective_;
   const int ne = cs.num_elements();
   std::vector<Eigen::Matrix<double, 3, 8>> buf(static_cast<size_t>(ne));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ne > kMinParallel / 8)
   for (int e = 0; e < ne; ++e)
     buf[static_cast<size_t>(e)] = element_corrective_forces(cs, e, x, load_scale_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kMinParallel)
   for (int i = 0; i < n; ++i) {
     Eigen::Vector3d acc = Eigen::Vector3d::Zero();
     for (int t = co_ptr_[i]; t < co_ptr_[i + 1]; ++t)
@@ -150,7 +154,7 @@ SparseMatrix MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corre
   check(x);
   const int S = springs_.num_springs(), n = num_nodes();
   std::vector<Eigen::Matrix3d> blocks(static_cast<size_t>(S));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (S > kMinParallel)
   for (int s = 0; s < S; ++s) {
     const Eigen::Vector3d d =
         x.segment<3>(3 * springs_.nodes(s, 1)) - x.segment<3>(3 * springs_.nodes(s, 0));
@@ -182,7 +186,7 @@ SparseMatrix MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corre
     const CorrectiveSet& cs = *corrective_;
     const int ne = cs.num_elements(), nc = cs.num_corners();
     std::vector<Eigen::Matrix<double, 24, 24>> jac(static_cast<size_t>(ne));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ne > kMinParallel / 8)
     for (int e = 0; e < ne; ++e)
       jac[static_cast<size_t>(e)] = element_corrective_jacobian(cs, e, x, load_scale_);
     for (int e = 0; e < ne; ++e)

@@ -1,6 +1,7 @@
 // Zero-energy mode counting by dense SVD of the reduced tangent (model.md section 5).
 #include "mssfem/mss/modes.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
 

@@ -106,6 +106,7 @@ LinearSolve::LinearSolve(LinearSolver kind, const StaticOptions& opt, bool pseud
   impl_->requested = kind;
   impl_->opt = opt;
   impl_->pinv = pseudo_inverse;
+  impl_->chol.cholmod().print = 0;  // indefinite tangents fall back to UMFPACK silently
 }
 LinearSolve::~LinearSolve() = default;
 
@@ -127,9 +128,13 @@ std::string LinearSolve::name() const {
   return "none";
 }
 
-void LinearSolve::factor(const SparseMatrix& A, const std::string& where) {
+void LinearSolve::factor(const SparseMatrix& A_in, const std::string& where) {
   Impl& m = *impl_;
-  m.A = A;
+  // UmfPackLU keeps a reference to the factored matrix (its solve refines with A): factor the
+  // stored copy, which lives until the next factor().
+  m.A = A_in;
+  m.A.makeCompressed();
+  const SparseMatrix& A = m.A;
   if (m.pinv) {
     m.kind = Impl::dense;
     Eigen::BDCSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(A),

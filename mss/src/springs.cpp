@@ -2,6 +2,7 @@
 // triangles (eq. 1) and tetrahedra (model.md sections 2-5).
 #include "mssfem/mss/springs.hpp"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -186,7 +187,7 @@ SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu, Negativ
          << " m for this cross-section (model.md section 5: 1x1xa needs a < 1.38 / 1.54 / 1.65 "
             "at nu = 0.1 / 0.3 / 0.45)";
       if (policy == NegativeStiffness::reject) throw InputError(os.str());
-      std::cerr << "warning: " << os.str() << "\n";
+      if (policy == NegativeStiffness::warn) std::cerr << "warning: " << os.str() << "\n";
     }
     for (int e = 0; e < 12; ++e) {
       const int axis = e / 4;
@@ -224,7 +225,7 @@ SpringSet baudet_springs_2d(const RectMesh& mesh, double E, double nu, NegativeS
          << " m, nu = " << nu << ") has a non-positive eq. (3) edge stiffness (k_x = " << kx
          << ", k_y = " << ky << " N/m); needs i^2 < (3 nu + 2) j^2 for both sizes";
       if (policy == NegativeStiffness::reject) throw InputError(os.str());
-      std::cerr << "warning: " << os.str() << "\n";
+      if (policy == NegativeStiffness::warn) std::cerr << "warning: " << os.str() << "\n";
     }
     const auto& n = mesh.cells;
     acc.add(n(c, 0), n(c, 1), kx, l0);
@@ -283,7 +284,14 @@ SpringSet vangelder_springs_3d(const mesh::HexMesh& mesh, double E, double nu, i
 
 SpringSet vangelder_springs_2d(const Eigen::MatrixX2d& nodes, const Eigen::MatrixX3i& triangles,
                                double E, double nu) {
-  validate_elastic(E, nu, "vangelder_springs_2d");
+  // Eq. (1) stays finite for |nu| < 1; nu = 0.5 is a Table 1 point of the spring network (the
+  // continuum limit of section 1 does not apply to it), so (-1, 0.5] is accepted here.
+  if (!std::isfinite(E) || !(E > 0))
+    throw InputError("vangelder_springs_2d: Young's modulus E = " + std::to_string(E) +
+                     " Pa; must be > 0");
+  if (!std::isfinite(nu) || !(nu > -1.0) || !(nu <= 0.5))
+    throw InputError("vangelder_springs_2d: Poisson's ratio nu = " + std::to_string(nu) +
+                     "; must satisfy -1 < nu <= 0.5");
   SpringAccumulator acc;
   for (Eigen::Index t = 0; t < triangles.rows(); ++t) {
     std::array<Eigen::Vector2d, 3> x;

@@ -1,6 +1,7 @@
 // Newton-Raphson with load stepping, line search and Dirichlet elimination (issue 3).
 #include "mssfem/mss/static_solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -176,6 +177,19 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         }
       }
       if (!ok) {
+        // At the round-off floor of the force evaluation (k (l - L0) cancels to ~eps k |x|),
+        // no decrease is possible: accept as converged.
+        double kmax = 0;
+        for (int c = 0; c < K.outerSize(); ++c)
+          for (SparseMatrix::InnerIterator kt(K, c); kt; ++kt)
+            kmax = std::max(kmax, std::abs(kt.value()));
+        const double floor = 1e3 * std::numeric_limits<double>::epsilon() * kmax *
+                             std::max(1.0, x.cwiseAbs().maxCoeff()) *
+                             std::sqrt(1.0 * rs.num_free());
+        if (rn <= floor) {
+          res.converged_at_roundoff = true;
+          break;
+        }
         if (++stagnant > opt.max_stagnant || !std::isfinite(best)) {
           throw SolverError("solve_static: " + where(s, steps, it) +
                             ": stagnated (the line search found no decrease of the residual " +

@@ -49,7 +49,9 @@ BrickStiffness baudet_brick_stiffness(const Eigen::Vector3d& L, double E, double
 double baudet_max_edge_length(double j, double k, double nu);
 
 /// What to do when eq. (10) gives an edge stiffness <= 0 (model.md section 5).
-enum class NegativeStiffness { reject, warn };
+/// `allow` builds silently (e.g. nu < -1/4 for a cube, whose edge springs are then negative but
+/// whose infinitesimal E, nu, K stay exact).
+enum class NegativeStiffness { reject, warn, allow };
 
 /// Baudet M2 springs (12 edges + 4 inner diagonals per brick), shared springs merged with summed
 /// stiffness in order of first appearance (brick by brick). A brick whose eq. (10) edge

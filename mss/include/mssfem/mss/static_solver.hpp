@@ -50,6 +50,7 @@ struct StaticResult {
   std::vector<std::vector<double>> residuals;  ///< |r| history per load step (before each step)
   int zero_energy_modes = 0;                   ///< counted when the reduced system is small enough
   bool singular = false;                       ///< solved by minimum-norm steps
+  bool converged_at_roundoff = false;          ///< stopped at the round-off floor above rtol
   std::string linear_solver;  ///< "cholmod" | "umfpack" | "cg" | "bicgstab" | "pinv"
 };
 

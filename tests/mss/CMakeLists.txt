@@ -1,0 +1,3 @@
+mssfem_add_test(mss_testvectors SOURCES test_testvectors.cpp
+                LIBS mssfem::mss nlohmann_json::nlohmann_json LABELS unit)
+mssfem_add_test(mss_elasticity SOURCES test_elasticity.cpp LIBS mssfem::mss LABELS unit)
