@@ -41,7 +41,7 @@ std::string CsvTable::str() const {
             using T = std::decay_t<decltype(v)>;
             if constexpr (std::is_same_v<T, double>) {
               char buf[64];
-              const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17);
+              const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip
               out << std::string(buf, r.ptr);
             } else {
               out << v;

@@ -8,7 +8,7 @@
 
 namespace mssfem::experiments {
 
-/// A CSV table with a fixed header; numbers are written with 17 significant digits so that a
+/// A CSV table with a fixed header; numbers are written in their shortest round-trip form so that a
 /// rerun with the same inputs gives a byte-identical file.
 class CsvTable {
  public:

@@ -1,0 +1,30 @@
+# Study drivers: a library (so tests can run studies at small resolutions) and the `mssfem` tool.
+set(_git_cpp ${CMAKE_CURRENT_BINARY_DIR}/git_version.cpp)
+add_custom_target(mssfem_git_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${_git_cpp} -P ${PROJECT_SOURCE_DIR}/cmake/GitVersion.cmake
+  BYPRODUCTS ${_git_cpp}
+  COMMENT "Recording the git commit")
+
+add_library(mssfem_experiments
+  src/element_studies.cpp
+  src/error_metrics.cpp
+  src/parameters.cpp
+  src/progress.cpp
+  src/results.cpp
+  src/runtime_info.cpp
+  src/specs.cpp
+  src/structural.cpp
+  ${_git_cpp})
+add_library(mssfem::experiments ALIAS mssfem_experiments)
+add_dependencies(mssfem_experiments mssfem_git_version)
+target_include_directories(mssfem_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mssfem_experiments
+  PUBLIC mssfem::mss mssfem::fem_reference mssfem::mesh nlohmann_json::nlohmann_json
+  PRIVATE mssfem::options ${CMAKE_DL_LIBS})
+# parameters.cpp uses deal.II's ParameterHandler (base library only; libraries come through
+# mssfem::fem_reference).
+find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II)
+target_include_directories(mssfem_experiments SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
+
+add_executable(mssfem src/main.cpp)
+target_link_libraries(mssfem PRIVATE mssfem::experiments CLI11::CLI11 mssfem::options)

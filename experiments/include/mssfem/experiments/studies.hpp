@@ -1,0 +1,67 @@
+#pragma once
+// The studies of the paper (section 6, Table 1) and a user's own study from a parameter file.
+// Each writes its CSV/JSON (and per-node CSV/VTU) results into CommonOptions::out.
+#include <nlohmann/json_fwd.hpp>
+
+#include <Eigen/Core>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mssfem/mesh/geometry.hpp"
+#include "mssfem/mesh/problem.hpp"
+
+namespace mssfem::experiments {
+
+/// Options shared by every study; unset values take the study's defaults (issue 5).
+struct CommonOptions {
+  std::string out = "results";
+  std::vector<std::string> models;              ///< baudet, vangelder, fem-q1
+  std::optional<double> E, nu;                  ///< Pa, dimensionless
+  std::vector<std::string> corrective;          ///< rules (model.md section 4)
+  std::vector<mesh::Resolution> resolutions;    ///< structural studies
+  bool quick = false;            ///< reduced parameter sets (tests)
+  bool node_files = true;        ///< per-node CSV and VTU for the structural studies
+  bool large_load = true;        ///< the large-load (nonlinear) variant of structural studies
+  double reference_tolerance = 1e-3;        ///< converged-reference change, fraction of max |u|
+  long long reference_max_dofs = 1500000;   ///< largest reference step attempted
+};
+
+void run_table1(const CommonOptions& o);
+void run_tensile(const CommonOptions& o);
+void run_shear_element(const CommonOptions& o);
+
+/// A structural study: a problem per resolution, compared against one converged reference.
+struct StructuralSpec {
+  std::string name;  ///< output stem, e.g. "shear-beam"
+  /// The problem at one resolution label ("2x2x6" for grids, "h=0.01" for brick sizes).
+  std::function<mesh::Problem(const std::string& resolution)> build;
+  std::vector<std::string> resolutions;  ///< coarsest first: the reference is built on it
+  std::vector<std::string> models = {"baudet", "vangelder", "fem-q1"};
+  std::string corrective = "deformation";
+  double characteristic_length = 1.0;  ///< the height: large-load max |u| = 20 % of it
+  double nu = 0.3, E = 1.0;            ///< recorded
+  std::function<void(nlohmann::json&)> describe;  ///< adds geometry/load inputs to the JSON
+  /// Called after each small-load run (model, resolution name, problem, u, u_ref), e.g. for the
+  /// cantilever's neutral-axis curve; then `finish` once with the output directory.
+  std::function<void(const std::string&, const std::string&, const mesh::Problem&,
+                     const Eigen::MatrixX3d&, const Eigen::MatrixX3d&)>
+      per_run;
+  std::function<void(const std::string& out_dir, nlohmann::json& record)> finish;
+};
+
+StructuralSpec shear_beam_spec(const CommonOptions& o);
+StructuralSpec l_shape_spec(const CommonOptions& o);
+StructuralSpec cantilever_spec(const CommonOptions& o);
+void run_structural(const StructuralSpec& spec, const CommonOptions& o);
+
+/// Runs a user's study from a deal.II parameter file; print_parameters writes the annotated
+/// defaults to stdout instead.
+void run_parameter_file(const std::string& path, const CommonOptions& o);
+void print_default_parameters();
+
+/// Every study above, in order.
+void run_reproduce(const CommonOptions& o);
+
+}  // namespace mssfem::experiments

@@ -1,0 +1,106 @@
+// mssfem: one executable for every study. `mssfem --help` documents all commands and options.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "mssfem/experiments/progress.hpp"
+#include "mssfem/experiments/results.hpp"
+#include "mssfem/experiments/runtime_info.hpp"
+#include "mssfem/experiments/studies.hpp"
+#include "mssfem/mesh/error.hpp"
+
+using namespace mssfem;
+using namespace mssfem::experiments;
+
+namespace {
+
+void add_common(CLI::App* app, CommonOptions& o, std::vector<std::string>& resolutions,
+                bool& no_node_files, bool& no_large, bool& quiet) {
+  app->add_option("--out", o.out, "Output directory")->capture_default_str();
+  app->add_option("--model", o.models, "Models, comma-separated: baudet, vangelder, fem-q1")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"baudet", "vangelder", "fem-q1"}));
+  app->add_option("--E", o.E, "Young's modulus, Pa (> 0)");
+  app->add_option("--nu", o.nu, "Poisson's ratio (-1 < nu < 0.5)");
+  app->add_option("--corrective", o.corrective,
+                  "Corrective-force rules, comma-separated: deformation, trace, applied, none")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"deformation", "trace", "applied", "none"}));
+  app->add_option("--resolutions", resolutions, "Resolutions NXxNYxNZ, comma-separated, coarsest first")
+      ->delimiter(',');
+  app->add_flag("--quick", o.quick, "Reduced parameter sets and resolutions (smoke tests)");
+  app->add_flag("--no-node-files", no_node_files, "Skip per-node CSV/VTU files");
+  app->add_flag("--no-large-load", no_large, "Skip the large-load (nonlinear) variant");
+  app->add_option("--reference-tolerance", o.reference_tolerance,
+                  "Converged-reference tolerance, fraction of max |u|")
+      ->check(CLI::Range(1e-8, 0.5))
+      ->capture_default_str();
+  app->add_flag("--quiet", quiet, "No progress output");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mssfem: calibrated mass-spring systems checked against deal.II finite elements"};
+  app.require_subcommand(1);
+  CommonOptions o;
+  std::vector<std::string> resolutions;
+  bool no_node_files = false, no_large = false, quiet = false, print_parameters = false;
+  std::string prm_file;
+  struct Cmd {
+    const char* name;
+    const char* help;
+  };
+  const Cmd cmds[] = {
+      {"table1", "Van Gelder 2D test (Table 1) beside the Baudet 2D element"},
+      {"tensile", "Single cube and block under force-controlled stretch to 20 % (Fig. 7, 8)"},
+      {"shear-element", "Single cube under imposed affine shear 0.5..10 deg (Fig. 10)"},
+      {"shear-beam", "0.1x0.1x0.3 m beam, base clamped, +x traction on top (Fig. 9)"},
+      {"l-shape", "Extruded L, base clamped, +x traction on top (Fig. 11)"},
+      {"cantilever", "0.4x0.1x0.1 m cantilever under gravity (Fig. 12)"},
+      {"reproduce", "Every study above"},
+  };
+  for (const auto& c : cmds) add_common(app.add_subcommand(c.name, c.help), o, resolutions, no_node_files, no_large, quiet);
+  CLI::App* run = app.add_subcommand("run", "A user's own structural study from a deal.II parameter file");
+  add_common(run, o, resolutions, no_node_files, no_large, quiet);
+  run->add_option("file", prm_file, "Parameter file (.prm)");
+  run->add_flag("--print-parameters", print_parameters, "Print the annotated default parameters and exit");
+  CLI11_PARSE(app, argc, argv);
+
+  set_progress_quiet(quiet);
+  o.node_files = !no_node_files;
+  o.large_load = !no_large;
+  const std::string cmd = app.get_subcommands().front()->get_name();
+  try {
+    for (const auto& r : resolutions) o.resolutions.push_back(mesh::parse_resolution(r));
+    if (o.nu && !(*o.nu > -1.0 && *o.nu < 0.5))
+      throw InputError("--nu " + format_number(*o.nu) + ": must satisfy -1 < nu < 0.5");
+    if (o.E && !(*o.E > 0.0)) throw InputError("--E " + format_number(*o.E) + ": must be > 0 Pa");
+    if (cmd == "run" && print_parameters) {
+      print_default_parameters();
+      return 0;
+    }
+    if (!quiet) std::fprintf(stderr, "mssfem %s (commit %s), BLAS: %s\n", cmd.c_str(), commit_id().c_str(), blas_library().c_str());
+    if (cmd == "table1") run_table1(o);
+    else if (cmd == "tensile") run_tensile(o);
+    else if (cmd == "shear-element") run_shear_element(o);
+    else if (cmd == "shear-beam") run_structural(shear_beam_spec(o), o);
+    else if (cmd == "l-shape") run_structural(l_shape_spec(o), o);
+    else if (cmd == "cantilever") run_structural(cantilever_spec(o), o);
+    else if (cmd == "reproduce") run_reproduce(o);
+    else if (cmd == "run") {
+      if (prm_file.empty()) throw InputError("run: a parameter file is required (see --print-parameters)");
+      run_parameter_file(prm_file, o);
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "mssfem %s: input error: %s\n", cmd.c_str(), e.what());
+    return 2;
+  } catch (const SolverError& e) {
+    std::fprintf(stderr, "mssfem %s: solver error: %s\n", cmd.c_str(), e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mssfem %s: error: %s\n", cmd.c_str(), e.what());
+    return 1;
+  }
+  return 0;
+}

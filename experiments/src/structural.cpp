@@ -1,0 +1,215 @@
+// Structural studies (Fig. 9, 11, 12): per-node displacement error of each model against one
+// converged deal.II reference, at every resolution (model.md section 7).
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "mssfem/experiments/error_metrics.hpp"
+#include "mssfem/experiments/progress.hpp"
+#include "mssfem/experiments/results.hpp"
+#include "mssfem/experiments/studies.hpp"
+#include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/vtk_io.hpp"
+#include "mssfem/mss/static_solver.hpp"
+
+namespace mssfem::experiments {
+namespace {
+
+// Union of the node positions of every resolution; index[r][n] is node n of resolution r.
+struct SamplePoints {
+  Eigen::MatrixX3d points;
+  std::vector<std::vector<int>> index;
+};
+
+SamplePoints union_of_nodes(const std::vector<mesh::Problem>& problems, double scale) {
+  SamplePoints s;
+  std::map<std::array<long long, 3>, int> seen;
+  std::vector<Eigen::Vector3d> pts;
+  for (const auto& p : problems) {
+    std::vector<int> idx(static_cast<size_t>(p.mesh.num_nodes()));
+    for (int n = 0; n < p.mesh.num_nodes(); ++n) {
+      std::array<long long, 3> key;
+      for (int d = 0; d < 3; ++d) key[static_cast<size_t>(d)] = std::llround(p.mesh.nodes(n, d) / scale * 1e9);
+      auto [it, inserted] = seen.emplace(key, static_cast<int>(pts.size()));
+      if (inserted) pts.push_back(p.mesh.nodes.row(n).transpose());
+      idx[static_cast<size_t>(n)] = it->second;
+    }
+    s.index.push_back(std::move(idx));
+  }
+  s.points.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  for (size_t i = 0; i < pts.size(); ++i) s.points.row(static_cast<Eigen::Index>(i)) = pts[i];
+  return s;
+}
+
+mesh::Problem scaled_loads(mesh::Problem p, double s) {
+  for (auto& t : p.tractions) t.traction *= s;
+  for (auto& l : p.point_loads) l.force *= s;
+  if (p.gravity) *p.gravity *= s;
+  for (auto& d : p.dirichlet) d.value *= s;
+  return p;
+}
+
+struct ModelRun {
+  Eigen::MatrixX3d u;
+  double seconds = 0;
+  nlohmann::json info;
+};
+
+ModelRun run_model(const std::string& model, const mesh::Problem& p, const std::string& rule,
+                   int load_steps) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ModelRun r;
+  if (model == "baudet" || model == "vangelder") {
+    mss::ModelOptions mo;
+    mo.kind = mss::parse_model_kind(model);
+    mo.rule = mss::parse_corrective_rule(rule);
+    mss::StaticOptions so;
+    so.load_steps = load_steps;
+    const mss::StaticResult s = mss::solve_static(p, mo, so);
+    r.u = s.displacements;
+    int iters = 0;
+    for (int i : s.iterations) iters += i;
+    r.info = {{"linear_solver", s.linear_solver}, {"newton_iterations", iters},
+              {"load_steps", load_steps}, {"singular", s.singular}};
+  } else if (model == "fem-q1") {
+    fem_reference::FemOptions fo;
+    fo.degree = 1;
+    const fem_reference::FemSolution s = fem_reference::solve_fem(p, fo, p.mesh.nodes);
+    r.u = s.u_at_points;
+    r.info = {{"solver", s.solver}, {"dofs", s.dofs}, {"iterations", s.iterations}};
+  } else {
+    throw InputError("model '" + model + "' (allowed: baudet, vangelder, fem-q1)");
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+std::vector<bool> dirichlet_nodes(const mesh::Problem& p) {
+  std::vector<bool> ex(static_cast<size_t>(p.mesh.num_nodes()), false);
+  for (const auto& [dof, v] : mesh::dirichlet_dofs(p)) ex[static_cast<size_t>(dof / 3)] = true;
+  return ex;
+}
+
+void write_node_files(const std::string& stem, const mesh::Problem& p, const Eigen::MatrixX3d& u,
+                      const Eigen::MatrixX3d& u_ref, const NodeErrors& e) {
+  CsvTable t({"x", "y", "z", "ux", "uy", "uz", "ux_ref", "uy_ref", "uz_ref", "err_rel", "err_nrm"});
+  for (int n = 0; n < p.mesh.num_nodes(); ++n)
+    t.add({p.mesh.nodes(n, 0), p.mesh.nodes(n, 1), p.mesh.nodes(n, 2), u(n, 0), u(n, 1), u(n, 2),
+           u_ref(n, 0), u_ref(n, 1), u_ref(n, 2), e.err_rel[n], e.err_nrm[n]});
+  t.write(stem + ".csv");
+  mesh::write_vtu(stem + ".vtu", p.mesh,
+                  {{"displacement", u}, {"reference_displacement", u_ref},
+                   {"error_rel", e.err_rel}, {"error_nrm", e.err_nrm}});
+}
+
+}  // namespace
+
+void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
+  std::filesystem::create_directories(o.out);
+  // Build and validate every problem before any work.
+  std::vector<mesh::Problem> problems;
+  for (const auto& r : spec.resolutions) {
+    problems.push_back(spec.build(r));
+    mesh::validate(problems.back());
+  }
+  if (problems.empty()) throw InputError(spec.name + ": no resolution given");
+  const std::vector<std::string> models = o.models.empty() ? spec.models : o.models;
+  for (const auto& m : models)
+    if (m != "baudet" && m != "vangelder" && m != "fem-q1")
+      throw InputError("--model '" + m + "' (allowed: baudet, vangelder, fem-q1)");
+  const SamplePoints samples = union_of_nodes(problems, spec.characteristic_length);
+
+  Progress progress(spec.name, 1 + static_cast<int>(problems.size() * models.size()) *
+                                       (o.large_load ? 2 : 1));
+  // One converged reference on the coarsest mesh (every resolution is the same continuum
+  // problem: tractions and gravity are integrated exactly, Dirichlet sets are the same planes).
+  fem_reference::ConvergenceOptions co;
+  co.tolerance = o.reference_tolerance;
+  co.max_dofs = o.reference_max_dofs;
+  if (o.quick) co.steps = {{2, 0}, {2, 1}, {3, 1}, {2, 2}};
+  const auto t_ref = std::chrono::steady_clock::now();
+  const fem_reference::ConvergedReference ref =
+      fem_reference::converged_reference(problems.front(), samples.points, co);
+  const double ref_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ref).count();
+  progress.step("reference " + std::to_string(ref.solution.dofs) + " DOFs, change " +
+                format_number(ref.final_change));
+  const Eigen::MatrixX3d& u_ref_all = ref.solution.u_at_points;
+  double ref_max = 0;
+  for (Eigen::Index i = 0; i < u_ref_all.rows(); ++i) ref_max = std::max(ref_max, u_ref_all.row(i).norm());
+
+  const std::vector<std::string> columns = {"model", "resolution", "nodes", "mean_rel", "sd_rel",
+                                            "max_rel", "mean_nrm", "sd_nrm", "max_nrm", "solve_s"};
+  CsvTable summary(columns), large(columns);
+  nlohmann::json runs = nlohmann::json::array();
+  // Large-load variant: loads scaled so that the (linear) reference's max |u| is 20 % of the
+  // characteristic length; the MSS solves its full nonlinear springs, the reference is scaled.
+  const double large_scale = ref_max > 0 ? 0.2 * spec.characteristic_length / ref_max : 1.0;
+  for (size_t r = 0; r < problems.size(); ++r) {
+    const mesh::Problem& p = problems[r];
+    Eigen::MatrixX3d u_ref(p.mesh.num_nodes(), 3);
+    for (int n = 0; n < p.mesh.num_nodes(); ++n) u_ref.row(n) = u_ref_all.row(samples.index[r][static_cast<size_t>(n)]);
+    const std::vector<bool> excluded = dirichlet_nodes(p);
+    const std::string& rn = spec.resolutions[r];
+    for (const auto& m : models) {
+      for (int variant = 0; variant < (o.large_load ? 2 : 1); ++variant) {
+        const bool is_large = variant == 1;
+        if (is_large && m == "fem-q1") {
+          progress.step(m + " " + rn + " large (skipped: linear FEM)");
+          continue;
+        }
+        const mesh::Problem& pv = is_large ? scaled_loads(p, large_scale) : p;
+        const ModelRun run = run_model(m, pv, spec.corrective, is_large ? 10 : 1);
+        const Eigen::MatrixX3d ref_u = is_large ? Eigen::MatrixX3d(u_ref * large_scale) : u_ref;
+        const NodeErrors e = node_errors(run.u, ref_u, excluded);
+        CsvTable& table = is_large ? large : summary;
+        table.add({m, rn, static_cast<long long>(p.mesh.num_nodes()), e.rel.mean, e.rel.sd,
+                   e.rel.max, e.nrm.mean, e.nrm.sd, e.nrm.max, run.seconds});
+        if (o.node_files && !is_large)
+          write_node_files(o.out + "/" + spec.name + "_" + m + "_" + rn, p, run.u, ref_u, e);
+        if (spec.per_run && !is_large) spec.per_run(m, rn, p, run.u, ref_u);
+        nlohmann::json info = run.info;
+        info["model"] = m;
+        info["resolution"] = rn;
+        info["variant"] = is_large ? "large-load" : "small-load";
+        info["nodes"] = p.mesh.num_nodes();
+        info["bricks"] = p.mesh.num_bricks();
+        runs.push_back(info);
+        progress.step(m + " " + rn + (is_large ? " large" : "") + ": mean_rel " +
+                      format_number(e.rel.mean));
+      }
+    }
+  }
+  summary.write(o.out + "/" + spec.name + ".csv");
+  if (o.large_load) large.write(o.out + "/" + spec.name + "_large.csv");
+
+  nlohmann::json j = run_record(spec.name);
+  nlohmann::json inputs;
+  if (spec.describe) spec.describe(inputs);
+  const std::vector<std::string>& res = spec.resolutions;
+  inputs["resolutions"] = res;
+  inputs["models"] = models;
+  inputs["corrective"] = spec.corrective;
+  inputs["E"] = spec.E;
+  inputs["nu"] = spec.nu;
+  inputs["large_load_scale"] = large_scale;
+  j["inputs"] = inputs;
+  nlohmann::json table = nlohmann::json::array();
+  for (const auto& row : ref.table)
+    table.push_back({{"degree", row.degree}, {"refinements", row.refinements}, {"dofs", row.dofs},
+                     {"change", row.change}, {"max_abs_u", row.max_abs_u},
+                     {"iterations", row.iterations}, {"seconds", row.seconds}, {"solver", row.solver}});
+  j["reference"] = {{"converged", ref.converged}, {"final_change", ref.final_change},
+                    {"tolerance", co.tolerance}, {"dofs", ref.solution.dofs},
+                    {"degree", ref.solution.degree}, {"refinements", ref.solution.refinements},
+                    {"max_abs_u", ref_max}, {"seconds", ref_seconds},
+                    {"coarse_mesh", res.front()}, {"convergence_table", table}};
+  j["runs"] = runs;
+  if (spec.finish) spec.finish(o.out, j);
+  write_json(o.out + "/" + spec.name + ".json", j);
+}
+
+}  // namespace mssfem::experiments
