@@ -1,3 +1,5 @@
 mssfem_add_test(mss_testvectors SOURCES test_testvectors.cpp
                 LIBS mssfem::mss nlohmann_json::nlohmann_json LABELS unit)
 mssfem_add_test(mss_elasticity SOURCES test_elasticity.cpp LIBS mssfem::mss LABELS unit)
+mssfem_add_test(mss_forces SOURCES test_forces.cpp LIBS mssfem::mss LABELS unit)
+mssfem_add_test(mss_modes SOURCES test_modes.cpp LIBS mssfem::mss LABELS unit)

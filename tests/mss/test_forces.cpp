@@ -1,0 +1,187 @@
+// Forces, energy and tangent: rigid-motion invariance, finite-difference checks (including the
+// corrective part), spring merging, Van Gelder tetrahedra and deterministic parallel forces.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "mss_test_util.hpp"
+
+namespace mssfem::mss {
+namespace {
+
+using testing::block;
+
+struct Case {
+  const char* name;
+  ModelOptions opt;
+};
+
+std::vector<Case> cases() {
+  std::vector<Case> c;
+  for (CorrectiveRule r :
+       {CorrectiveRule::deformation, CorrectiveRule::trace, CorrectiveRule::none}) {
+    ModelOptions o;
+    o.rule = r;
+    c.push_back({"baudet", o});
+  }
+  for (int t : {5, 6}) {
+    ModelOptions o;
+    o.kind = ModelKind::vangelder;
+    o.tets_per_brick = t;
+    c.push_back({"vangelder", o});
+  }
+  return c;
+}
+
+Eigen::VectorXd perturbed(const Eigen::VectorXd& x, double amp, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-amp, amp);
+  Eigen::VectorXd y = x;
+  for (Eigen::Index i = 0; i < y.size(); ++i) y(i) += u(gen);
+  return y;
+}
+
+TEST(Forces, RigidTranslationAndRotationGiveZeroForce) {
+  const auto m = block(2, 1, 2, Eigen::Vector3d(1, 1.5, 1.2));
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t(0.3, -2.0, 5.0);
+  for (const auto& c : cases()) {
+    auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0}, c.opt);
+    Eigen::VectorXd x = model->rest_positions();
+    for (int n = 0; n < m.num_nodes(); ++n) x.segment<3>(3 * n) = R * x.segment<3>(3 * n) + t;
+    // Scale: the largest spring force k L0 at 100 % strain; zero means round-off of it.
+    const double scale =
+        model->springs().k.cwiseAbs().maxCoeff() * model->springs().rest_length.maxCoeff();
+    EXPECT_LT(model->forces(x).cwiseAbs().maxCoeff(), 1e-12 * scale)
+        << c.name << " " << to_string(c.opt.rule);
+    EXPECT_LT(model->energy(x), 1e-24 * scale * model->springs().rest_length.maxCoeff());
+  }
+}
+
+TEST(Forces, EnergyGradientMatchesCentralDifferences) {
+  const auto m = block(2, 2, 1, Eigen::Vector3d(1, 1.5, 1.2));
+  for (const auto& c : cases()) {
+    auto model = make_model(m, mesh::Material{1000.0, 0.3, 0.0}, c.opt);
+    const Eigen::VectorXd x = perturbed(model->rest_positions(), 0.1, 7);
+    const Eigen::VectorXd g = model->energy_gradient(x);
+    // Central differences: truncation O(h^2 W''') ~ 1e-12 k, round-off eps W / h ~ 1e-10 k.
+    const double h = 1e-6;
+    Eigen::VectorXd fd(x.size());
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp(i) += h;
+      xm(i) -= h;
+      fd(i) = (model->energy(xp) - model->energy(xm)) / (2 * h);
+    }
+    EXPECT_LT((g - fd).cwiseAbs().maxCoeff(), 1e-6 * g.cwiseAbs().maxCoeff()) << c.name;
+    if (c.opt.rule == CorrectiveRule::none || c.opt.kind == ModelKind::vangelder) {
+      EXPECT_LT((g + model->forces(x)).cwiseAbs().maxCoeff(), 1e-12 * g.cwiseAbs().maxCoeff());
+    }
+  }
+}
+
+TEST(Forces, TangentMatchesCentralDifferencesOfForces) {
+  const auto m = block(2, 1, 2, Eigen::Vector3d(1, 1.5, 1.2));
+  for (const auto& c : cases()) {
+    auto model = make_model(m, mesh::Material{1000.0, 0.3, 0.0}, c.opt);
+    const Eigen::VectorXd x = perturbed(model->rest_positions(), 0.1, 11);
+    const Eigen::MatrixXd K = Eigen::MatrixXd(model->tangent(x));
+    const double h = 1e-6;
+    Eigen::MatrixXd fd(x.size(), x.size());
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp(i) += h;
+      xm(i) -= h;
+      fd.col(i) = -(model->forces(xp) - model->forces(xm)) / (2 * h);  // K = -df/dx
+    }
+    EXPECT_LT((K - fd).cwiseAbs().maxCoeff(), 1e-6 * K.cwiseAbs().maxCoeff())
+        << c.name << " " << to_string(c.opt.rule);
+    const double asym = (K - K.transpose()).cwiseAbs().maxCoeff() / K.cwiseAbs().maxCoeff();
+    if (model->symmetric_tangent()) {
+      EXPECT_LT(asym, 1e-12) << to_string(c.opt.rule);
+    } else {
+      EXPECT_GT(asym, 1e-6) << "deformation rule tangent should be unsymmetric";
+    }
+    // energy_hessian is the spring part: equals the tangent without corrective forces.
+    const Eigen::MatrixXd H = Eigen::MatrixXd(model->energy_hessian(x));
+    EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * H.cwiseAbs().maxCoeff());
+  }
+}
+
+TEST(Forces, TwoDimensionalTangentMatchesForces) {
+  const RectMesh rm = rect_grid(2.0, 1.2, 2, 1);
+  auto model =
+      make_baudet_model_2d(rm, mesh::Material{1000.0, 0.2, 0.0}, CorrectiveRule::deformation);
+  Eigen::VectorXd x = perturbed(model->rest_positions(), 0.05, 3);
+  for (int n = 0; n < rm.num_nodes(); ++n) x(3 * n + 2) = 0;
+  const Eigen::MatrixXd K = Eigen::MatrixXd(model->tangent(x));
+  const double h = 1e-6;
+  double err = 0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    if (i % 3 == 2) continue;
+    Eigen::VectorXd xp = x, xm = x;
+    xp(i) += h;
+    xm(i) -= h;
+    const Eigen::VectorXd col = -(model->forces(xp) - model->forces(xm)) / (2 * h);
+    err = std::max(err, (K.col(i) - col).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(err, 1e-6 * K.cwiseAbs().maxCoeff());
+}
+
+TEST(Springs, SharedSpringsMergeWithSummedStiffness) {
+  const auto m = block(2, 2, 2, Eigen::Vector3d::Ones());
+  const double E = 1000, nu = 0.3;
+  const SpringSet s = baudet_springs(m, E, nu);
+  // 3 axes x 3 x 3 x 2 grid edges + 8 bricks x 4 inner diagonals
+  EXPECT_EQ(s.num_springs(), 54 + 32);
+  const double k_edge = E * (4 * nu + 1) / (8 * (1 + nu));  // eq. (9), a = 1
+  // The centre edge from (1,1,0) to (1,1,1) is shared by 4 bricks.
+  int centre0 = -1, centre1 = -1;
+  for (int n = 0; n < m.num_nodes(); ++n) {
+    if ((m.nodes.row(n) - Eigen::RowVector3d(1, 1, 0)).norm() < 1e-12) centre0 = n;
+    if ((m.nodes.row(n) - Eigen::RowVector3d(1, 1, 1)).norm() < 1e-12) centre1 = n;
+  }
+  bool found = false;
+  for (int i = 0; i < s.num_springs(); ++i)
+    if (s.nodes(i, 0) == std::min(centre0, centre1) &&
+        s.nodes(i, 1) == std::max(centre0, centre1)) {
+      EXPECT_NEAR(s.k(i), 4 * k_edge, 1e-12 * k_edge);
+      found = true;
+    }
+  EXPECT_TRUE(found);
+  // Total mass rho V with rho V0 / 8 per corner.
+  const Eigen::VectorXd mass = lumped_masses(m, 2.5);
+  EXPECT_NEAR(mass.sum(), 2.5 * 8, 1e-12);
+  EXPECT_NEAR(mass.maxCoeff(), 2.5 / 8 * 8, 1e-12);  // the centre node touches 8 bricks
+}
+
+TEST(Springs, VanGelderTetrahedraCoverTheBrick) {
+  const auto m = block(1, 1, 1, Eigen::Vector3d(1, 1.5, 2));
+  for (int t : {5, 6}) {
+    const SpringSet s = vangelder_springs_3d(m, 1000.0, 0.3, t);
+    // sum_c k_c c^2 = E sum_T 6 V_T = 6 E V (each tetrahedron has 6 edges)
+    double sum = 0;
+    for (int i = 0; i < s.num_springs(); ++i) sum += s.k(i) * s.rest_length(i) * s.rest_length(i);
+    EXPECT_NEAR(sum, 6 * 1000.0 * 3.0, 1e-9 * sum) << t;
+    EXPECT_EQ(s.num_springs(), t == 6 ? 19 : 18) << t;  // 12 edges + 7 or 6 diagonals
+  }
+}
+
+TEST(Forces, ParallelForcesAreBitwiseDeterministic) {
+  const auto m = block(12, 12, 12, Eigen::Vector3d::Ones());  // 1728 bricks, > parallel threshold
+  auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
+  const Eigen::VectorXd x = perturbed(model->rest_positions(), 0.05, 5);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const Eigen::VectorXd f1 = model->forces(x);
+  omp_set_num_threads(2);
+  const Eigen::VectorXd f2 = model->forces(x);
+  omp_set_num_threads(saved);
+  EXPECT_EQ((f1 - f2).cwiseAbs().maxCoeff(), 0.0);
+}
+
+}  // namespace
+}  // namespace mssfem::mss
