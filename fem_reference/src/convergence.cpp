@@ -12,10 +12,11 @@
 namespace mssfem::fem_reference {
 
 namespace {
-// Upper estimate of the DOF count of Q_p on the mesh refined r times (3 per support point).
+// Estimate of the DOF count of Q_p on the mesh refined r times (3 per support point): k^3
+// support points per brick (k = 2^r p) plus a margin for the boundary layer.
 long long estimated_dofs(const mesh::Problem& p, const RefinementStep& s) {
-  const double per_axis = std::pow(2.0, s.refinements) * s.degree;
-  return static_cast<long long>(3.0 * p.mesh.num_bricks() * std::pow(per_axis + 1.0, 3.0));
+  const double k = std::pow(2.0, s.refinements) * s.degree;
+  return static_cast<long long>(3.0 * (1.3 * p.mesh.num_bricks() * k * k * k + p.mesh.num_nodes()));
 }
 }  // namespace
 

@@ -422,7 +422,14 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
   std::vector<types::global_dof_index> local_dofs(ndpc);
   std::vector<unsigned> comp(ndpc);
   for (unsigned i = 0; i < ndpc; ++i) comp[i] = fe.system_to_component_index(i).first;
-  std::vector<Tensor<1, dim>> grads(ndpc);
+  const unsigned nb = fe.base_element(0).n_dofs_per_cell();  // scalar Q_p functions
+  std::vector<unsigned> base(ndpc), rep(nb, 0);
+  for (unsigned i = 0; i < ndpc; ++i) {
+    base[i] = fe.system_to_component_index(i).second;
+    if (comp[i] == 0) rep[base[i]] = i;  // a system DOF carrying base function base[i]
+  }
+  std::vector<Tensor<1, dim>> bgrad(nb);
+  std::vector<double> G(static_cast<size_t>(nb) * nb * 9);
   std::map<types::global_dof_index, double> point_force;  // owned, unconstrained DOFs
   std::vector<Eigen::Vector3d> node_force;
   if (!p.point_loads.empty()) {
@@ -436,29 +443,43 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
     fev.reinit(cell);
     cell_matrix = 0;
     cell_rhs = 0;
+    // G_ab^{kl} = sum_q dN_a/dx_k dN_b/dx_l JxW over the scalar base functions (a <= b), then
+    // K_ij = lambda G^{ci cj} + mu G^{cj ci} + delta_{ci cj} mu tr G: 9x fewer flops than
+    // looping over all vector-valued shape-function pairs.
+    std::fill(G.begin(), G.end(), 0.0);
     for (unsigned q = 0; q < nq; ++q) {
       const double jxw = fev.JxW(q);
-      for (unsigned i = 0; i < ndpc; ++i) grads[i] = fev.shape_grad(i, q);
+      for (unsigned b = 0; b < nb; ++b) bgrad[b] = fev.shape_grad(rep[b], q);
+      for (unsigned a = 0; a < nb; ++a) {
+        const Tensor<1, dim> ga = bgrad[a] * jxw;
+        for (unsigned b = a; b < nb; ++b) {
+          double* g = &G[(a * nb + b) * 9];
+          const Tensor<1, dim>& gb = bgrad[b];
+          for (unsigned k = 0; k < dim; ++k)
+            for (unsigned l = 0; l < dim; ++l) g[3 * k + l] += ga[k] * gb[l];
+        }
+      }
       Eigen::Vector3d f = body;
       if (o.extra_body_force) {
         const auto& x = fev.quadrature_point(q);
         f += o.extra_body_force(Eigen::Vector3d(x[0], x[1], x[2]));
       }
-      for (unsigned i = 0; i < ndpc; ++i) {
-        const unsigned ci = comp[i];
-        const Tensor<1, dim>& gi = grads[i];
-        for (unsigned j = i; j < ndpc; ++j) {
-          const unsigned cj = comp[j];
-          const Tensor<1, dim>& gj = grads[j];
-          double a = lambda * gi[ci] * gj[cj] + mu * gi[cj] * gj[ci];
-          if (ci == cj) a += mu * (gi * gj);
-          cell_matrix(i, j) += a * jxw;
-        }
-        cell_rhs(i) += fev.shape_value(i, q) * f[ci] * jxw;
+      for (unsigned i = 0; i < ndpc; ++i) cell_rhs(i) += fev.shape_value(i, q) * f[comp[i]] * jxw;
+    }
+    for (unsigned i = 0; i < ndpc; ++i) {
+      const unsigned ci = comp[i], a = base[i];
+      for (unsigned j = i; j < ndpc; ++j) {
+        const unsigned cj = comp[j], b = base[j];
+        // G_ab^{kl} for a > b is G_ba^{lk}
+        auto g = [&](unsigned k, unsigned l) {
+          return a <= b ? G[(a * nb + b) * 9 + 3 * k + l] : G[(b * nb + a) * 9 + 3 * l + k];
+        };
+        double v = lambda * g(ci, cj) + mu * g(cj, ci);
+        if (ci == cj) v += mu * (g(0, 0) + g(1, 1) + g(2, 2));
+        cell_matrix(i, j) = v;
+        cell_matrix(j, i) = v;
       }
     }
-    for (unsigned i = 0; i < ndpc; ++i)
-      for (unsigned j = 0; j < i; ++j) cell_matrix(i, j) = cell_matrix(j, i);
 
     for (unsigned fno = 0; fno < GeometryInfo<dim>::faces_per_cell; ++fno) {
       if (!cell->face(fno)->at_boundary()) continue;

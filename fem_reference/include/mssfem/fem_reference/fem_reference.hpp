@@ -31,9 +31,9 @@ struct FemOptions {
   int degree = 1;       ///< FE_Q degree p in {1, 2, 3}
   int refinements = 0;  ///< global refinements r of the brick mesh (each brick -> 8^r cells)
   Solver solver = Solver::Auto;
-  long long direct_max_dofs = 20000;  ///< Auto switches to AmgCg above this
-  double cg_rtol = 1e-10;             ///< CG stops at |r| <= cg_rtol |b|
-  int max_iterations = 1000;          ///< CG iteration limit; exceeding it is a SolverError
+  long long direct_max_dofs = 5000;  ///< Auto switches to AmgCg above this (UMFPACK: 4 s at 8k Q2)
+  double cg_rtol = 1e-10;            ///< CG stops at |r| <= cg_rtol |b|
+  int max_iterations = 1000;         ///< CG iteration limit; exceeding it is a SolverError
   bool distributed = false;  ///< true: partition over MPI_COMM_WORLD (collective on all ranks)
   bool verbose = false;      ///< progress on stderr (rank 0)
 
