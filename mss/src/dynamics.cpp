@@ -184,12 +184,14 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
         bool conv = false;
         for (int it = 0; it < opt.newton_max_iterations; ++it) {
           const Eigen::VectorXd vv = (x - xo) / dt;
-          Eigen::VectorXd R =
-              Mv.cwiseProduct(x - xo - dt * vo) / (dt * dt) - model.forces(x) - f_ext;
+          const Eigen::VectorXd fint = model.forces(x);
+          const Eigen::VectorXd inertia = Mv.cwiseProduct(x - xo - dt * vo) / (dt * dt);
+          Eigen::VectorXd R = inertia - fint - f_ext;
           if (damped) R += damping(vv);
           const Eigen::VectorXd r = rs.gather(R);
-          const double scale = rs.gather(model.forces(x) + f_ext).norm() +
-                               Mfree.cwiseProduct(rs.gather(vo)).norm() / dt + 1e-300;
+          // Scale: the sizes of the terms that balance (inertia, internal and external forces).
+          const double scale =
+              rs.gather(inertia).norm() + rs.gather(fint).norm() + rs.gather(f_ext).norm() + 1e-300;
           if (!std::isfinite(r.norm()))
             throw SolverError("simulate: implicit Euler step " + std::to_string(step) +
                               ": residual is NaN or Inf");
@@ -244,6 +246,7 @@ RelaxationResult dynamic_relaxation(ForceModel& model, const Eigen::VectorXd& f_
   for (size_t i = 0; i < su.fixed.size(); ++i)
     x(su.fixed[i]) = X(su.fixed[i]) + su.uD(static_cast<Eigen::Index>(i));
   double ke_prev = 0;
+  bool restarted = true;
   RelaxationResult res;
   for (int step = 0; step < opt.max_steps; ++step) {
     const Eigen::VectorXd R = model.forces(x) + f_ext;
@@ -258,13 +261,17 @@ RelaxationResult dynamic_relaxation(ForceModel& model, const Eigen::VectorXd& f_
       res.displacements = unflatten(x - X);
       return res;
     }
-    v += minv.cwiseProduct(R);  // symplectic Euler, dt = 1
+    // Leapfrog, dt = 1; after a restart from rest the first half step is v = 1/2 M^-1 R (a full
+    // step from rest is a gradient step, stable only for omega^2 < 2).
+    v += (restarted ? 0.5 : 1.0) * minv.cwiseProduct(R);
+    restarted = false;
     double ke = 0;
     for (int d : rs.free_dofs()) ke += 0.5 * v(d) * v(d) / minv(d);
     if (ke < ke_prev) {
       // Kinetic damping: past the peak, restart from rest.
       v.setZero();
       ke_prev = 0;
+      restarted = true;
     } else {
       ke_prev = ke;
     }

@@ -3,3 +3,4 @@ mssfem_add_test(mss_testvectors SOURCES test_testvectors.cpp
 mssfem_add_test(mss_elasticity SOURCES test_elasticity.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_forces SOURCES test_forces.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_modes SOURCES test_modes.cpp LIBS mssfem::mss LABELS unit)
+mssfem_add_test(mss_solvers SOURCES test_solvers.cpp LIBS mssfem::mss LABELS unit)

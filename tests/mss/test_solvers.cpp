@@ -1,0 +1,163 @@
+// Static Newton (all linear solvers, Problem entry point, load stepping) against damped dynamic
+// relaxation; velocity Verlet energy conservation; implicit Euler and damping.
+#include <gtest/gtest.h>
+
+#include "mss_test_util.hpp"
+#include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/dynamics.hpp"
+
+namespace mssfem::mss {
+namespace {
+
+using testing::block;
+
+/// A clamped nx x ny x nz cantilever of unit cubes with a transverse (z) tip traction.
+mesh::Problem cantilever(int nx, int ny, int nz, double tip_force, double rho = 1.0) {
+  mesh::Problem p;
+  p.mesh = block(nx, ny, nz, Eigen::Vector3d::Ones());
+  p.material = mesh::Material{1000.0, 0.3, rho};
+  p.sets["clamp"] = mesh::faces_on_plane(p.mesh, 0, 0.0);
+  p.sets["tip"] = mesh::faces_on_plane(p.mesh, 0, static_cast<double>(nx));
+  p.dirichlet.push_back(mesh::Dirichlet{"clamp", {true, true, true}, Eigen::Vector3d::Zero()});
+  p.tractions.push_back(mesh::SurfaceTraction{
+      "tip", mesh::traction_for_resultant(p, "tip", Eigen::Vector3d(0, 0, -tip_force))});
+  return p;
+}
+
+double rel_diff(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
+
+TEST(StaticSolver, NewtonAndDynamicRelaxationAgree) {
+  const mesh::Problem p = cantilever(2, 2, 2, 5.0);  // tip deflection ~1 % of the length
+  for (CorrectiveRule rule : {CorrectiveRule::deformation, CorrectiveRule::trace}) {
+    ModelOptions mo;
+    mo.rule = rule;
+    const StaticResult newton = solve_static(p, mo);
+    EXPECT_EQ(newton.linear_solver, rule == CorrectiveRule::trace ? "cholmod" : "umfpack");
+    EXPECT_LE(newton.iterations.at(0), 8);  // quadratic convergence from a moderate load
+    EXPECT_LT(newton.residuals.at(0).back(), 1e-10 * 5.0 * 1.5);
+    auto model = make_model(p.mesh, p.material, mo);
+    RelaxationOptions ro;
+    ro.rtol = 1e-12;
+    const RelaxationResult dr = dynamic_relaxation(*model, flatten(mesh::consistent_nodal_loads(p)),
+                                                   mesh::dirichlet_dofs(p), ro);
+    // Both stop at residual <= 1e-10 / 1e-12 of the load; with a condition number ~1e3 the
+    // displacements agree far below 1e-6.
+    EXPECT_LT(rel_diff(dr.displacements, newton.displacements), 1e-6) << to_string(rule);
+    EXPECT_GT(dr.steps, 10);
+  }
+}
+
+TEST(StaticSolver, LinearSolversAgree) {
+  const mesh::Problem p = cantilever(3, 2, 2, 2.0);
+  ModelOptions mo;
+  mo.rule = CorrectiveRule::trace;  // symmetric: every solver applies
+  StaticOptions so;
+  so.linear = LinearSolver::cholmod;
+  const StaticResult a = solve_static(p, mo, so);
+  so.linear = LinearSolver::umfpack;
+  const StaticResult b = solve_static(p, mo, so);
+  so.linear = LinearSolver::iterative;
+  const StaticResult c = solve_static(p, mo, so);
+  EXPECT_EQ(a.linear_solver, "cholmod");
+  EXPECT_EQ(b.linear_solver, "umfpack");
+  EXPECT_EQ(c.linear_solver, "cg");
+  EXPECT_LT(rel_diff(b.displacements, a.displacements), 1e-8);
+  EXPECT_LT(rel_diff(c.displacements, a.displacements), 1e-8);
+  mo.rule = CorrectiveRule::deformation;  // unsymmetric: BiCGSTAB vs UMFPACK
+  so.linear = LinearSolver::umfpack;
+  const StaticResult d = solve_static(p, mo, so);
+  so.linear = LinearSolver::iterative;
+  const StaticResult e = solve_static(p, mo, so);
+  EXPECT_EQ(e.linear_solver, "bicgstab");
+  EXPECT_LT(rel_diff(e.displacements, d.displacements), 1e-8);
+}
+
+TEST(StaticSolver, LargeDeflectionWithLoadStepsIsPathIndependent) {
+  // Tip load giving a deflection ~25 % of the length: geometrically nonlinear.
+  const mesh::Problem p = cantilever(4, 2, 2, 60.0);
+  StaticOptions so;
+  so.load_steps = 5;
+  const StaticResult a = solve_static(p, {}, so);
+  so.load_steps = 10;
+  const StaticResult b = solve_static(p, {}, so);
+  EXPECT_EQ(a.iterations.size(), 5u);
+  EXPECT_EQ(b.iterations.size(), 10u);
+  const double tip = -a.displacements.col(2).minCoeff();
+  EXPECT_GT(tip, 0.5);
+  EXPECT_LT(rel_diff(a.displacements, b.displacements), 1e-8);
+}
+
+TEST(StaticSolver, PrescribedDisplacementIsRampedAndHeld) {
+  mesh::Problem p = cantilever(2, 1, 2, 0.0);
+  p.tractions.clear();
+  p.sets["pull"] = mesh::faces_on_plane(p.mesh, 0, 2.0);
+  p.dirichlet.push_back(mesh::Dirichlet{"pull", {true, false, false}, Eigen::Vector3d(0.02, 0, 0)});
+  StaticOptions so;
+  so.load_steps = 4;
+  const StaticResult r = solve_static(p, {}, so);
+  for (int n : p.sets.at("pull").nodes) EXPECT_NEAR(r.displacements(n, 0), 0.02, 1e-14);
+  // Reaction balance: the pull force equals minus the clamp force along x.
+  double pull = 0, clamp = 0;
+  for (int n : p.sets.at("pull").nodes) pull += r.reactions(3 * n);
+  for (int n : p.sets.at("clamp").nodes) clamp += r.reactions(3 * n);
+  EXPECT_GT(std::abs(pull), 0.0);
+  EXPECT_NEAR(pull + clamp, 0.0, 1e-9 * std::abs(pull));
+}
+
+TEST(Dynamics, VelocityVerletConservesEnergyOfFreeVibration) {
+  // Springs only (rule none): the spring energy is the full potential.
+  const mesh::Problem p = cantilever(2, 2, 1, 2.0);
+  ModelOptions mo;
+  mo.rule = CorrectiveRule::none;
+  auto model = make_model(p.mesh, p.material, mo);
+  const auto bc = mesh::dirichlet_dofs(p);
+  const StaticResult pre = solve_static(*model, flatten(mesh::consistent_nodal_loads(p)), bc);
+  DynamicsOptions o;
+  o.integrator = Integrator::velocity_verlet;
+  o.steps = 1000;
+  const double dt_stable = stable_time_step(*model, {});
+  o.dt = 0.05 * dt_stable;
+  int calls = 0;
+  o.callback = [&](const DynamicsState&) { return ++calls > 0; };
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model->num_dofs());
+  const DynamicsResult r = simulate(*model, zero, bc, o, &pre.x);
+  EXPECT_EQ(r.steps, 1000);
+  EXPECT_EQ(calls, 1001);
+  const double E0 = r.total_energy.front();
+  double dev = 0;
+  for (double e : r.total_energy) dev = std::max(dev, std::abs(e - E0));
+  // Verlet's energy error is bounded, ~(omega dt)^2 / 8 of the energy of each mode; the release
+  // from a static deflection puts the energy in the low modes.
+  EXPECT_LT(dev / E0, 1e-4);
+  EXPECT_GT(r.time, 0.0);
+  // The structure moved: some kinetic energy appeared.
+  EXPECT_GT((r.x - pre.x).norm(), 1e-3 * (pre.x - model->rest_positions()).norm());
+}
+
+TEST(Dynamics, ImplicitEulerAndDampingReachStaticEquilibrium) {
+  const mesh::Problem p = cantilever(2, 2, 2, 5.0);
+  auto model = make_model(p.mesh, p.material);
+  const Eigen::VectorXd f = flatten(mesh::consistent_nodal_loads(p));
+  const auto bc = mesh::dirichlet_dofs(p);
+  const StaticResult st = solve_static(*model, f, bc);
+  DynamicsOptions o;
+  o.integrator = Integrator::implicit_euler;
+  o.dt = 200 * stable_time_step(*model, {});  // far above the explicit limit: implicit is fine
+  o.steps = 300;
+  const DynamicsResult r = simulate(*model, f, bc, o);
+  EXPECT_LT(rel_diff(unflatten(r.x - model->rest_positions()), st.displacements), 1e-6);
+  // Mass- and stiffness-proportional damping with symplectic Euler also settles there.
+  DynamicsOptions d;
+  d.integrator = Integrator::symplectic_euler;
+  d.alpha = 2.0;
+  d.beta = 1e-3;
+  d.steps = 20000;
+  const DynamicsResult s = simulate(*model, f, bc, d);
+  EXPECT_LT(s.dt, stable_time_step(*model, {}, d.alpha, d.beta) + 1e-15);
+  EXPECT_LT(rel_diff(unflatten(s.x - model->rest_positions()), st.displacements), 1e-4);
+}
+
+}  // namespace
+}  // namespace mssfem::mss
