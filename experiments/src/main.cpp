@@ -7,6 +7,7 @@
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/runtime_info.hpp"
 #include "mssfem/experiments/studies.hpp"
+#include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
 
 using namespace mssfem;
@@ -41,6 +42,8 @@ void add_common(CLI::App* app, CommonOptions& o, std::vector<std::string>& resol
 }  // namespace
 
 int main(int argc, char** argv) {
+  // MPI (p4est, Trilinos) set up and torn down here, before static destructors run.
+  fem_reference::MpiSession mpi(argc, argv);
   CLI::App app{"mssfem: calibrated mass-spring systems checked against deal.II finite elements"};
   app.require_subcommand(1);
   CommonOptions o;
