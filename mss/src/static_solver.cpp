@@ -31,14 +31,16 @@ std::string where(int step, int steps, int it) {
 }
 
 double safe_norm(ForceModel& model, const ReducedSystem& rs, const Eigen::VectorXd& x,
-                 const Eigen::VectorXd& f) {
+                 const Eigen::VectorXd& f, std::string* why) {
   try {
     const Eigen::VectorXd r = rs.gather(model.forces(x) + f);
     const double n = r.norm();
-    return std::isfinite(n) ? n : std::numeric_limits<double>::infinity();
-  } catch (const SolverError&) {
-    return std::numeric_limits<double>::infinity();
+    if (std::isfinite(n)) return n;
+    *why = "the residual is NaN or Inf";
+  } catch (const SolverError& e) {
+    *why = e.what();
   }
+  return std::numeric_limits<double>::infinity();
 }
 
 }  // namespace
@@ -164,9 +166,10 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
       }
       // Backtracking line search on |r|.
       double alpha = 1, best = std::numeric_limits<double>::infinity(), best_alpha = 0;
+      std::string why;
       bool ok = false;
       for (int k = 0; k <= opt.line_search_max; ++k, alpha *= 0.5) {
-        const double rt = safe_norm(model, rs, x + alpha * dx, f);
+        const double rt = safe_norm(model, rs, x + alpha * dx, f, &why);
         if (rt < best) {
           best = rt;
           best_alpha = alpha;
@@ -190,7 +193,11 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
           res.converged_at_roundoff = true;
           break;
         }
-        if (++stagnant > opt.max_stagnant || !std::isfinite(best)) {
+        if (!std::isfinite(best)) {
+          throw SolverError("solve_static: " + where(s, steps, it) +
+                            ": every line-search trial step failed (" + why + "): diverged");
+        }
+        if (++stagnant > opt.max_stagnant) {
           throw SolverError("solve_static: " + where(s, steps, it) +
                             ": stagnated (the line search found no decrease of the residual " +
                             std::to_string(rn) + " N in " + std::to_string(stagnant) +

@@ -4,3 +4,4 @@ mssfem_add_test(mss_elasticity SOURCES test_elasticity.cpp LIBS mssfem::mss LABE
 mssfem_add_test(mss_forces SOURCES test_forces.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_modes SOURCES test_modes.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_solvers SOURCES test_solvers.cpp LIBS mssfem::mss LABELS unit)
+mssfem_add_test(mss_bad_input SOURCES test_bad_input.cpp LIBS mssfem::mss LABELS unit)
