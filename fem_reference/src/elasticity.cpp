@@ -17,6 +17,7 @@
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/la_parallel_vector.h>
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/sparse_direct.h>
@@ -28,6 +29,7 @@
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 #include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
+#include <deal.II/lac/vector_memory.h>
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/data_postprocessor.h>
 #include <deal.II/numerics/vector_tools.h>
@@ -62,6 +64,14 @@ void ensure_mpi() {
   int initialized = 0;
   MPI_Initialized(&initialized);
   if (initialized) return;
+  // ~MPI_InitFinalize releases deal.II's vector pools (function-local statics). A pool first
+  // used after this static session would be destroyed before it at exit -> segfault; construct
+  // the pools this library uses first so that they outlive the session.
+  GrowingVectorMemory<TrilinosWrappers::MPI::Vector>::release_unused_memory();
+  GrowingVectorMemory<Vector<double>>::release_unused_memory();
+  GrowingVectorMemory<Vector<float>>::release_unused_memory();
+  GrowingVectorMemory<LinearAlgebra::distributed::Vector<double>>::release_unused_memory();
+  GrowingVectorMemory<LinearAlgebra::distributed::Vector<float>>::release_unused_memory();
   static int argc = 1;
   static char name[] = "mssfem_fem_reference";
   static char* args[] = {name, nullptr};
