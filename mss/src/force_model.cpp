@@ -2,7 +2,9 @@
 // and per-element buffers are gathered per node in a fixed order (no atomics on doubles).
 #include "mssfem/mss/force_model.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include "mssfem/mesh/error.hpp"
 
@@ -150,55 +152,149 @@ Eigen::VectorXd MassSpringModel::energy_gradient(const Eigen::VectorXd& x) const
   return -spring_forces(x);
 }
 
-SparseMatrix MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective) const {
-  check(x);
-  const int S = springs_.num_springs(), n = num_nodes();
-  std::vector<Eigen::Matrix3d> blocks(static_cast<size_t>(S));
-#pragma omp parallel for schedule(static) if (S > kMinParallel)
+MassSpringModel::~MassSpringModel() = default;
+
+/// The block pattern of the tangent (3 x 3 blocks per coupled node pair, all diagonal blocks) and,
+/// per spring / element node pair and column component, the value slot of its first row: rows
+/// 3a..3a+2 of a block are consecutive in its column, so slot + r addresses row 3a + r.
+struct MassSpringModel::Pattern {
+  SparseMatrix K;
+  std::vector<long long> spring_slot;  // S x (2 x 2 blocks) x 3 columns
+  std::vector<long long> elem_slot;    // E x (nc x nc blocks) x 3 columns
+};
+
+const MassSpringModel::Pattern& MassSpringModel::pattern(bool with_corrective) const {
+  std::lock_guard<std::mutex> lock(pattern_mutex_);
+  auto& slot = pattern_[with_corrective ? 1 : 0];
+  if (slot) return *slot;
+  const int n = num_nodes(), S = springs_.num_springs();
+  const bool corr = with_corrective && corrective_;
+  std::vector<std::vector<int>> rows(static_cast<size_t>(n));  // column node -> row nodes
+  for (int i = 0; i < n; ++i) rows[static_cast<size_t>(i)].push_back(i);
   for (int s = 0; s < S; ++s) {
-    const Eigen::Vector3d d =
-        x.segment<3>(3 * springs_.nodes(s, 1)) - x.segment<3>(3 * springs_.nodes(s, 0));
-    const double l = d.norm();
-    Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
-    if (l > 0) {
-      const Eigen::Vector3d e = d / l;
-      const Eigen::Matrix3d P = e * e.transpose();
-      // d2/dx2 of 1/2 k (l - L0)^2: k [e e^T + (1 - L0/l)(I - e e^T)]
-      K = springs_.k(s) *
-          (P + (1 - springs_.rest_length(s) / l) * (Eigen::Matrix3d::Identity() - P));
-    }
-    blocks[static_cast<size_t>(s)] = K;
+    const int p = springs_.nodes(s, 0), q = springs_.nodes(s, 1);
+    rows[static_cast<size_t>(p)].push_back(q);
+    rows[static_cast<size_t>(q)].push_back(p);
   }
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(static_cast<size_t>(S) * 36 + 9 * static_cast<size_t>(n));
+  const int ne = corr ? corrective_->num_elements() : 0, nc = corr ? corrective_->num_corners() : 0;
+  for (int e = 0; e < ne; ++e)
+    for (int a = 0; a < nc; ++a)
+      for (int b = 0; b < nc; ++b)
+        rows[static_cast<size_t>(corrective_->corners(e, b))].push_back(corrective_->corners(e, a));
+  for (auto& r : rows) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
+  auto pat = std::make_unique<Pattern>();
+  std::vector<long long> colstart(static_cast<size_t>(3 * n) + 1, 0);
+  for (int b = 0; b < n; ++b)
+    for (int c = 0; c < 3; ++c)
+      colstart[static_cast<size_t>(3 * b + c) + 1] =
+          colstart[static_cast<size_t>(3 * b + c)] +
+          3 * static_cast<long long>(rows[static_cast<size_t>(b)].size());
+  const long long nnz = colstart.back();
+  SparseMatrix& K = pat->K;
+  K.resize(3 * n, 3 * n);
+  K.makeCompressed();
+  K.resizeNonZeros(nnz);
+  for (int j = 0; j <= 3 * n; ++j)
+    K.outerIndexPtr()[j] = static_cast<int>(colstart[static_cast<size_t>(j)]);
+  for (int b = 0; b < n; ++b)
+    for (int c = 0; c < 3; ++c) {
+      long long k = colstart[static_cast<size_t>(3 * b + c)];
+      for (int a : rows[static_cast<size_t>(b)])
+        for (int r = 0; r < 3; ++r) {
+          K.innerIndexPtr()[k] = 3 * a + r;
+          K.valuePtr()[k++] = 0.0;
+        }
+    }
+  const auto block_slot = [&](int a, int b, int c) {
+    const auto& r = rows[static_cast<size_t>(b)];
+    const long long pos = std::lower_bound(r.begin(), r.end(), a) - r.begin();
+    return colstart[static_cast<size_t>(3 * b + c)] + 3 * pos;
+  };
+  pat->spring_slot.resize(static_cast<size_t>(S) * 12);
   for (int s = 0; s < S; ++s) {
     const int nd[2] = {springs_.nodes(s, 0), springs_.nodes(s, 1)};
-    const Eigen::Matrix3d& K = blocks[static_cast<size_t>(s)];
     for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b) {
-        const double sg = a == b ? 1.0 : -1.0;
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) trip.emplace_back(3 * nd[a] + r, 3 * nd[b] + c, sg * K(r, c));
-      }
+      for (int b = 0; b < 2; ++b)
+        for (int c = 0; c < 3; ++c)
+          pat->spring_slot[static_cast<size_t>(s) * 12 + static_cast<size_t>((2 * a + b) * 3 + c)] =
+              block_slot(nd[a], nd[b], c);
   }
-  for (int i = 0; i < 3 * n; ++i) trip.emplace_back(i, i, 0.0);  // keep the diagonal structural
+  pat->elem_slot.resize(static_cast<size_t>(ne) * static_cast<size_t>(nc * nc * 3));
+  for (int e = 0; e < ne; ++e)
+    for (int a = 0; a < nc; ++a)
+      for (int b = 0; b < nc; ++b)
+        for (int c = 0; c < 3; ++c)
+          pat->elem_slot[(static_cast<size_t>(e) * static_cast<size_t>(nc * nc) +
+                          static_cast<size_t>(a * nc + b)) *
+                             3 +
+                         static_cast<size_t>(c)] =
+              block_slot(corrective_->corners(e, a), corrective_->corners(e, b), c);
+  slot = std::move(pat);
+  return *slot;
+}
+
+SparseMatrix MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective) const {
+  check(x);
+  const int S = springs_.num_springs();
+  const Pattern& pat = pattern(with_corrective);
+  SparseMatrix K = pat.K;  // zero values, final pattern
+  double* val = K.valuePtr();
+  // Blocks are computed in parallel per chunk and scattered sequentially in a fixed order:
+  // deterministic sums, bounded buffers.
+  constexpr int kChunk = 8192;
+  std::vector<Eigen::Matrix3d> blocks(static_cast<size_t>(std::min(S, kChunk)));
+  for (int s0 = 0; s0 < S; s0 += kChunk) {
+    const int s1 = std::min(S, s0 + kChunk);
+#pragma omp parallel for schedule(static) if (s1 - s0 > kMinParallel)
+    for (int s = s0; s < s1; ++s) {
+      const Eigen::Vector3d d =
+          x.segment<3>(3 * springs_.nodes(s, 1)) - x.segment<3>(3 * springs_.nodes(s, 0));
+      const double l = d.norm();
+      Eigen::Matrix3d Ks = Eigen::Matrix3d::Zero();
+      if (l > 0) {
+        const Eigen::Vector3d e = d / l;
+        const Eigen::Matrix3d P = e * e.transpose();
+        // d2/dx2 of 1/2 k (l - L0)^2: k [e e^T + (1 - L0/l)(I - e e^T)]
+        Ks = springs_.k(s) *
+             (P + (1 - springs_.rest_length(s) / l) * (Eigen::Matrix3d::Identity() - P));
+      }
+      blocks[static_cast<size_t>(s - s0)] = Ks;
+    }
+    for (int s = s0; s < s1; ++s) {
+      const Eigen::Matrix3d& Ks = blocks[static_cast<size_t>(s - s0)];
+      const long long* sl = &pat.spring_slot[static_cast<size_t>(s) * 12];
+      for (int ab = 0; ab < 4; ++ab) {
+        const double sg = (ab == 0 || ab == 3) ? 1.0 : -1.0;  // K_pp = K_qq = Ks, K_pq = -Ks
+        for (int c = 0; c < 3; ++c)
+          for (int r = 0; r < 3; ++r) val[sl[ab * 3 + c] + r] += sg * Ks(r, c);
+      }
+    }
+  }
   if (with_corrective && corrective_) {
     const CorrectiveSet& cs = *corrective_;
     const int ne = cs.num_elements(), nc = cs.num_corners();
-    std::vector<Eigen::Matrix<double, 24, 24>> jac(static_cast<size_t>(ne));
-#pragma omp parallel for schedule(static) if (ne > kMinParallel / 8)
-    for (int e = 0; e < ne; ++e)
-      jac[static_cast<size_t>(e)] = element_corrective_jacobian(cs, e, x, load_scale_);
-    for (int e = 0; e < ne; ++e)
-      for (int a = 0; a < nc; ++a)
-        for (int b = 0; b < nc; ++b)
-          for (int r = 0; r < 3; ++r)
+    constexpr int kElemChunk = 1024;
+    std::vector<Eigen::Matrix<double, 24, 24>> jac(static_cast<size_t>(std::min(ne, kElemChunk)));
+    for (int e0 = 0; e0 < ne; e0 += kElemChunk) {
+      const int e1 = std::min(ne, e0 + kElemChunk);
+#pragma omp parallel for schedule(static) if (e1 - e0 > kMinParallel / 8)
+      for (int e = e0; e < e1; ++e)
+        jac[static_cast<size_t>(e - e0)] = element_corrective_jacobian(cs, e, x, load_scale_);
+      for (int e = e0; e < e1; ++e) {
+        const auto& J = jac[static_cast<size_t>(e - e0)];
+        const long long* sl =
+            &pat.elem_slot[static_cast<size_t>(e) * static_cast<size_t>(nc * nc * 3)];
+        for (int a = 0; a < nc; ++a)
+          for (int b = 0; b < nc; ++b)
             for (int c = 0; c < 3; ++c)
-              trip.emplace_back(3 * cs.corners(e, a) + r, 3 * cs.corners(e, b) + c,
-                                -jac[static_cast<size_t>(e)](3 * a + r, 3 * b + c));  // K = -df/dx
+              for (int r = 0; r < 3; ++r)
+                val[sl[(a * nc + b) * 3 + c] + r] -= J(3 * a + r, 3 * b + c);  // K = -df/dx
+      }
+    }
   }
-  SparseMatrix K(3 * n, 3 * n);
-  K.setFromTriplets(trip.begin(), trip.end());
   return K;
 }
 

@@ -54,6 +54,16 @@ TEST(ZeroEnergyModes, CountsMatchModelMd) {
       EXPECT_EQ(rep.nullity, 0);
     }
   }
+  // Van Gelder tetrahedra are rigid: no mechanism in a one-brick-thick column (5 or 6 tets).
+  for (int t : {5, 6}) {
+    const auto m = block(4, 1, 1, Eigen::Vector3d::Ones());
+    ModelOptions vg;
+    vg.kind = ModelKind::vangelder;
+    vg.tets_per_brick = t;
+    auto model = make_model(m, mat, vg);
+    EXPECT_EQ(count_zero_energy_modes(*model, clamped_x0(m)).nullity, 0) << t;
+    EXPECT_EQ(count_zero_energy_modes(*model, {}).zero_energy_modes, 0) << t;
+  }
   // A free box brick has the same 3 twist modes.
   auto box = make_model(block(1, 1, 1, Eigen::Vector3d(1, 1.5, 1.2)), mat);
   EXPECT_EQ(count_zero_energy_modes(*box, {}).zero_energy_modes, 3);

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,6 +58,7 @@ class MassSpringModel final : public ForceModel {
  public:
   MassSpringModel(Eigen::MatrixX3d rest_nodes, SpringSet springs, Eigen::VectorXd masses,
                   std::optional<CorrectiveSet> corrective = std::nullopt, bool planar = false);
+  ~MassSpringModel() override;
 
   int num_nodes() const override { return static_cast<int>(masses_.size()); }
   const Eigen::VectorXd& rest_positions() const override { return rest_; }
@@ -78,6 +80,8 @@ class MassSpringModel final : public ForceModel {
   Eigen::VectorXd corrective_forces(const Eigen::VectorXd& x) const;
 
  private:
+  struct Pattern;
+  const Pattern& pattern(bool with_corrective) const;  ///< built once, on first use
   SparseMatrix assemble(const Eigen::VectorXd& x, bool with_corrective) const;
   void check(const Eigen::VectorXd& x) const;
 
@@ -90,6 +94,8 @@ class MassSpringModel final : public ForceModel {
   std::vector<int> sp_ptr_, sp_idx_;
   // node -> (element, corner) pairs (CSR, fixed order)
   std::vector<int> co_ptr_, co_idx_;
+  mutable std::mutex pattern_mutex_;
+  mutable std::unique_ptr<Pattern> pattern_[2];  // [0] springs only, [1] with corrective
 };
 
 enum class ModelKind { baudet, vangelder };
