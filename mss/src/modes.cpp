@@ -60,15 +60,22 @@ ZeroModeReport count_zero_energy_modes(const ForceModel& model, std::vector<int>
       if (r >= 0 && cc >= 0) Kf(r, cc) = it.value();
     }
   if (nf > 0) {
-    Eigen::BDCSVD<Eigen::MatrixXd> svd(Kf, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Eigen::VectorXd& s = svd.singularValues();
+    // Singular values first (about 5x cheaper than with vectors); vectors only when singular.
+    Eigen::BDCSVD<Eigen::MatrixXd> values(Kf);
+    const Eigen::VectorXd& s = values.singularValues();
     rep.sigma_max = s(0);
     int rank = 0;
     for (Eigen::Index i = 0; i < s.size(); ++i)
       if (s(i) > rel_tol * rep.sigma_max) ++rank;
     rep.nullity = nf - rank;
-    rep.right_null = svd.matrixV().rightCols(rep.nullity);
-    rep.left_null = svd.matrixU().rightCols(rep.nullity);
+    if (rep.nullity > 0) {
+      Eigen::BDCSVD<Eigen::MatrixXd> svd(Kf, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      rep.right_null = svd.matrixV().rightCols(rep.nullity);
+      rep.left_null = svd.matrixU().rightCols(rep.nullity);
+    } else {
+      rep.right_null.resize(nf, 0);
+      rep.left_null.resize(nf, 0);
+    }
   }
   // Rigid motions that vanish on every fixed DOF: 6 - rank of their fixed rows.
   const Eigen::MatrixXd R = rigid_modes(model.rest_positions());
