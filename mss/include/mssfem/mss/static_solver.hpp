@@ -36,7 +36,10 @@ struct StaticOptions {
   double iterative_tol = 1e-12;
   int iterative_max_iterations = 20000;
   SingularPolicy singular = SingularPolicy::minimum_norm;
-  int max_dense_dofs = 3000;       ///< zero-mode detection / pseudo-inverse limit
+  /// Zero-mode detection (dense SVD of the reduced rest tangent, ~1 s at 1500 DOFs) and the
+  /// pseudo-inverse run up to this many free DOFs; above it a singular tangent is only caught by
+  /// the factorization (exact zero pivot) or by the linear-residual check of each solve.
+  int max_dense_dofs = 1200;
   int line_search_max = 12;        ///< halvings
   double divergence_factor = 1e6;  ///< |r| above this times the step's reference: diverged
   int max_stagnant = 4;            ///< consecutive line-search failures: stagnation
