@@ -126,7 +126,7 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
   ParameterHandler prm;
   declare(prm);
   try {
-    prm.parse_input(path, "", true, true);  // unknown keys and missing 'end' are errors
+    prm.parse_input(path, "", /*skip_undefined=*/false);  // unknown keys are errors
   } catch (const std::exception& e) {
     std::string msg = e.what();
     // deal.II's messages carry a long stack header; keep the explanatory part.

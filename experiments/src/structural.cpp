@@ -129,7 +129,6 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   fem_reference::ConvergenceOptions co;
   co.tolerance = o.reference_tolerance;
   co.max_dofs = o.reference_max_dofs;
-  if (o.quick) co.steps = {{2, 0}, {2, 1}, {3, 1}, {2, 2}};
   const auto t_ref = std::chrono::steady_clock::now();
   const fem_reference::ConvergedReference ref =
       fem_reference::converged_reference(problems.front(), samples.points, co);

@@ -129,7 +129,8 @@ Eigen::Vector3d traction_for_resultant(const Problem& p, const std::string& name
                                        const Eigen::Vector3d& resultant) {
   const BoundarySet& s = p.set(name);
   const double area = set_area(p.mesh, s);
-  if (!(area > 0.0)) throw InputError("boundary set '" + name + "' has no faces (zero area)");
+  if (!(area > 0.0))
+    throw InputError("boundary set '" + name + "' selects no face (zero area): a traction needs faces");
   return resultant / area;
 }
 

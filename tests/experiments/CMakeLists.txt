@@ -1,0 +1,6 @@
+mssfem_add_test(test_experiments
+  SOURCES test_studies.cpp test_cli.cpp
+  LIBS mssfem::experiments
+  LABELS dealii)
+add_dependencies(test_experiments mssfem)
+target_compile_definitions(test_experiments PRIVATE MSSFEM_EXE="$<TARGET_FILE:mssfem>")

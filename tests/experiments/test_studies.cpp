@@ -1,0 +1,158 @@
+// Studies at small resolutions: CSV columns, the paper's closed forms, convergence with
+// resolution and reproducibility.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mssfem/experiments/progress.hpp"
+#include "mssfem/experiments/studies.hpp"
+#include "test_util.hpp"
+
+using namespace mssfem::experiments;
+using test_util::read_csv;
+
+namespace {
+CommonOptions quick(const std::string& name) {
+  set_progress_quiet(true);
+  CommonOptions o;
+  o.out = test_util::fresh_dir(name);
+  o.quick = true;
+  return o;
+}
+}  // namespace
+
+TEST(Studies, Table1MatchesClosedFormsToFourDigits) {
+  const CommonOptions o = quick("table1");
+  run_table1(o);
+  const auto t = read_csv(o.out + "/table1.csv");
+  ASSERT_EQ(t.header, (std::vector<std::string>{"model", "nu_input", "E_input", "nu_measured", "E_measured"}));
+  int vg = 0, baudet = 0;
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    const double nu = t.num(r, "nu_input"), E = t.num(r, "E_input");
+    if (t.rows[r].at("model") == "vangelder") {
+      // model.md section 2: E = E_VG (nu-3) / (2 (nu^2 - nu - 2)), nu_measured = 1 / (2 - nu).
+      EXPECT_NEAR(t.num(r, "E_measured") / E, 0.5 * (nu - 3) / (nu * nu - nu - 2), 5e-5) << nu;
+      EXPECT_NEAR(t.num(r, "nu_measured"), 1.0 / (2.0 - nu), 5e-5) << nu;
+      ++vg;
+    } else {
+      // The Baudet 2D element with corrective forces is exact at infinitesimal strain
+      // (F = 1e-6 E: geometric nonlinearity ~1e-6 relative).
+      EXPECT_NEAR(t.num(r, "E_measured") / E, 1.0, 1e-5) << nu;
+      EXPECT_NEAR(t.num(r, "nu_measured"), nu, 1e-5) << nu;
+      ++baudet;
+    }
+  }
+  EXPECT_EQ(vg, 9);
+  EXPECT_EQ(baudet, 9);
+}
+
+TEST(Studies, TensileDeformationRuleWithinOnePercentAtOnePercent) {
+  const CommonOptions o = quick("tensile");
+  run_tensile(o);
+  const auto t = read_csv(o.out + "/tensile.csv");
+  ASSERT_EQ(t.header, (std::vector<std::string>{"model", "corrective", "nu", "E", "strain", "E_measured",
+                                                "nu_measured", "E_error", "nu_error"}));
+  int checked = 0;
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    if (t.rows[r].at("corrective") != "deformation" || std::abs(t.num(r, "strain") - 0.01) > 1e-12) continue;
+    EXPECT_LT(std::abs(t.num(r, "E_error")), 0.01) << t.rows[r].at("model") << " nu " << t.rows[r].at("nu");
+    EXPECT_LT(std::abs(t.num(r, "nu_error")), 0.01) << t.rows[r].at("model") << " nu " << t.rows[r].at("nu");
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);  // {cube, 2x2x2 block} x nu {0.3, 0.49}
+  // The paper: a block has the same error as one element (same strain, rule and nu).
+  std::map<std::string, double> by_case;
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    const std::string key = t.rows[r].at("corrective") + t.rows[r].at("nu") + t.rows[r].at("strain");
+    if (t.rows[r].at("model") == "baudet") by_case[key] = t.num(r, "E_error");
+  }
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    if (t.rows[r].at("model") == "baudet") continue;
+    const std::string key = t.rows[r].at("corrective") + t.rows[r].at("nu") + t.rows[r].at("strain");
+    EXPECT_NEAR(t.num(r, "E_error"), by_case.at(key), 1e-6) << key;
+  }
+}
+
+TEST(Studies, ShearElementColumnsAndSmallAngleExactness) {
+  const CommonOptions o = quick("shear");
+  run_shear_element(o);
+  const auto t = read_csv(o.out + "/shear-element.csv");
+  ASSERT_EQ(t.header, (std::vector<std::string>{"model", "corrective", "nu", "E", "angle_deg", "G_measured", "G_error"}));
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    // The cube's G is exact at infinitesimal shear; the finite-angle error grows like angle^2,
+    // ~2.7e-4 at 1 deg for nu = 0.3 (deformation rule): bound 0.5 % at 0.5 deg for every rule.
+    if (std::abs(t.num(r, "angle_deg") - 0.5) < 1e-12) {
+      EXPECT_LT(std::abs(t.num(r, "G_error")), 5e-3);
+    }
+  }
+}
+
+namespace {
+// Mean per-node error of `model` by resolution, in file order (coarsest first).
+std::vector<double> mean_errors(const test_util::Csv& t, const std::string& model) {
+  std::vector<double> v;
+  for (size_t r = 0; r < t.rows.size(); ++r)
+    if (t.rows[r].at("model") == model) v.push_back(t.num(r, "mean_rel"));
+  return v;
+}
+
+void check_structural(const StructuralSpec& spec, const CommonOptions& o) {
+  run_structural(spec, o);
+  const auto t = read_csv(o.out + "/" + spec.name + ".csv");
+  ASSERT_EQ(t.header, (std::vector<std::string>{"model", "resolution", "nodes", "mean_rel", "sd_rel", "max_rel",
+                                                "mean_nrm", "sd_nrm", "max_nrm", "solve_s"}));
+  for (const std::string model : {"baudet", "vangelder", "fem-q1"}) {
+    const auto e = mean_errors(t, model);
+    ASSERT_EQ(e.size(), 2u) << model;
+    if (model != "vangelder") {  // the Van Gelder baseline is not required to converge
+      EXPECT_LT(e[1], 0.8 * e[0]) << spec.name << " " << model << ": error must decrease with resolution";
+    }
+  }
+  const auto nodes = read_csv(o.out + "/" + spec.name + "_baudet_" + spec.resolutions[0] + ".csv");
+  EXPECT_EQ(nodes.header, (std::vector<std::string>{"x", "y", "z", "ux", "uy", "uz", "ux_ref", "uy_ref", "uz_ref",
+                                                    "err_rel", "err_nrm"}));
+  EXPECT_TRUE(std::filesystem::exists(o.out + "/" + spec.name + ".json"));
+  EXPECT_TRUE(std::filesystem::exists(o.out + "/" + spec.name + "_baudet_" + spec.resolutions[0] + ".vtu"));
+}
+}  // namespace
+
+TEST(Studies, ShearBeamConvergesAndReruns) {
+  CommonOptions o = quick("shear_beam");
+  o.large_load = false;
+  check_structural(shear_beam_spec(o), o);
+  // Same inputs, same numbers: per-node files byte-identical; the summary identical but for
+  // its wall-clock column solve_s.
+  const std::string first = test_util::slurp(o.out + "/shear-beam_baudet_4x4x12.csv");
+  auto summary = read_csv(o.out + "/shear-beam.csv");
+  CommonOptions again = o;
+  again.out = test_util::fresh_dir("shear_beam_again");
+  run_structural(shear_beam_spec(again), again);
+  EXPECT_EQ(first, test_util::slurp(again.out + "/shear-beam_baudet_4x4x12.csv"));
+  auto summary2 = read_csv(again.out + "/shear-beam.csv");
+  ASSERT_EQ(summary.rows.size(), summary2.rows.size());
+  for (size_t r = 0; r < summary.rows.size(); ++r) {
+    summary.rows[r].erase("solve_s");
+    summary2.rows[r].erase("solve_s");
+    EXPECT_EQ(summary.rows[r], summary2.rows[r]);
+  }
+}
+
+TEST(Studies, LShapeConverges) {
+  CommonOptions o = quick("l_shape");
+  o.large_load = false;
+  check_structural(l_shape_spec(o), o);
+}
+
+TEST(Studies, CantileverConvergesWithNeutralAxisAndLargeLoad) {
+  CommonOptions o = quick("cantilever");
+  check_structural(cantilever_spec(o), o);
+  const auto curve = read_csv(o.out + "/cantilever_neutral_axis.csv");
+  EXPECT_EQ(curve.header, (std::vector<std::string>{"model", "resolution", "x", "uy_mean", "uy_ref_mean", "uy_eq12"}));
+  // At the tip, eq. (12) is Euler-Bernoulli rho g A L^4 / (8 E I) = 4.7088e-4 m.
+  for (size_t r = 0; r < curve.rows.size(); ++r)
+    if (std::abs(curve.num(r, "x") - 0.4) < 1e-12) {
+      EXPECT_NEAR(curve.num(r, "uy_eq12"), -4.7088e-4, 1e-8);
+    }
+  const auto large = read_csv(o.out + "/cantilever_large.csv");
+  EXPECT_EQ(large.rows.size(), 4u);  // baudet and vangelder at two resolutions (no linear FEM)
+}
