@@ -35,6 +35,7 @@
 #include <deal.II/numerics/vector_tools.h>
 #include <deal.II/numerics/vector_tools_evaluate.h>
 
+#include <Eigen/Eigenvalues>
 #include <Teuchos_ParameterList.hpp>
 #include <algorithm>
 #include <array>
@@ -158,6 +159,45 @@ void check_input(const mesh::Problem& p, const FemOptions& o, const Eigen::Matri
                        "', which has no nodes");
     if (!l.force.allFinite())
       throw InputError(where() + "point load on set '" + l.set + "' is not finite");
+  }
+  // The prescribed (node, component) pairs must fix all six rigid-body modes, else the stiffness
+  // is singular (a direct solver may return garbage with a small residual). Modes at scaled,
+  // centred positions; rank test on the 6x6 Gram matrix. Face sets constrain at least their
+  // corner nodes, and the extra face DOFs cannot add rank beyond the faces' affine hull.
+  {
+    const Eigen::Vector3d lo = mesh.nodes.colwise().minCoeff(),
+                          hi = mesh.nodes.colwise().maxCoeff();
+    const Eigen::Vector3d centre = 0.5 * (lo + hi);
+    const double scale = std::max((hi - lo).norm(), 1e-300);
+    std::vector<std::array<bool, 3>> fixed(static_cast<size_t>(mesh.num_nodes()),
+                                           {false, false, false});
+    for (const auto& d : p.dirichlet)
+      for (int n : p.sets.at(d.set).nodes)
+        for (int c = 0; c < 3; ++c)
+          fixed[static_cast<size_t>(n)][static_cast<size_t>(c)] |=
+              d.components[static_cast<size_t>(c)];
+    Eigen::Matrix<double, 6, 6> gram = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int n = 0; n < mesh.num_nodes(); ++n) {
+      const Eigen::Vector3d X = (mesh.nodes.row(n).transpose() - centre) / scale;
+      for (int c = 0; c < 3; ++c) {
+        if (!fixed[static_cast<size_t>(n)][static_cast<size_t>(c)]) continue;
+        Eigen::Matrix<double, 6, 1> r = Eigen::Matrix<double, 6, 1>::Zero();
+        r[c] = 1;
+        const Eigen::Vector3d rot[3] = {{0, -X.z(), X.y()}, {X.z(), 0, -X.x()}, {-X.y(), X.x(), 0}};
+        for (int k = 0; k < 3; ++k) r[3 + k] = rot[k][c];
+        gram += r * r.transpose();
+      }
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(gram);
+    if (eig.eigenvalues()[0] <= 1e-10 * std::max(eig.eigenvalues()[5], 1.0)) {
+      const Eigen::Matrix<double, 6, 1> v = eig.eigenvectors().col(0);
+      static const char* names[6] = {"x-translation", "y-translation", "z-translation",
+                                     "x-rotation",    "y-rotation",    "z-rotation"};
+      Eigen::Index k = 0;
+      v.cwiseAbs().maxCoeff(&k);
+      throw InputError(where() + "the Dirichlet conditions leave a rigid-body mode free (mostly " +
+                       names[k] + "): the stiffness is singular; constrain more components/nodes");
+    }
   }
   if (p.gravity && !p.gravity->allFinite()) throw InputError(where() + "gravity is not finite");
   if (points.size() > 0 && !points.allFinite())

@@ -329,6 +329,16 @@ TEST(BadInput, UnconstrainedModel) {
   EXPECT_NE(msg.find("rigid-body"), std::string::npos) << msg;
 }
 
+TEST(BadInput, DirichletLeavingRotationFree) {
+  auto p = cantilever({4, 1, 1});
+  p.sets["one_node"] =
+      mm::nodes_where(p.mesh, [](const Eigen::Vector3d& x) { return x.norm() < 1e-9; });
+  p.dirichlet = {{"one_node", {true, true, true}, Eigen::Vector3d::Zero()}};
+  const auto msg = error_of<mssfem::InputError>([&] { fr::solve_fem(p, {}, free_nodes(p)); });
+  EXPECT_NE(msg.find("rigid-body mode free"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("rotation"), std::string::npos) << msg;
+}
+
 TEST(BadInput, FaceInTwoUsedSets) {
   auto p = cantilever({4, 2, 2});
   p.sets["lower_clamp"] = mm::faces_where(
