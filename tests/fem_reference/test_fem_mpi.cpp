@@ -43,6 +43,25 @@ int main(int argc, char** argv) {
     if (!(d2 < 1e-8)) ++failures;
     if (dist_direct.mpi_ranks != size || serial.mpi_ranks != 1) ++failures;
     if (!(serial.max_abs_u > 0)) ++failures;
+
+    // Traction + point load + node-only Dirichlet sets + a nonzero prescribed value, Q1 r1.
+    auto bar = fr::testing::tension_bar(2.0);
+    bar.sets["corner"] = mssfem::mesh::nodes_where(bar.mesh, [](const Eigen::Vector3d& x) {
+      return (x - Eigen::Vector3d(2, 1, 1)).norm() < 1e-9;
+    });
+    bar.point_loads.push_back({"corner", Eigen::Vector3d(0, 0.01, -0.02)});
+    bar.dirichlet[0].value = Eigen::Vector3d(1e-4, 0, 0);
+    fr::FemOptions ob;
+    ob.refinements = 1;
+    ob.solver = fr::FemOptions::Solver::Direct;
+    const auto bar_serial = fr::solve_fem(bar, ob, bar.mesh.nodes);
+    ob.distributed = true;
+    const auto bar_dist = fr::solve_fem(bar, ob, bar.mesh.nodes);
+    const double d3 =
+        fr::testing::relative_difference(bar_dist.u_at_points, bar_serial.u_at_points);
+    std::printf("rank %d/%d: bar with point load, %lld DOFs, distributed diff %.3e\n", rank, size,
+                bar_serial.dofs, d3);
+    if (!(d3 < 1e-8)) ++failures;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rank %d: %s\n", rank, e.what());
     ++failures;

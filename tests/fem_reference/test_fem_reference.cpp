@@ -18,28 +18,9 @@ namespace mm = mssfem::mesh;
 using fr::testing::cantilever;
 using fr::testing::free_nodes;
 using fr::testing::relative_difference;
+using fr::testing::tension_bar;
 
 namespace {
-
-// Bar [0,2]x[0,1]x[0,1] in uniaxial tension T along x: roller on x = 0, three node supports that
-// only remove the remaining rigid-body modes. Exact: u = T/E (x, -nu y, -nu z).
-mm::Problem tension_bar(double T) {
-  mm::Problem p;
-  p.mesh = mm::build_hex_mesh(mm::box_grid({0, 0, 0}, {2, 1, 1}, {4, 2, 2}));
-  p.material = {1000.0, 0.3, 0.0};
-  p.sets["x0"] = mm::faces_on_plane(p.mesh, 0, 0.0);
-  p.sets["x1"] = mm::faces_on_plane(p.mesh, 0, 2.0);
-  p.sets["origin"] =
-      mm::nodes_where(p.mesh, [](const Eigen::Vector3d& x) { return x.norm() < 1e-9; });
-  p.sets["y_axis_end"] = mm::nodes_where(p.mesh, [](const Eigen::Vector3d& x) {
-    return (x - Eigen::Vector3d(0, 1, 0)).norm() < 1e-9;
-  });
-  p.dirichlet.push_back({"x0", {true, false, false}, Eigen::Vector3d::Zero()});
-  p.dirichlet.push_back({"origin", {false, true, true}, Eigen::Vector3d::Zero()});
-  p.dirichlet.push_back({"y_axis_end", {false, false, true}, Eigen::Vector3d::Zero()});
-  p.tractions.push_back({"x1", Eigen::Vector3d(T, 0, 0)});
-  return p;
-}
 
 Eigen::Vector3d tension_exact(const mm::Problem& p, double T, const Eigen::Vector3d& x) {
   const double e = T / p.material.E, nu = p.material.nu;
