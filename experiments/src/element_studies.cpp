@@ -79,6 +79,7 @@ void run_table1(const CommonOptions& o) {
   }
   t.write(o.out + "/table1.csv");
   nlohmann::json j = run_record("table1");
+  j["options"] = options_json(o);
   j["inputs"] = {{"geometry", "1 x 1 square, unit thickness"},
                  {"vangelder_mesh", "4 triangles around a centre node (eq. 1)"},
                  {"baudet_mesh", "one rectangle, 4 edges + 2 diagonals (eq. 3), corrective rule deformation"},
@@ -182,6 +183,7 @@ void run_tensile(const CommonOptions& o) {
   }
   t.write(o.out + "/tensile.csv");
   nlohmann::json j = run_record("tensile");
+  j["options"] = options_json(o);
   j["inputs"] = {{"geometry", "unit cube [0,1]^3 m, one brick and an n^3 block"},
                  {"blocks", blocks}, {"boundary", "symmetry planes x=0, y=0, z=0 (normal component fixed)"},
                  {"load", "force-controlled traction +x on x=1, F = E * strain, 1 % load steps"},
@@ -224,6 +226,7 @@ void run_shear_element(const CommonOptions& o) {
   }
   t.write(o.out + "/shear-element.csv");
   nlohmann::json j = run_record("shear-element");
+  j["options"] = options_json(o);
   j["inputs"] = {{"geometry", "unit cube, one brick"},
                  {"load", "imposed affine shear u = (tan(alpha) z, 0, 0) on all corners, alpha 0.5..10 deg"},
                  {"measure", "G = tau / tan(alpha), tau = x-force on the top face / rest area"},

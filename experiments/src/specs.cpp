@@ -1,6 +1,9 @@
 // The three structural studies of the paper, with geometry, boundary sets and loads fixed as in
 // issue 5 so that results are comparable across runs and models.
 #include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -143,13 +146,61 @@ StructuralSpec cantilever_spec(const CommonOptions& o) {
   return s;
 }
 
-void run_reproduce(const CommonOptions& o) {
-  run_table1(o);
-  run_tensile(o);
-  run_shear_element(o);
-  run_structural(shear_beam_spec(o), o);
-  run_structural(l_shape_spec(o), o);
-  run_structural(cantilever_spec(o), o);
+nlohmann::json options_json(const CommonOptions& o) {
+  std::vector<std::string> res;
+  for (const auto& r : o.resolutions)
+    res.push_back(std::to_string(r[0]) + "x" + std::to_string(r[1]) + "x" + std::to_string(r[2]));
+  nlohmann::json j = {{"models", o.models},
+                      {"corrective", o.corrective},
+                      {"resolutions", res},
+                      {"quick", o.quick},
+                      {"node_files", o.node_files},
+                      {"large_load", o.large_load},
+                      {"reference_tolerance", o.reference_tolerance},
+                      {"reference_max_dofs", o.reference_max_dofs}};
+  j["E"] = o.E ? nlohmann::json(*o.E) : nlohmann::json(nullptr);
+  j["nu"] = o.nu ? nlohmann::json(*o.nu) : nlohmann::json(nullptr);
+  return j;
+}
+
+namespace {
+bool up_to_date(const std::string& json_path, const CommonOptions& o) {
+  const std::string commit = commit_id();
+  if (commit.find("dirty") != std::string::npos || commit == "unknown") return false;
+  std::ifstream f(json_path);
+  if (!f) return false;
+  const nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
+  return !j.is_discarded() && j.value("commit", "") == commit && j.contains("options") &&
+         j["options"] == options_json(o);
+}
+
+void remove_stale_temporaries(const std::string& dir) {
+  if (!std::filesystem::is_directory(dir)) return;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos)
+      std::filesystem::remove(e.path());
+  }
+}
+}  // namespace
+
+void run_reproduce(const CommonOptions& o, bool force) {
+  remove_stale_temporaries(o.out);
+  const std::vector<std::pair<std::string, std::function<void()>>> studies = {
+      {"table1", [&] { run_table1(o); }},
+      {"tensile", [&] { run_tensile(o); }},
+      {"shear-element", [&] { run_shear_element(o); }},
+      {"shear-beam", [&] { run_structural(shear_beam_spec(o), o); }},
+      {"l-shape", [&] { run_structural(l_shape_spec(o), o); }},
+      {"cantilever", [&] { run_structural(cantilever_spec(o), o); }},
+  };
+  for (const auto& [name, run] : studies) {
+    if (!force && up_to_date(o.out + "/" + name + ".json", o)) {
+      std::fprintf(stderr, "reproduce: %s is up to date (same options and commit), skipped\n", name.c_str());
+      continue;
+    }
+    run();
+  }
 }
 
 }  // namespace mssfem::experiments

@@ -18,6 +18,9 @@
 namespace mssfem::experiments {
 namespace {
 
+constexpr int kLargeLoadMaxNodes = 10000;  // the large-load variant's size limit
+constexpr int kLargeLoadSteps = 5;         // load steps of the large-load variant
+
 // Union of the node positions of every resolution; index[r][n] is node n of resolution r.
 struct SamplePoints {
   Eigen::MatrixX3d points;
@@ -160,8 +163,15 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
           progress.step(m + " " + rn + " large (skipped: linear FEM)");
           continue;
         }
+        if (is_large && p.mesh.num_nodes() > kLargeLoadMaxNodes) {
+          // Each nonlinear load step refactors the unsymmetric tangent (UMFPACK): minutes here.
+          runs.push_back({{"model", m}, {"resolution", rn}, {"variant", "large-load"},
+                          {"skipped", "more than " + std::to_string(kLargeLoadMaxNodes) + " nodes"}});
+          progress.step(m + " " + rn + " large (skipped: > " + std::to_string(kLargeLoadMaxNodes) + " nodes)");
+          continue;
+        }
         const mesh::Problem& pv = is_large ? scaled_loads(p, large_scale) : p;
-        const ModelRun run = run_model(m, pv, spec.corrective, is_large ? 10 : 1);
+        const ModelRun run = run_model(m, pv, spec.corrective, is_large ? kLargeLoadSteps : 1);
         const Eigen::MatrixX3d ref_u = is_large ? Eigen::MatrixX3d(u_ref * large_scale) : u_ref;
         const NodeErrors e = node_errors(run.u, ref_u, excluded);
         CsvTable& table = is_large ? large : summary;
@@ -186,6 +196,7 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   if (o.large_load) large.write(o.out + "/" + spec.name + "_large.csv");
 
   nlohmann::json j = run_record(spec.name);
+  j["options"] = options_json(o);
   nlohmann::json inputs;
   if (spec.describe) spec.describe(inputs);
   const std::vector<std::string>& res = spec.resolutions;

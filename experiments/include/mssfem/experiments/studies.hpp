@@ -61,7 +61,13 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o);
 void run_parameter_file(const std::string& path, const CommonOptions& o);
 void print_default_parameters();
 
-/// Every study above, in order.
-void run_reproduce(const CommonOptions& o);
+/// The options as JSON (recorded in every result; `reproduce` compares them to skip up-to-date
+/// studies).
+nlohmann::json options_json(const CommonOptions& o);
+
+/// Every study above, in order. A study whose `<study>.json` (written last, atomically) records
+/// the same options and the same clean commit is skipped unless `force`; stale temporaries of
+/// an interrupted run are removed first.
+void run_reproduce(const CommonOptions& o, bool force = false);
 
 }  // namespace mssfem::experiments
