@@ -42,7 +42,7 @@ BoundarySet nodes_where(const HexMesh& mesh,
 /// Prescribed displacement on the nodes of a set, on the selected components.
 struct Dirichlet {
   std::string set;
-  std::array<bool, 3> components = {true, true, true};
+  std::array<bool, 3> components = {{true, true, true}};
   Eigen::Vector3d value = Eigen::Vector3d::Zero();  ///< metres
 };
 
