@@ -23,6 +23,19 @@ std::vector<std::string> resolutions_or(const CommonOptions& o,
   return out;
 }
 
+// Base z = 0 clamped ("base"), uniform traction with the given resultant on the top z = top_z.
+mesh::Problem clamped_base_top_traction(const mesh::VoxelGrid& grid, const mesh::Material& m,
+                                        double top_z, const Eigen::Vector3d& resultant) {
+  mesh::Problem p;
+  p.mesh = mesh::build_hex_mesh(grid);
+  p.material = m;
+  p.sets["base"] = mesh::faces_on_plane(p.mesh, 2, 0.0);
+  p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, top_z);
+  p.dirichlet.push_back({"base", {{true, true, true}}, Eigen::Vector3d::Zero()});
+  p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", resultant)});
+  return p;
+}
+
 }  // namespace
 
 StructuralSpec shear_beam_spec(const CommonOptions& o) {
@@ -38,15 +51,9 @@ StructuralSpec shear_beam_spec(const CommonOptions& o) {
   s.characteristic_length = 0.3;
   const double E = s.E, nu = s.nu;
   s.build = [E, nu](const std::string& label) {
-    const mesh::Resolution r = mesh::parse_resolution(label);
-    mesh::Problem p;
-    p.mesh = mesh::build_hex_mesh(mesh::box_grid({0, 0, 0}, {0.1, 0.1, 0.3}, r));
-    p.material = {E, nu, 0.0};
-    p.sets["base"] = mesh::faces_on_plane(p.mesh, 2, 0.0);
-    p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 0.3);
-    p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
-    p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {2e-6, 0, 0})});
-    return p;
+    return clamped_base_top_traction(
+        mesh::box_grid({0, 0, 0}, {0.1, 0.1, 0.3}, mesh::parse_resolution(label)), {E, nu, 0.0},
+        0.3, {2e-6, 0, 0});
   };
   s.describe = [](nlohmann::json& j) {
     j["geometry"] = "box [0,0.1]x[0,0.1]x[0,0.3] m";
@@ -69,15 +76,9 @@ StructuralSpec l_shape_spec(const CommonOptions& o) {
   s.characteristic_length = 4.0;
   const double E = s.E, nu = s.nu;
   s.build = [E, nu](const std::string& label) {
-    const mesh::Resolution r = mesh::parse_resolution(label);
-    mesh::Problem p;
-    p.mesh = mesh::build_hex_mesh(mesh::l_shape_grid({0, 0, 0}, {4, 4, 4}, 2.0, 2.0, r));
-    p.material = {E, nu, 0.0};
-    p.sets["base"] = mesh::faces_on_plane(p.mesh, 2, 0.0);
-    p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 4.0);
-    p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
-    p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {10.0, 0, 0})});
-    return p;
+    return clamped_base_top_traction(
+        mesh::l_shape_grid({0, 0, 0}, {4, 4, 4}, 2.0, 2.0, mesh::parse_resolution(label)),
+        {E, nu, 0.0}, 4.0, {10.0, 0, 0});
   };
   s.describe = [](nlohmann::json& j) {
     j["geometry"] = "L footprint [0,4]^2 minus [2,4]^2 (x,y), extruded z in [0,4] m";
