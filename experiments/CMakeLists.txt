@@ -10,8 +10,11 @@ add_library(mssfem_experiments
   src/error_metrics.cpp
   src/parameters.cpp
   src/progress.cpp
+  src/render.cpp
   src/results.cpp
   src/runtime_info.cpp
+  src/simulate.cpp
+  src/simulate_parameters.cpp
   src/specs.cpp
   src/structural.cpp
   ${_git_cpp})
@@ -20,7 +23,10 @@ add_dependencies(mssfem_experiments mssfem_git_version)
 target_include_directories(mssfem_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mssfem_experiments
   PUBLIC mssfem::mss mssfem::fem_reference mssfem::mesh nlohmann_json::nlohmann_json
-  PRIVATE mssfem::options ${CMAKE_DL_LIBS})
+  PRIVATE mssfem::options ${CMAKE_DL_LIBS}
+          VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
+          VTK::RenderingFreeType VTK::RenderingAnnotation VTK::InteractionStyle VTK::IOImage
+          VTK::FiltersCore)
 # parameters.cpp uses deal.II's ParameterHandler (base library only; libraries come through
 # mssfem::fem_reference).
 find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II)

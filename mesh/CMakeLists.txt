@@ -3,6 +3,7 @@ add_library(mssfem_mesh
   src/geometry.cpp
   src/hex_mesh.cpp
   src/problem.cpp
+  src/skin.cpp
   src/surface.cpp
   src/surface_io.cpp
   src/vtk_io.cpp)

@@ -5,6 +5,7 @@
 
 #include "mssfem/experiments/progress.hpp"
 #include "mssfem/experiments/results.hpp"
+#include "mssfem/experiments/simulate.hpp"
 #include "mssfem/experiments/runtime_info.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
@@ -68,6 +69,14 @@ int main(int argc, char** argv) {
   add_common(run, o, resolutions, no_node_files, no_large, quiet);
   run->add_option("file", prm_file, "Parameter file (.prm)");
   run->add_flag("--print-parameters", print_parameters, "Print the annotated default parameters and exit");
+  CLI::App* sim = app.add_subcommand("simulate", "A triangle surface voxelized into bricks, dragged in time: .pvd series and PNG frames");
+  std::string sim_out = "results/simulate";
+  bool sim_no_render = false;
+  sim->add_option("file", prm_file, "Parameter file (.prm)");
+  sim->add_option("--out", sim_out, "Output directory (the run goes into <out>/<Name>/)")->capture_default_str();
+  sim->add_flag("--no-render", sim_no_render, "Skip the PNG frames and the contact sheet");
+  sim->add_flag("--print-parameters", print_parameters, "Print the annotated default parameters and exit");
+  sim->add_flag("--quiet", quiet, "No progress output");
   CLI11_PARSE(app, argc, argv);
 
   set_progress_quiet(quiet);
@@ -83,6 +92,10 @@ int main(int argc, char** argv) {
       print_default_parameters();
       return 0;
     }
+    if (cmd == "simulate" && print_parameters) {
+      print_simulate_parameters();
+      return 0;
+    }
     if (!quiet) std::fprintf(stderr, "mssfem %s (commit %s), BLAS: %s\n", cmd.c_str(), commit_id().c_str(), blas_library().c_str());
     if (cmd == "table1") run_table1(o);
     else if (cmd == "tensile") run_tensile(o);
@@ -94,6 +107,11 @@ int main(int argc, char** argv) {
     else if (cmd == "run") {
       if (prm_file.empty()) throw InputError("run: a parameter file is required (see --print-parameters)");
       run_parameter_file(prm_file, o);
+    } else if (cmd == "simulate") {
+      if (prm_file.empty()) throw InputError("simulate: a parameter file is required (see --print-parameters)");
+      SimulateSpec spec = read_simulate_parameters(prm_file);
+      if (sim_no_render) spec.render = false;
+      run_simulation(spec, sim_out);
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "mssfem %s: input error: %s\n", cmd.c_str(), e.what());

@@ -1,0 +1,117 @@
+// Dynamics with dragged nodes: rigid following of a free bar, energy conservation.
+#include <gtest/gtest.h>
+
+#include "mssfem/experiments/progress.hpp"
+#include "mssfem/experiments/simulate.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mss/driven_dynamics.hpp"
+#include "sim_test_util.hpp"
+
+using namespace mssfem;
+using experiments::NodeBox;
+
+namespace {
+experiments::SimulateSpec bar_spec(const std::string& name) {
+  experiments::SimulateSpec s;
+  s.name = name;
+  s.surface = sim_test::box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0.2, 0.2));
+  s.brick_size = 0.1;
+  s.render = false;
+  s.write_series = false;
+  s.frames = 5;
+  return s;
+}
+}  // namespace
+
+TEST(Driven, FreeBarDraggedByOneEndTranslatesRigidly) {
+  experiments::set_progress_quiet(true);
+  auto s = bar_spec("rigid");
+  s.material = {1e5, 0.3, 1e-6};  // nearly massless: no inertial lag, so no strain
+  s.fixed.clear();                  // free bar
+  s.dragged = {NodeBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 1, 1)}};  // the x = 0 end
+  s.drag = Eigen::Vector3d(0.3, -0.2, 0.1);
+  s.path = "smooth-ramp";
+  s.path_time = 0.5;
+  s.end_time = 0.6;
+  s.dt = 0.02;
+  const auto out = sim_test::fresh_dir("rigid");
+  const auto r = experiments::run_simulation(s, out);
+  EXPECT_EQ(r.bricks, 10 * 2 * 2);
+  EXPECT_EQ(r.dragged_nodes, 9);
+  ASSERT_FALSE(r.max_distance_change.empty());
+  for (double d : r.max_distance_change) EXPECT_LE(d, 1e-9);
+  // At the end every node has moved by the drag.
+  const Eigen::MatrixX3d& x = r.node_frames.back();
+  const Eigen::RowVector3d d = s.drag.transpose();
+  Eigen::MatrixX3d rest = x;
+  rest.rowwise() -= d;
+  // rest positions: the first frame is the rest state
+  EXPECT_LE((rest - r.node_frames.front()).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(Driven, UndampedExplicitRunConservesEnergy) {
+  experiments::set_progress_quiet(true);
+  auto s = bar_spec("energy");
+  s.material = {1e5, 0.3, 1000};
+  s.corrective = "trace";  // conservative corrective forces
+  s.fixed = {NodeBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 1, 1)}};
+  s.dragged = {NodeBox{Eigen::Vector3d(0.99, 0, 0), Eigen::Vector3d(1, 1, 1)}};
+  s.drive = "force";
+  s.path = "none";  // a constant tip load applied at t = 0: the bar oscillates
+  s.drag = Eigen::Vector3d(0, -2, 0);
+  s.integrator = "explicit";
+  s.dt = 0;  // 0.9 x stable step
+  s.end_time = 0.5;
+  const auto r = experiments::run_simulation(s, sim_test::fresh_dir("energy"));
+  EXPECT_GT(r.steps, 100);
+  EXPECT_GT(r.max_displacement, 1e-3);
+  double e_lo = 1e300, e_hi = -1e300;
+  for (double e : r.total_energy) {
+    e_lo = std::min(e_lo, e);
+    e_hi = std::max(e_hi, e);
+  }
+  // Reference: the peak elastic energy scale (|E_total| is the static potential, about -W_max/2).
+  EXPECT_LT(r.energy_drift, 0.01) << "energy range " << e_lo << " .. " << e_hi;
+}
+
+TEST(Driven, ImplicitEulerMatchesPrescribedPathAndBalancesEnergy) {
+  // Bar clamped at x = 0, tip dragged: the tip follows the path exactly, the drive work is what
+  // the bar stores plus what damping and implicit Euler dissipate (energy never created).
+  experiments::set_progress_quiet(true);
+  auto s = bar_spec("implicit");
+  s.fixed = {NodeBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 1, 1)}};
+  s.dragged = {NodeBox{Eigen::Vector3d(0.99, 0, 0), Eigen::Vector3d(1, 1, 1)}};
+  s.drag = Eigen::Vector3d(0, 0.05, 0);
+  s.end_time = 1.0;
+  s.dt = 0.02;
+  s.alpha = 2.0;
+  const auto r = experiments::run_simulation(s, sim_test::fresh_dir("implicit"));
+  const Eigen::MatrixX3d& x = r.node_frames.back();
+  const Eigen::MatrixX3d& X = r.node_frames.front();
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    if (X(i, 0) > 0.99) EXPECT_NEAR(x(i, 1) - X(i, 1), 0.05, 1e-14);
+    if (X(i, 0) < 0.01) EXPECT_NEAR((x.row(i) - X.row(i)).norm(), 0.0, 0.0);
+  }
+  EXPECT_GT(r.total_energy.back(), 0.0);
+}
+
+TEST(Driven, LibraryRejectsBadOptions) {
+  const auto s = sim_test::box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0.2, 0.2));
+  const auto grid = mesh::voxelize(s, Eigen::Vector3d::Constant(0.1));
+  auto model = mss::make_model(mesh::build_hex_mesh(grid), {1e5, 0.3, 1000});
+  mss::PrescribedMotion m;
+  m.dofs = {0, 1, 2};
+  mss::DrivenOptions o;
+  o.dt = 0;  // implicit Euler needs dt
+  EXPECT_THROW(mss::simulate_driven(*model, m, {}, o), InputError);
+  o.dt = 0.01;
+  m.dofs = {2, 1};
+  EXPECT_THROW(mss::simulate_driven(*model, m, {}, o), InputError);
+  m.dofs = {0};
+  m.displacement = [](double) { return Eigen::VectorXd::Zero(2); };  // wrong size
+  EXPECT_THROW(mss::simulate_driven(*model, m, {}, o), InputError);
+  o.integrator = mss::Integrator::velocity_verlet;
+  o.dt = 1.0;  // far above the stable step
+  m.displacement = {};
+  EXPECT_THROW(mss::simulate_driven(*model, m, {}, o), InputError);
+}

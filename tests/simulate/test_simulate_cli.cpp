@@ -1,0 +1,135 @@
+// `mssfem simulate`: bad input is refused with a message naming it, exit status 2 and no output;
+// a small run writes the series, the frames and the contact sheet.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "mssfem/experiments/progress.hpp"
+#include "mssfem/experiments/simulate.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "sim_test_util.hpp"
+
+using namespace mssfem;
+namespace fs = std::filesystem;
+
+namespace {
+struct Run {
+  int status;
+  std::string err;
+};
+
+Run mssfem_exe(const std::string& args, const std::string& dir) {
+  const std::string err_file = dir + "/stderr.txt";
+  const std::string cmd = std::string(MSSFEM_EXE) + " " + args + " 2> " + err_file + " > /dev/null";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream f(err_file);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  fs::remove(err_file);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+}
+
+std::string write(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string p = dir + "/" + name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string prm(const std::string& surface, const std::string& extra_geometry = "",
+                const std::string& boundary = "") {
+  return "subsection Simulation\n  set Name = t\nend\n"
+         "subsection Geometry\n  set Surface file = " + surface + "\n  set Brick size = 0.1\n" +
+         extra_geometry + "end\n"
+         "subsection Boundary\n  set Fixed boxes = 0, 0, 0 : 0.01, 1, 1\n"
+         "  set Dragged boxes = 0.99, 0, 0 : 1, 1, 1\n" + boundary + "end\n"
+         "subsection Time\n  set End time = 0.1\n  set Time step = 0.05\nend\n"
+         "subsection Output\n  set Render = false\n  set Frames = 2\nend\n";
+}
+}  // namespace
+
+TEST(SimulateCli, BadInputIsRefusedWithoutOutput) {
+  const std::string dir = sim_test::fresh_dir("cli");
+  mesh::write_stl(dir + "/bar.stl", sim_test::box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0.3, 0.3)));
+  // A single open patch (a bent sheet, not flat): it encloses nothing.
+  mesh::TriangleSurface patch;
+  patch.vertices.resize(5, 3);
+  patch.vertices << 0, 0, 0, 1, 0, 0.2, 1, 1, 0, 0, 1, 0.2, 0.5, 0.5, 0.6;
+  patch.triangles.resize(4, 3);
+  patch.triangles << 0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4;
+  mesh::write_stl(dir + "/patch.stl", patch);
+  write(dir, "garbage.off", "OFF\n3 1\nthis is not a mesh\n");
+  const struct {
+    std::string name, text, needle;
+  } cases[] = {
+      {"patch.prm", prm(dir + "/patch.stl"), "patch.stl"},
+      {"unreadable.prm", prm(dir + "/garbage.off"), "garbage.off"},
+      {"missing.prm", prm(dir + "/nothing.off"), "nothing.off"},
+      {"nodrag.prm", prm(dir + "/bar.stl", "", "  set Dragged boxes = 2, 2, 2 : 3, 3, 3\n"), "Dragged box"},
+      {"toolarge.prm", prm(dir + "/bar.stl", "  set Brick size = 0.5\n"), "larger than the shape"},
+      {"unknown.prm", prm(dir + "/bar.stl", "  set Brick sise = 0.5\n"), "Brick sise"},
+      {"badbox.prm", prm(dir + "/bar.stl", "", "  set Fixed boxes = 0, 0 : 1, 1, 1\n"), "Fixed boxes"},
+      {"overlap.prm", prm(dir + "/bar.stl", "", "  set Fixed boxes = 0, 0, 0 : 1, 1, 1\n"), "both fixed and dragged"},
+  };
+  for (const auto& c : cases) {
+    const std::string p = write(dir, c.name, c.text);
+    const std::string out = dir + "/out_" + c.name;
+    const Run r = mssfem_exe("simulate " + p + " --out " + out, dir);
+    EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.name;
+  }
+  const Run none = mssfem_exe("simulate " + dir + "/no_such.prm --out " + dir + "/o", dir);
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.err.find("no_such.prm"), std::string::npos) << none.err;
+}
+
+TEST(SimulateCli, LibraryErrorsNameTheInput) {
+  experiments::set_progress_quiet(true);
+  const std::string dir = sim_test::fresh_dir("lib");
+  experiments::SimulateSpec s;
+  s.name = "x";
+  s.render = false;
+  s.surface_file = dir + "/absent.ply";
+  s.dragged = {experiments::NodeBox{}};
+  try {
+    experiments::run_simulation(s, dir + "/out");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("absent.ply"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+TEST(SimulateCli, SmallRunWritesSeriesFramesAndSheet) {
+  const std::string dir = sim_test::fresh_dir("run");
+  mesh::write_stl(dir + "/ball.stl", sim_test::sphere(0.5, 12, 24));
+  std::string text = prm(dir + "/ball.stl", "", "  set Drag = 0.2, 0, 0\n");
+  std::string why;
+  const bool can_render = experiments::rendering_available(&why);
+  if (can_render) {
+    const auto pos = text.find("  set Render = false\n");
+    text.replace(pos, 21, "  set Render = true\n  set Image size = 160, 120\n  set Contact sheet frames = 2\n");
+  }
+  const std::string p = write(dir, "ball.prm", text);
+  const Run r = mssfem_exe("simulate " + p + " --out " + dir + "/out", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("steps/s"), std::string::npos) << r.err;
+  const fs::path o = fs::path(dir) / "out" / "t";
+  EXPECT_TRUE(fs::exists(o / "bricks.pvd"));
+  EXPECT_TRUE(fs::exists(o / "skin.pvd"));
+  EXPECT_TRUE(fs::exists(o / "series" / "bricks_0001.vtu"));
+  EXPECT_TRUE(fs::exists(o / "series" / "skin_0001.vtp"));
+  EXPECT_TRUE(fs::exists(o / "t.json"));
+  EXPECT_TRUE(fs::exists(o / "t_energy.csv"));
+  if (can_render) {
+    EXPECT_TRUE(fs::exists(o / "frames" / "frame_0000.png"));
+    EXPECT_TRUE(fs::exists(o / "frames" / "frame_0001.png"));
+    EXPECT_TRUE(fs::exists(o / "t_contact_sheet.png"));
+    EXPECT_GT(fs::file_size(o / "t_contact_sheet.png"), 1000u);
+  } else {
+    std::printf("rendering skipped: %s\n", why.c_str());
+  }
+}
