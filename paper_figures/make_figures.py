@@ -18,11 +18,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 MODEL_STYLE = {"baudet": ("tab:blue", "o"), "vangelder": ("tab:red", "s"), "fem-q1": ("tab:green", "^")}
-# Paper's reported per-node errors (mean, max, %) by resolution, Fig. 9, 11, 12.
+# Paper's reported per-node errors (mean, max, SD, %) by resolution, Fig. 9, 11, 12 captions.
 PAPER = {
-    "shear-beam": {"2x2x6": (13, 33), "4x4x12": (6, 14), "8x8x24": (3, 6)},
-    "l-shape": {"2x2x2": (6.99, 18), "4x4x4": (3.37, 7), "8x8x8": (0.66, 1.6)},
-    "cantilever": {"4x1x1": (16.31, 38), "8x2x2": (7.08, 16.7), "16x4x4": (0.68, 4.05)},
+    "shear-beam": {"2x2x6": (13, 33, 1.3), "4x4x12": (6, 14, 0.33), "8x8x24": (3, 6, 0.03)},
+    "l-shape": {"2x2x2": (6.99, 18, 0.94), "4x4x4": (3.37, 7, 0.20), "8x8x8": (0.66, 1.6, 0.01)},
+    "cantilever": {"4x1x1": (16.31, 38, 2.83), "8x2x2": (7.08, 16.7, 0.58), "16x4x4": (0.68, 4.05, 0.03)},
 }
 
 
@@ -196,6 +196,45 @@ def table1(results, out):
     print("wrote", os.path.join(out, "table1.md"))
 
 
+def comparison(results, out):
+    """Our measured tables beside the paper's (Fig. 7 at 10 %, Fig. 9, 11, 12 means and maxima)."""
+    lines = ["# Measured vs paper", ""]
+    path = os.path.join(results, "tensile.csv")
+    if os.path.exists(path):
+        paper7 = {0.3: 2.8, 0.4: 2.0, 0.49: 1.5}
+        rows = [r for r in read(path) if r["model"] == "baudet" and abs(float(r["strain"]) - 0.10) < 1e-9
+                and float(r["E"]) == 1000.0]
+        lines += ["## Fig. 7: E error of one cube at 10 % stretch (E = 1000 Pa)", "",
+                  "| ν | paper | ours, rule applied | ours, rule deformation | ours, rule trace | ours, rule none |",
+                  "|---|---|---|---|---|---|"]
+        for nu in sorted({float(r["nu"]) for r in rows}):
+            cell = {r["corrective"]: f"{100 * float(r['E_error']):+.2f} %" for r in rows if float(r["nu"]) == nu}
+            lines.append(f"| {nu:g} | {('+%.1f %%' % paper7[nu]) if nu in paper7 else '—'} | "
+                         + " | ".join(cell.get(k, "—") for k in ("applied", "deformation", "trace", "none")) + " |")
+        lines.append("")
+    for study, fig in (("shear-beam", "Fig. 9"), ("l-shape", "Fig. 11"), ("cantilever", "Fig. 12")):
+        path = os.path.join(results, f"{study}.csv")
+        if not os.path.exists(path):
+            continue
+        rows = read(path)
+        lines += [f"## {fig}: {study}, per-node error |u-u_ref|/|u_ref| (mean / SD / max, %)", "",
+                  "| resolution | paper M / SD / MAX | baudet | vangelder | fem-q1 |", "|---|---|---|---|---|"]
+        for res in sorted({r["resolution"] for r in rows}, key=res_key):
+            def cell(model):
+                for r in rows:
+                    if r["model"] == model and r["resolution"] == res:
+                        return f"{100 * float(r['mean_rel']):.2f} / {100 * float(r['sd_rel']):.2f} / {100 * float(r['max_rel']):.1f}"
+                return "—"
+            p = PAPER.get(study, {}).get(res)
+            lines.append(f"| {res} | {f'{p[0]:g} / {p[2]:g} / {p[1]:g}' if p else '—'} | {cell('baudet')} | {cell('vangelder')} | {cell('fem-q1')} |")
+        lines.append("")
+    tmp = os.path.join(out, ".comparison.md.tmp")
+    with open(tmp, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(tmp, os.path.join(out, "comparison.md"))
+    print("wrote", os.path.join(out, "comparison.md"))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--results", default="results")
@@ -212,6 +251,7 @@ def main():
     fig_structural(a.results, out, "l-shape", "fig11_l_shape.png", ("x", "y"))
     fig_cantilever(a.results, out)
     table1(a.results, out)
+    comparison(a.results, out)
 
 
 if __name__ == "__main__":
