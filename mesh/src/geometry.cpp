@@ -58,10 +58,13 @@ Resolution parse_resolution(const std::string& text) {
     throw InputError("resolution '" + text + "': expected NXxNYxNZ or N with integers >= 1");
   for (size_t d = 0; d < 3; ++d) {
     if (parts[d] < 1)
-      throw InputError("resolution '" + text + "': " + std::to_string(parts[d]) +
-                       " bricks along " + "xyz"[d] + " (must be >= 1)");
+      throw InputError("resolution '" + text + "': " + std::to_string(parts[d]) + " bricks along " +
+                       "xyz"[d] + " (must be >= 1)");
     r[d] = parts[d];
   }
+  // Product in double: three ints can overflow any integer type.
+  if (static_cast<double>(r[0]) * r[1] * r[2] > 67108864.0)
+    throw InputError("resolution '" + text + "': more than 67108864 bricks");
   return r;
 }
 

@@ -6,6 +6,8 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "mssfem/mesh/atomic_file.hpp"
@@ -13,6 +15,91 @@
 #include "mssfem/mesh/surface.hpp"
 
 namespace mssfem::mesh {
+namespace {
+
+// Checks of the headers CGAL trusts: counts larger than the file could hold (CGAL reserves them
+// up front), binary STL shorter than its triangle count, PLY properties before any element (an
+// out-of-bounds access in CGAL 5.5's PLY reader). Throws InputError naming the file.
+void check_header(const std::string& path, const std::string& ext, const std::string& where) {
+  const auto size = static_cast<unsigned long long>(std::filesystem::file_size(path));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(where + ": cannot open file");
+  const auto too_many = [&](const std::string& what, unsigned long long n) {
+    if (n > size)
+      throw InputError(where + ": header announces " + std::to_string(n) + " " + what +
+                       ", more than the file's " + std::to_string(size) + " bytes can hold");
+  };
+  if (ext == ".stl") {
+    char head[84] = {};
+    in.read(head, sizeof head);
+    const bool ascii = std::string(head, 5) == "solid";
+    if (in.gcount() == 84) {
+      const auto b = [&](int i) {
+        return static_cast<unsigned long long>(static_cast<unsigned char>(head[i]));
+      };
+      const unsigned long long n = b(80) | b(81) << 8 | b(82) << 16 | b(83) << 24;
+      const unsigned long long need = 84 + 50 * n;
+      if (!ascii && size < need)
+        throw InputError(where + ": truncated binary STL (header announces " + std::to_string(n) +
+                         " triangles, " + std::to_string(need) + " bytes; the file has " +
+                         std::to_string(size) + ")");
+    } else if (!ascii) {
+      throw InputError(where + ": truncated binary STL (" + std::to_string(size) +
+                       " bytes, less than the 84-byte header)");
+    }
+    return;
+  }
+  if (ext == ".off") {
+    // [ST][C][N][4][n]OFF [BINARY], then (after comments) nv nf ne.
+    std::string word, line;
+    while (in >> word && word[0] == '#') std::getline(in, line);
+    if (word.find("OFF") == std::string::npos) return;    // headerless OFF: CGAL decides
+    if (word.find('n') != std::string::npos) in >> word;  // nOFF: dimension
+    std::string tok;
+    unsigned long long counts[2];
+    for (auto& c : counts) {
+      while (in >> tok && tok[0] == '#') std::getline(in, line);
+      if (tok == "BINARY") {
+        while (in >> tok && tok[0] == '#') std::getline(in, line);
+      }
+      if (tok.empty() || tok.find_first_not_of("0123456789") != std::string::npos) return;
+      try {
+        c = std::stoull(tok);
+      } catch (...) {
+        throw InputError(where + ": OFF count '" + tok + "' is out of range");
+      }
+      tok.clear();
+    }
+    too_many("vertices", counts[0]);
+    too_many("faces", counts[1]);
+    return;
+  }
+  if (ext == ".ply") {
+    std::string line;
+    bool any_element = false;
+    for (int lines = 0; std::getline(in, line) && lines < 10000; ++lines) {
+      std::istringstream ls(line);
+      std::string key;
+      ls >> key;
+      if (key == "end_header") return;
+      if (key == "element") {
+        std::string name, count;
+        ls >> name >> count;
+        if (count.empty() || count.find_first_not_of("0123456789") != std::string::npos ||
+            count.size() > 19)
+          throw InputError(where + ": PLY element '" + name + "' has count '" + count +
+                           "' (expected a non-negative integer)");
+        too_many("'" + name + "' elements", std::stoull(count));
+        any_element = true;
+      } else if (key == "property" && !any_element) {
+        throw InputError(where + ": PLY property before any element in the header");
+      }
+    }
+    throw InputError(where + ": PLY header has no end_header");
+  }
+}
+
+}  // namespace
 
 TriangleSurface read_surface(const std::string& path) {
   using Point = CGAL::Simple_cartesian<double>::Point_3;
@@ -23,6 +110,7 @@ TriangleSurface read_surface(const std::string& path) {
   if (ext != ".off" && ext != ".stl" && ext != ".obj" && ext != ".ply")
     throw InputError(where + ": unsupported extension '" + ext + "' (use .off, .stl, .obj, .ply)");
   if (std::filesystem::file_size(path) == 0) throw InputError(where + ": empty file");
+  check_header(path, ext, where);
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
   bool ok = false;
