@@ -2,8 +2,11 @@
 // and per-element buffers are gathered per node in a fixed order (no atomics on doubles).
 #include "mssfem/mss/force_model.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <mutex>
 
 #include "mssfem/mesh/error.hpp"
@@ -37,20 +40,30 @@ MassSpringModel::MassSpringModel(Eigen::MatrixX3d rest_nodes, SpringSet springs,
   const int n = static_cast<int>(rest_nodes.rows());
   if (masses_.size() != n) throw InputError("MassSpringModel: masses size != number of nodes");
   if (corrective_ && corrective_->rule == CorrectiveRule::none) corrective_.reset();
-  // node -> springs
-  sp_ptr_.assign(static_cast<size_t>(n) + 1, 0);
-  for (int s = 0; s < springs_.num_springs(); ++s)
-    for (int e = 0; e < 2; ++e) {
-      const int p = springs_.nodes(s, e);
-      if (p < 0 || p >= n) throw InputError("MassSpringModel: spring node out of range");
-      ++sp_ptr_[static_cast<size_t>(p) + 1];
-    }
-  for (int i = 0; i < n; ++i) sp_ptr_[i + 1] += sp_ptr_[i];
-  sp_idx_.resize(static_cast<size_t>(sp_ptr_.back()));
+  // springs by lower node
+  up_ptr_.assign(static_cast<size_t>(n) + 1, 0);
+  for (int s = 0; s < springs_.num_springs(); ++s) {
+    const int p = springs_.nodes(s, 0), q = springs_.nodes(s, 1);
+    if (p < 0 || p >= n || q < 0 || q >= n)
+      throw InputError("MassSpringModel: spring node out of range");
+    if (p == q) throw InputError("MassSpringModel: spring " + std::to_string(s) + " has p == q");
+    ++up_ptr_[static_cast<size_t>(std::min(p, q)) + 1];
+    up_span_ = std::max(up_span_, std::abs(q - p));
+  }
+  for (int i = 0; i < n; ++i) up_ptr_[i + 1] += up_ptr_[i];
   {
-    std::vector<int> fill(sp_ptr_.begin(), sp_ptr_.end() - 1);
-    for (int s = 0; s < springs_.num_springs(); ++s)
-      for (int e = 0; e < 2; ++e) sp_idx_[fill[springs_.nodes(s, e)]++] = 2 * s + e;
+    const size_t S = static_cast<size_t>(springs_.num_springs());
+    up_q_.resize(S);
+    up_k_.resize(S);
+    up_L0_.resize(S);
+    std::vector<int> fill(up_ptr_.begin(), up_ptr_.end() - 1);
+    for (int s = 0; s < springs_.num_springs(); ++s) {
+      const int p = springs_.nodes(s, 0), q = springs_.nodes(s, 1);
+      const size_t t = static_cast<size_t>(fill[static_cast<size_t>(std::min(p, q))]++);
+      up_q_[t] = std::max(p, q);
+      up_k_[t] = springs_.k(s);
+      up_L0_[t] = springs_.rest_length(s);
+    }
   }
   // node -> corrective corners
   co_ptr_.assign(static_cast<size_t>(n) + 1, 0);
@@ -95,30 +108,212 @@ double MassSpringModel::energy(const Eigen::VectorXd& x) const {
   return W;
 }
 
+namespace {
+
+// Spring kernel of the sweep, vectorised over a block of springs: c = k (l - L0) / l and
+// d = x_q - x_p (SoA scratch). Compiled for AVX2+FMA and generic x86-64, chosen at run time.
+// The force on q is -c d, on p +c d (model.md section 1).
+__attribute__((always_inline)) inline void spring_block_body(
+    int m, const int* __restrict P, const int* __restrict Q, const double* __restrict K,
+    const double* __restrict L0, const double* __restrict x, double* __restrict c,
+    double* __restrict dx, double* __restrict dy, double* __restrict dz) {
+#pragma omp simd
+  for (int i = 0; i < m; ++i) {
+    const double* xp = x + 3 * static_cast<long long>(P[i]);
+    const double* xq = x + 3 * static_cast<long long>(Q[i]);
+    const double ex = xq[0] - xp[0], ey = xq[1] - xp[1], ez = xq[2] - xp[2];
+    const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
+    c[i] = l > 0 ? K[i] * (l - L0[i]) / l : 0.0;
+    dx[i] = ex;
+    dy[i] = ey;
+    dz[i] = ez;
+  }
+}
+
+__attribute__((target("avx2,fma"))) void spring_block_avx2(int m, const int* P, const int* Q,
+                                                           const double* K, const double* L0,
+                                                           const double* x, double* c, double* dx,
+                                                           double* dy, double* dz) {
+  spring_block_body(m, P, Q, K, L0, x, c, dx, dy, dz);
+}
+
+void spring_block_generic(int m, const int* P, const int* Q, const double* K, const double* L0,
+                          const double* x, double* c, double* dx, double* dy, double* dz) {
+  spring_block_body(m, P, Q, K, L0, x, c, dx, dy, dz);
+}
+
+using SpringBlockFn = void (*)(int, const int*, const int*, const double*, const double*,
+                               const double*, double*, double*, double*, double*);
+
+SpringBlockFn spring_block() {
+  static const SpringBlockFn fn = [] {
+    __builtin_cpu_init();
+    const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    const char* env = std::getenv("MSSFEM_NO_AVX2");
+    return (avx2 && !(env && *env == '1')) ? &spring_block_avx2 : &spring_block_generic;
+  }();
+  return fn;
+}
+
+constexpr int kBlockNodes = 64;      // nodes per vectorised block
+constexpr int kBlockSprings = 2048;  // scratch capacity; larger blocks are split by node
+
+}  // namespace
+
+template <class Sink>
+void MassSpringModel::spring_sweep(const double* x, double* xw, Sink&& sink) const {
+  const int n = num_nodes();
+  const int S = static_cast<int>(up_q_.size());
+  int ring = 1;
+  while (ring < up_span_ + 1) ring <<= 1;
+  ring = std::min(ring, std::max(1, n));
+  const bool pow2 = (ring & (ring - 1)) == 0;
+  const int mask = ring - 1;
+  const SpringBlockFn kernel = spring_block();
+  const int threads = S > kMinParallel ? omp_get_max_threads() : 1;
+#pragma omp parallel num_threads(threads)
+  {
+    const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+    // Node range [a, b) holding about S / nt springs.
+    const auto split = [&](int k) {
+      if (k <= 0) return 0;
+      if (k >= nt) return n;
+      const long long target = static_cast<long long>(S) * k / nt;
+      return static_cast<int>(std::lower_bound(up_ptr_.begin(), up_ptr_.end(), target) -
+                              up_ptr_.begin());
+    };
+    const int a = std::min(split(t), n), b = std::min(split(t + 1), n);
+    // In-place updates (xw): the positions of the first up_span_ nodes of the range are still
+    // read by lower threads' springs, so they are written after the last barrier.
+    const int defer_end = xw ? std::min(b, a + up_span_) : a;
+    std::vector<double> defer(3 * static_cast<size_t>(std::max(0, defer_end - a)));
+    std::vector<double> acc(3 * static_cast<size_t>(ring), 0.0);
+    const auto slot = [&](int i) {
+      return 3 * static_cast<size_t>(pow2 ? (i & mask) : (i % ring));
+    };
+    std::vector<int> P(kBlockSprings);
+    std::vector<double> c(kBlockSprings), dx(kBlockSprings), dy(kBlockSprings), dz(kBlockSprings);
+    // Process springs of lower nodes [p0, p1) (at most kBlockSprings of them); contributions to
+    // the lower node go to acc only when `own`, to upper nodes only when they lie in [lo, b).
+    const auto block = [&](int p0, int p1, int lo, bool own) {
+      const int s0 = up_ptr_[static_cast<size_t>(p0)], s1 = up_ptr_[static_cast<size_t>(p1)];
+      for (int p = p0; p < p1; ++p)
+        for (int s = up_ptr_[static_cast<size_t>(p)]; s < up_ptr_[static_cast<size_t>(p) + 1]; ++s)
+          P[static_cast<size_t>(s - s0)] = p;
+      kernel(s1 - s0, P.data(), up_q_.data() + s0, up_k_.data() + s0, up_L0_.data() + s0, x,
+             c.data(), dx.data(), dy.data(), dz.data());
+      for (int p = p0; p < p1; ++p) {
+        const size_t sp = slot(p);
+        double ax = acc[sp], ay = acc[sp + 1], az = acc[sp + 2];
+        for (int s = up_ptr_[static_cast<size_t>(p)]; s < up_ptr_[static_cast<size_t>(p) + 1];
+             ++s) {
+          const size_t j = static_cast<size_t>(s - s0);
+          const double fx = c[j] * dx[j], fy = c[j] * dy[j], fz = c[j] * dz[j];
+          ax += fx;
+          ay += fy;
+          az += fz;
+          const int q = up_q_[static_cast<size_t>(s)];
+          if (q >= lo && q < b) {
+            const size_t sq = slot(q);
+            acc[sq] -= fx;
+            acc[sq + 1] -= fy;
+            acc[sq + 2] -= fz;
+          }
+        }
+        if (own) {
+          double* xo = xw ? (p < defer_end ? &defer[3 * static_cast<size_t>(p - a)]
+                                           : xw + 3 * static_cast<size_t>(p))
+                          : nullptr;
+          sink(p, ax, ay, az, xo);
+          acc[sp] = acc[sp + 1] = acc[sp + 2] = 0;
+        }
+      }
+    };
+    const auto sweep = [&](int from, int to, int lo, bool own) {
+      for (int p0 = from; p0 < to;) {
+        int p1 = std::min(to, p0 + kBlockNodes);
+        while (p1 > p0 + 1 &&
+               up_ptr_[static_cast<size_t>(p1)] - up_ptr_[static_cast<size_t>(p0)] > kBlockSprings)
+          p1 = p0 + (p1 - p0) / 2;
+        if (up_ptr_[static_cast<size_t>(p1)] - up_ptr_[static_cast<size_t>(p0)] > kBlockSprings) {
+          // one node with more springs than the scratch holds: grow the scratch
+          const size_t need = static_cast<size_t>(up_ptr_[static_cast<size_t>(p1)] -
+                                                  up_ptr_[static_cast<size_t>(p0)]);
+          if (P.size() < need) {
+            P.resize(need);
+            c.resize(need);
+            dx.resize(need);
+            dy.resize(need);
+            dz.resize(need);
+          }
+        }
+        block(p0, p1, lo, own);
+        p0 = p1;
+      }
+    };
+    // Halo: springs from lower nodes before a into [a, b), in ascending order (as in a serial
+    // sweep), with the old positions.
+    if (a < b) sweep(std::max(0, a - up_span_), a, a, false);
+    if (xw) {
+#pragma omp barrier
+    }
+    if (a < b) sweep(a, b, a, true);
+    if (xw) {
+#pragma omp barrier
+      std::copy(defer.begin(), defer.end(), xw + 3 * static_cast<size_t>(a));
+    }
+  }
+}
+
 Eigen::VectorXd MassSpringModel::spring_forces(const Eigen::VectorXd& x) const {
   check(x);
-  const int S = springs_.num_springs(), n = num_nodes();
-  Eigen::Matrix<double, 3, Eigen::Dynamic> fq(3, S);  // force on node q of spring s
-#pragma omp parallel for schedule(static) if (S > kMinParallel)
-  for (int s = 0; s < S; ++s) {
-    const Eigen::Vector3d d =
-        x.segment<3>(3 * springs_.nodes(s, 1)) - x.segment<3>(3 * springs_.nodes(s, 0));
-    const double l = d.norm();
-    // f_q = -k (l - L0) d / l, f_p = -f_q (model.md section 1)
-    fq.col(s) = l > 0 ? Eigen::Vector3d(-springs_.k(s) * (l - springs_.rest_length(s)) / l * d)
-                      : Eigen::Vector3d::Zero();
-  }
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n);
-#pragma omp parallel for schedule(static) if (n > kMinParallel)
-  for (int i = 0; i < n; ++i) {
-    Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-    for (int t = sp_ptr_[i]; t < sp_ptr_[i + 1]; ++t) {
-      const int code = sp_idx_[t];
-      acc += (code & 1) ? fq.col(code >> 1) : Eigen::Vector3d(-fq.col(code >> 1));
-    }
-    f.segment<3>(3 * i) = acc;
-  }
+  Eigen::VectorXd f(3 * static_cast<Eigen::Index>(num_nodes()));
+  double* fp = f.data();
+  spring_sweep(x.data(), nullptr, [fp](int i, double ax, double ay, double az, double*) {
+    fp[3 * static_cast<size_t>(i)] = ax;
+    fp[3 * static_cast<size_t>(i) + 1] = ay;
+    fp[3 * static_cast<size_t>(i) + 2] = az;
+  });
   return f;
+}
+
+void MassSpringModel::symplectic_euler_step(Eigen::VectorXd& x, Eigen::VectorXd& v, double dt,
+                                            const Eigen::VectorXd& minv,
+                                            const Eigen::VectorXd& f_ext) const {
+  check(x);
+  if (v.size() != x.size() || minv.size() != x.size() || f_ext.size() != x.size())
+    throw InputError("symplectic_euler_step: v, minv and f_ext must have 3N entries");
+  double* xp = x.data();
+  double* vp = v.data();
+  const double* mp = minv.data();
+  const double* fe = f_ext.data();
+  if (corrective_) {
+    const Eigen::VectorXd f = forces(x);
+    const double* fp = f.data();
+    const Eigen::Index m = x.size();
+#pragma omp parallel for schedule(static) if (m > 3 * kMinParallel)
+    for (Eigen::Index d = 0; d < m; ++d) {
+      vp[d] += dt * mp[d] * (fp[d] + fe[d]);
+      xp[d] += dt * vp[d];
+    }
+    return;
+  }
+  // Fused: once node i's force is complete no later spring of this thread reads x_i, so it is
+  // updated in place (the sweep defers the nodes other threads still read).
+  spring_sweep(xp, xp, [=](int i, double ax, double ay, double az, double* xo) {
+    const size_t k = 3 * static_cast<size_t>(i);
+    const double f[3] = {ax, ay, az};
+    for (int r = 0; r < 3; ++r) {
+      vp[k + r] += dt * mp[k + r] * (f[r] + fe[k + r]);
+      xo[r] = xp[k + r] + dt * vp[k + r];
+    }
+  });
+}
+
+double MassSpringModel::fused_step_bytes() const {
+  // springs: q (4) + k (8) + L0 (8); nodes: CSR pointer (4), x and v read + written (96),
+  // minv and f_ext read (48).
+  return 20.0 * static_cast<double>(up_q_.size()) + 148.0 * num_nodes();
 }
 
 Eigen::VectorXd MassSpringModel::corrective_forces(const Eigen::VectorXd& x) const {

@@ -42,19 +42,69 @@ Eigen::VectorXd ReducedSystem::scatter(const Eigen::VectorXd& vf) const {
 }
 
 SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(static_cast<size_t>(K.nonZeros()));
-  for (int c = 0; c < K.outerSize(); ++c) {
-    const int fc = map_[static_cast<size_t>(c)];
-    if (fc < 0) continue;
-    for (SparseMatrix::InnerIterator it(K, c); it; ++it) {
-      const int fr = map_[static_cast<size_t>(it.row())];
-      if (fr >= 0) t.emplace_back(fr, fc, it.value());
+  const int nf = num_free();
+  if (!K.isCompressed() || K.rows() != n_ || K.cols() != n_) {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<size_t>(K.nonZeros()));
+    for (int c = 0; c < K.outerSize(); ++c) {
+      const int fc = map_[static_cast<size_t>(c)];
+      if (fc < 0) continue;
+      for (SparseMatrix::InnerIterator it(K, c); it; ++it) {
+        const int fr = map_[static_cast<size_t>(it.row())];
+        if (fr >= 0) t.emplace_back(fr, fc, it.value());
+      }
     }
+    SparseMatrix A(nf, nf);
+    A.setFromTriplets(t.begin(), t.end());
+    return A;
   }
-  SparseMatrix A(num_free(), num_free());
-  A.setFromTriplets(t.begin(), t.end());
+  const long long nnz = K.nonZeros();
+  const auto same = [&](const FFCache& c) {
+    return static_cast<long long>(c.inner.size()) == nnz &&
+           std::equal(c.outer.begin(), c.outer.end(), K.outerIndexPtr()) &&
+           std::equal(c.inner.begin(), c.inner.end(), K.innerIndexPtr());
+  };
+  if (!ff_cache_ || !same(*ff_cache_)) {
+    // Columns in order, rows sorted within a column: the reduced matrix is built compressed.
+    auto c = std::make_shared<FFCache>();
+    c->outer.assign(K.outerIndexPtr(), K.outerIndexPtr() + n_ + 1);
+    c->inner.assign(K.innerIndexPtr(), K.innerIndexPtr() + nnz);
+    std::vector<int> outer(static_cast<size_t>(nf) + 1, 0), inner;
+    inner.reserve(static_cast<size_t>(nnz));
+    c->src.reserve(static_cast<size_t>(nnz));
+    for (int col = 0; col < n_; ++col) {
+      const int fc = map_[static_cast<size_t>(col)];
+      if (fc < 0) continue;
+      for (int k = K.outerIndexPtr()[col]; k < K.outerIndexPtr()[col + 1]; ++k) {
+        const int fr = map_[static_cast<size_t>(K.innerIndexPtr()[k])];
+        if (fr < 0) continue;
+        inner.push_back(fr);
+        c->src.push_back(k);
+      }
+      outer[static_cast<size_t>(fc) + 1] = static_cast<int>(inner.size());
+    }
+    c->A.resize(nf, nf);
+    c->A.makeCompressed();
+    c->A.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+    std::copy(outer.begin(), outer.end(), c->A.outerIndexPtr());
+    std::copy(inner.begin(), inner.end(), c->A.innerIndexPtr());
+    ff_cache_ = std::move(c);
+  }
+  const FFCache& c = *ff_cache_;
+  SparseMatrix A = c.A;
+  double* v = A.valuePtr();
+  const double* kv = K.valuePtr();
+  const long long m = static_cast<long long>(c.src.size());
+#pragma omp parallel for schedule(static) if (m > 100000)
+  for (long long t = 0; t < m; ++t) v[t] = kv[c.src[static_cast<size_t>(t)]];
   return A;
+}
+
+SparseMatrix symmetric_part(const SparseMatrix& A) {
+  const SparseMatrix At = A.transpose();
+  SparseMatrix S = A + At;
+  S *= 0.5;
+  return S;
 }
 
 SparseMatrix ReducedSystem::extract_fd(const SparseMatrix& K) const {
@@ -89,7 +139,7 @@ struct LinearSolve::Impl {
   LinearSolver requested;
   StaticOptions opt;
   bool pinv = false;
-  enum Kind { none, cholmod, umfpack, cg, bicgstab, dense } kind = none;
+  enum Kind { none, cholmod, umfpack, cg, bicgstab, dense, external } kind = none;
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> chol;
   Eigen::UmfPackLU<SparseMatrix> lu;
   Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper,
@@ -111,6 +161,9 @@ LinearSolve::LinearSolve(LinearSolver kind, const StaticOptions& opt, bool pseud
 LinearSolve::~LinearSolve() = default;
 
 std::string LinearSolve::name() const {
+  const auto m_external_name = [this] {
+    return impl_->opt.external ? impl_->opt.external->name() : std::string("external");
+  };
   switch (impl_->kind) {
     case Impl::cholmod:
       return "cholmod";
@@ -122,6 +175,8 @@ std::string LinearSolve::name() const {
       return "bicgstab";
     case Impl::dense:
       return "pinv";
+    case Impl::external:
+      return m_external_name();
     case Impl::none:
       break;
   }
@@ -144,6 +199,13 @@ void LinearSolve::factor(const SparseMatrix& A_in, const std::string& where) {
     for (Eigen::Index i = 0; i < s.size(); ++i)
       if (s(i) > 1e-9 * s(0)) inv(i) = 1 / s(i);  // truncated: minimum-norm step
     m.pinv_matrix = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+    return;
+  }
+  if (m.requested == LinearSolver::external) {
+    if (!m.opt.external)
+      throw InputError("solve_static: linear solver `external` without StaticOptions::external");
+    m.opt.external->factor(A);
+    m.kind = Impl::external;
     return;
   }
   const bool sym = numerically_symmetric(A);
@@ -179,9 +241,11 @@ void LinearSolve::factor(const SparseMatrix& A_in, const std::string& where) {
     case LinearSolver::umfpack:
       use_lu();
       return;
+    case LinearSolver::external:  // handled above
     case LinearSolver::automatic:
+    case LinearSolver::symmetrized:  // the caller passes the symmetric part
     case LinearSolver::cholmod:
-      if (!sym && m.requested == LinearSolver::automatic) {
+      if (!sym && m.requested != LinearSolver::cholmod) {
         use_lu();
         return;
       }
@@ -227,6 +291,9 @@ Eigen::VectorXd LinearSolve::solve(const Eigen::VectorXd& b, const std::string& 
       if (m.bicg.info() != Eigen::Success)
         throw SolverError("solve_static: " + where + ": BiCGSTAB did not converge in " +
                           std::to_string(m.bicg.iterations()) + " iterations");
+      break;
+    case Impl::external:
+      x = m.opt.external->solve(b);
       break;
     case Impl::none:
       throw SolverError("solve_static: solve before factor");

@@ -18,8 +18,11 @@ LinearSolver parse_linear_solver(const std::string& name) {
   if (name == "cholmod") return LinearSolver::cholmod;
   if (name == "umfpack") return LinearSolver::umfpack;
   if (name == "iterative") return LinearSolver::iterative;
+  if (name == "symmetrized") return LinearSolver::symmetrized;
+  if (name == "external") return LinearSolver::external;
   throw InputError("linear solver '" + name +
-                   "' is unknown; expected automatic, cholmod, umfpack or iterative");
+                   "' is unknown; expected automatic, cholmod, umfpack, iterative, symmetrized or "
+                   "external");
 }
 
 namespace {
@@ -106,8 +109,30 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
   if (use_pinv) {
     lin = std::make_unique<LinearSolve>(LinearSolver::automatic, opt, true);
   } else {
-    lin = std::make_unique<LinearSolve>(opt.linear, opt, false);
+    lin = std::make_unique<LinearSolve>(
+        opt.linear == LinearSolver::external ? LinearSolver::umfpack : opt.linear, opt, false);
   }
+  // Quasi-Newton on the symmetric part of an unsymmetric tangent (see LinearSolver::symmetrized).
+  bool quasi = !use_pinv &&
+               (opt.linear == LinearSolver::symmetrized || opt.linear == LinearSolver::external ||
+                (opt.linear == LinearSolver::automatic && !model.symmetric_tangent() &&
+                 rs.num_free() >= opt.symmetrized_min_dofs));
+  std::unique_ptr<LinearSolve> qlin;
+  if (quasi)
+    qlin = std::make_unique<LinearSolve>(
+        opt.linear == LinearSolver::external ? LinearSolver::external : LinearSolver::symmetrized,
+        opt, false);
+  bool have_qfactor = false, refactored = false, used_exact = false;
+  double kmax = 0;  // largest |K_ij| of the last assembled tangent (round-off floor)
+  const auto abs_max = [](const SparseMatrix& K) {
+    double m = 0;
+    for (Eigen::Index k = 0; k < K.nonZeros(); ++k) m = std::max(m, std::abs(K.valuePtr()[k]));
+    return m;
+  };
+  const auto count_factor = [&] {
+    ++res.factorizations;
+    if (quasi && opt.external) res.linear_iterations += opt.external->last_iterations();
+  };
   const int steps = opt.load_steps;
   double lambda_prev = 0;
   for (int s = 1; s <= steps; ++s) {
@@ -116,14 +141,24 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
     const Eigen::VectorXd f = lambda * f_ext;
     std::vector<double> hist;
     int it = 0, stagnant = 0;
-    double r_first = -1;
+    double r_first = -1, rn_prev = -1;
     // Predictor with the prescribed-displacement increment: K_ff dx_f = r_f - K_fD du_D.
     const Eigen::VectorXd dD = (lambda - lambda_prev) * uD;
     if (dD.size() > 0 && dD.cwiseAbs().maxCoeff() > 0) {
       const SparseMatrix K = model.tangent(x);
+      kmax = abs_max(K);
       Eigen::VectorXd b = rs.gather(model.forces(x) + f) - rs.extract_fd(K) * dD;
-      lin->factor(rs.extract_ff(K), where(s, steps, it));
-      const Eigen::VectorXd dx = lin->solve(b, where(s, steps, it));
+      Eigen::VectorXd dx;
+      if (quasi) {
+        qlin->factor(symmetric_part(rs.extract_ff(K)), where(s, steps, it));
+        have_qfactor = true;
+        dx = qlin->solve(b, where(s, steps, it));
+      } else {
+        lin->factor(rs.extract_ff(K), where(s, steps, it));
+        used_exact = true;
+        dx = lin->solve(b, where(s, steps, it));
+      }
+      count_factor();
       x += rs.scatter(dx);
       for (size_t i = 0; i < fixed.size(); ++i) x(fixed[i]) += dD(static_cast<Eigen::Index>(i));
       ++it;
@@ -150,16 +185,43 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
                           std::to_string(rn) + " N grew above " +
                           std::to_string(opt.divergence_factor) + " times its initial value)");
       }
-      if (it >= opt.max_iterations) {
+      const int max_it = opt.max_iterations * (quasi || (have_qfactor && !used_exact) ? 4 : 1);
+      if (it >= max_it) {
         std::ostringstream os;
-        os << "solve_static: load step " << s << "/" << steps << ": no convergence in "
-           << opt.max_iterations << " iterations (residual " << rn << " N, tolerance "
-           << opt.rtol * ref + opt.atol << " N); try more load steps";
+        os << "solve_static: load step " << s << "/" << steps << ": no convergence in " << max_it
+           << " iterations (residual " << rn << " N, tolerance " << opt.rtol * ref + opt.atol
+           << " N); try more load steps";
         throw SolverError(os.str());
       }
-      const SparseMatrix K = model.tangent(x);
-      lin->factor(rs.extract_ff(K), where(s, steps, it));
-      const Eigen::VectorXd dx = rs.scatter(lin->solve(r, where(s, steps, it)));
+      // Quasi-Newton bookkeeping: the reduction of the true residual decides reuse / refactor /
+      // abandoning the symmetric approximation.
+      const double ratio = rn_prev > 0 ? rn / rn_prev : 1.0;
+      if (quasi && have_qfactor && ratio > opt.abandon_ratio && refactored) quasi = false;
+      Eigen::VectorXd dx;
+      if (quasi) {
+        refactored = false;
+        if (!have_qfactor || ratio > opt.reuse_ratio) {
+          const SparseMatrix K = model.tangent(x);
+          kmax = abs_max(K);
+          try {
+            qlin->factor(symmetric_part(rs.extract_ff(K)), where(s, steps, it));
+            have_qfactor = refactored = true;
+            count_factor();
+          } catch (const SolverError&) {
+            quasi = false;  // e.g. an indefinite symmetric part: exact tangent below
+          }
+        }
+        if (quasi) dx = rs.scatter(qlin->solve(r, where(s, steps, it)));
+      }
+      if (!quasi) {
+        const SparseMatrix K = model.tangent(x);
+        kmax = abs_max(K);
+        lin->factor(rs.extract_ff(K), where(s, steps, it));
+        used_exact = true;
+        count_factor();
+        dx = rs.scatter(lin->solve(r, where(s, steps, it)));
+      }
+      rn_prev = rn;
       if (!dx.allFinite()) {
         throw SolverError("solve_static: " + where(s, steps, it) +
                           ": the Newton step is NaN or Inf (singular tangent)");
@@ -182,16 +244,17 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
       if (!ok) {
         // At the round-off floor of the force evaluation (k (l - L0) cancels to ~eps k |x|),
         // no decrease is possible: accept as converged.
-        double kmax = 0;
-        for (int c = 0; c < K.outerSize(); ++c)
-          for (SparseMatrix::InnerIterator kt(K, c); kt; ++kt)
-            kmax = std::max(kmax, std::abs(kt.value()));
         const double floor = 1e3 * std::numeric_limits<double>::epsilon() * kmax *
                              std::max(1.0, x.cwiseAbs().maxCoeff()) *
                              std::sqrt(1.0 * rs.num_free());
         if (rn <= floor) {
           res.converged_at_roundoff = true;
           break;
+        }
+        if (quasi) {
+          // The symmetric approximation gave no descent: exact tangent from here on.
+          quasi = false;
+          continue;
         }
         if (!std::isfinite(best)) {
           throw SolverError("solve_static: " + where(s, steps, it) +
@@ -213,7 +276,13 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
     res.residuals.push_back(std::move(hist));
     lambda_prev = lambda;
   }
-  res.linear_solver = lin->name();
+  if (have_qfactor && !used_exact) {
+    res.linear_solver = qlin->name() + "-symmetrized";
+  } else if (have_qfactor) {
+    res.linear_solver = qlin->name() + "-symmetrized+" + lin->name();
+  } else {
+    res.linear_solver = lin->name();
+  }
   res.x = x;
   res.displacements = unflatten(x - model.rest_positions());
   Eigen::VectorXd R = model.forces(x) + f_ext;

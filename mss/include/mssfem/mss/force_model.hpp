@@ -79,6 +79,16 @@ class MassSpringModel final : public ForceModel {
   Eigen::VectorXd spring_forces(const Eigen::VectorXd& x) const;
   Eigen::VectorXd corrective_forces(const Eigen::VectorXd& x) const;
 
+  /// One symplectic Euler step, in place: v += dt minv (forces(x) + f_ext), then x += dt v.
+  /// minv is per DOF (0 at fixed DOFs, which then keep x and v). Without corrective forces the
+  /// spring force pass and the update are fused in one sweep over the nodes (each node's x, v
+  /// read and written once); with them, forces(x) is evaluated first. Bitwise deterministic and
+  /// independent of the thread count.
+  void symplectic_euler_step(Eigen::VectorXd& x, Eigen::VectorXd& v, double dt,
+                             const Eigen::VectorXd& minv, const Eigen::VectorXd& f_ext) const;
+  /// Bytes the fused springs-only step reads and writes per call (arrays touched once each).
+  double fused_step_bytes() const;
+
  private:
   struct Pattern;
   const Pattern& pattern(bool with_corrective) const;  ///< built once, on first use
@@ -90,8 +100,14 @@ class MassSpringModel final : public ForceModel {
   std::optional<CorrectiveSet> corrective_;
   bool planar_ = false;
   double load_scale_ = 1.0;
-  // node -> incident springs (CSR, fixed order) with sign +1 for q, -1 for p
-  std::vector<int> sp_ptr_, sp_idx_;
+  template <class Sink>
+  void spring_sweep(const double* x, double* xw, Sink&& sink) const;
+  // Springs by lower node (CSR over the lower node, original order kept): upper node, k, L0.
+  // The sweep visits nodes in ascending order and accumulates the upper nodes' shares in a
+  // per-thread ring of up_span_ + 1 nodes: each node's sum has one order for every thread count.
+  std::vector<int> up_ptr_, up_q_;
+  std::vector<double> up_k_, up_L0_;
+  int up_span_ = 0;
   // node -> (element, corner) pairs (CSR, fixed order)
   std::vector<int> co_ptr_, co_idx_;
   mutable std::mutex pattern_mutex_;

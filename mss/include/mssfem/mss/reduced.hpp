@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/static_solver.hpp"  // IWYU pragma: keep
 
 namespace mssfem::mss {
 
@@ -21,12 +21,34 @@ class ReducedSystem {
   Eigen::VectorXd gather(const Eigen::VectorXd& v) const;        ///< free entries
   Eigen::VectorXd gather_fixed(const Eigen::VectorXd& v) const;  ///< fixed entries
   Eigen::VectorXd scatter(const Eigen::VectorXd& vf) const;      ///< free -> full, 0 elsewhere
-  SparseMatrix extract_ff(const SparseMatrix& K) const;          ///< K[free, free]
-  SparseMatrix extract_fd(const SparseMatrix& K) const;          ///< K[free, fixed]
+  /// K[free, free]. The reduced pattern and the value map of the last K's pattern are cached:
+  /// a K with the same (compressed) pattern only copies values (no triplets).
+  SparseMatrix extract_ff(const SparseMatrix& K) const;
+  SparseMatrix extract_fd(const SparseMatrix& K) const;  ///< K[free, fixed]
 
  private:
   int n_;
   std::vector<int> fixed_, free_, map_;  // map_: dof -> free index or -(fixed index) - 1
+  struct FFCache {
+    std::vector<int> outer, inner;  // pattern of the K it was built for
+    SparseMatrix A;                 // reduced pattern
+    std::vector<long long> src;     // A.valuePtr()[t] = K.valuePtr()[src[t]]
+  };
+  mutable std::shared_ptr<FFCache> ff_cache_;
+};
+
+/// (A + A^T) / 2, exactly symmetric.
+SparseMatrix symmetric_part(const SparseMatrix& A);
+
+/// A linear solver supplied by the caller (e.g. an AMG-preconditioned Krylov method from a
+/// library mss does not link): factor() gets the reduced matrix, solve() a right-hand side.
+class ExternalLinearSolver {
+ public:
+  virtual ~ExternalLinearSolver() = default;
+  virtual void factor(const SparseMatrix& A) = 0;
+  virtual Eigen::VectorXd solve(const Eigen::VectorXd& b) = 0;
+  virtual std::string name() const = 0;
+  virtual int last_iterations() const { return 0; }
 };
 
 /// Factor-then-solve wrapper: CHOLMOD supernodal / UMFPACK with the pattern analysed once, CG /

@@ -5,6 +5,7 @@
 // (pattern analysed once, refactored per iteration), or CG / BiCGSTAB for large meshes.
 #include <Eigen/Core>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,15 @@ enum class LinearSolver {
   automatic,  ///< CHOLMOD if the reduced tangent is symmetric (relative 1e-12), else UMFPACK
   cholmod,    ///< Eigen::CholmodSupernodalLLT (falls back to UMFPACK if not positive definite)
   umfpack,    ///< Eigen::UmfPackLU
-  iterative   ///< CG + IncompleteCholesky (symmetric) or BiCGSTAB + IncompleteLUT
+  iterative,  ///< CG + IncompleteCholesky (symmetric) or BiCGSTAB + IncompleteLUT
+  /// Quasi-Newton: CHOLMOD supernodal on the symmetric part (K + K^T)/2 of the tangent, the
+  /// factor reused while the true residual falls fast, refactored when it slows and replaced by
+  /// the exact tangent (UMFPACK) when a fresh symmetric factor no longer converges (model.md
+  /// section 4). `automatic` picks it for unsymmetric tangents with >= symmetrized_min_dofs.
+  symmetrized,
+  external  ///< StaticOptions::external (symmetrized, quasi-Newton like `symmetrized`)
 };
+class ExternalLinearSolver;
 LinearSolver parse_linear_solver(const std::string& name);
 
 /// What to do with a singular reduced rest tangent (zero-energy modes, model.md section 5).
@@ -43,6 +51,15 @@ struct StaticOptions {
   int line_search_max = 12;        ///< halvings
   double divergence_factor = 1e6;  ///< |r| above this times the step's reference: diverged
   int max_stagnant = 4;            ///< consecutive line-search failures: stagnation
+  /// `automatic` uses the symmetrized quasi-Newton iteration for unsymmetric tangents from this
+  /// many free DOFs on (UMFPACK below).
+  int symmetrized_min_dofs = 3000;
+  /// Quasi-Newton: keep the factor while |r_new| <= reuse_ratio |r_old|; after a refactor, give
+  /// up on the symmetric approximation when |r_new| > abandon_ratio |r_old|.
+  double reuse_ratio = 0.05;
+  double abandon_ratio = 0.5;
+  /// Used by LinearSolver::external (symmetric quasi-Newton matrix passed to factor()).
+  std::shared_ptr<ExternalLinearSolver> external;
 };
 
 struct StaticResult {
@@ -54,7 +71,10 @@ struct StaticResult {
   int zero_energy_modes = 0;                   ///< counted when the reduced system is small enough
   bool singular = false;                       ///< solved by minimum-norm steps
   bool converged_at_roundoff = false;          ///< stopped at the round-off floor above rtol
-  std::string linear_solver;  ///< "cholmod" | "umfpack" | "cg" | "bicgstab" | "pinv"
+  std::string linear_solver;  ///< "cholmod" | "umfpack" | "cg" | "bicgstab" | "pinv" |
+                              ///< "cholmod-symmetrized" | "<external>-symmetrized"
+  int factorizations = 0;     ///< numeric factorizations (or external factor() calls)
+  int linear_iterations = 0;  ///< external iterative solver: inner iterations summed
 };
 
 /// Equilibrium of `model` under f_ext (flat 3N, N) and prescribed displacements (dof -> metres).
