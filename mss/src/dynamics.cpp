@@ -141,6 +141,13 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
     if (damped) f -= damping(vv);
     return mask(Minv.cwiseProduct(f));
   };
+  // Energy scale for the blow-up guard: rest bounding-box diagonal times |f_ext|.
+  double extent = 0;
+  if (n > 0) {
+    const Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>> P(X.data(), 3, n / 3);
+    extent = (P.rowwise().maxCoeff() - P.rowwise().minCoeff()).norm();
+  }
+  double e0 = 0, e_scale = 0;
   auto report = [&](int step, double t) {
     DynamicsState st;
     st.step = step;
@@ -153,6 +160,19 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
     if (!std::isfinite(st.total_energy)) {
       throw SolverError("simulate: step " + std::to_string(step) +
                         ": the state became NaN or Inf (unstable time step or inverted brick)");
+    }
+    if (step == 0) {
+      e0 = st.total_energy;
+      e_scale = std::max(std::abs(st.kinetic) + std::abs(st.spring_energy), f_ext.norm() * extent);
+      if (!(e_scale > 0)) e_scale = std::numeric_limits<double>::min();
+    } else if (opt.max_energy_growth > 0 &&
+               st.total_energy - e0 > opt.max_energy_growth * e_scale) {
+      std::ostringstream os;
+      os << "simulate: step " << step << ": energy blow-up (total energy " << st.total_energy
+         << " J rose from " << e0 << " J by more than " << opt.max_energy_growth
+         << " x the energy scale " << e_scale << " J; dt = " << dt << " s, stable dt "
+         << res.stable_dt << " s)";
+      throw SolverError(os.str());
     }
     res.total_energy.push_back(st.total_energy);
     return opt.callback ? opt.callback(st) : true;

@@ -170,5 +170,43 @@ TEST(BadInput, NewtonNaNDivergenceAndNoConvergenceAreSolverErrors) {
   EXPECT_TRUE(has(w, "no convergence in 1 iterations")) << w;
 }
 
+TEST(BadInput, ExplicitEnergyBlowUpIsStoppedWithStep) {
+  // dt above the stable step (allowed on purpose): the energy grows geometrically; the guard
+  // stops long before NaN/Inf with the step and the cause.
+  const auto m = block(2, 1, 1, Eigen::Vector3d::Ones());
+  auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
+  std::map<int, double> bc;
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * m.num_nodes());
+  for (int n = 0; n < m.num_nodes(); ++n) {
+    if (m.nodes(n, 0) == 0)
+      for (int c = 0; c < 3; ++c) bc[3 * n + c] = 0;
+    if (m.nodes(n, 0) == 2) f(3 * n + 1) = -1.0;
+  }
+  DynamicsOptions o;
+  o.dt = 1.5 * stable_time_step(*model, {});
+  o.allow_unstable = true;
+  o.steps = 100000;
+  int last = 0;
+  o.callback = [&](const DynamicsState& st) {
+    last = st.step;
+    return true;
+  };
+  for (Integrator in : {Integrator::symplectic_euler, Integrator::velocity_verlet}) {
+    o.integrator = in;
+    const std::string w = error_of<SolverError>([&] { simulate(*model, f, bc, o); });
+    EXPECT_TRUE(has(w, "energy blow-up") && has(w, "simulate: step ")) << w;
+    EXPECT_FALSE(has(w, "NaN")) << w;
+    EXPECT_LT(last, 5000) << w;
+  }
+  // A stable run of the same problem (from rest, undamped, dt at 0.9 of the bound) passes.
+  o.dt = 0;
+  o.allow_unstable = false;
+  o.steps = 20000;
+  o.integrator = Integrator::velocity_verlet;
+  EXPECT_NO_THROW(simulate(*model, f, bc, o));
+  o.integrator = Integrator::symplectic_euler;
+  EXPECT_NO_THROW(simulate(*model, f, bc, o));
+}
+
 }  // namespace
 }  // namespace mssfem::mss

@@ -36,6 +36,10 @@ struct DynamicsOptions {
   bool allow_unstable =
       false;  ///< explicit dt above the stable one: refuse (InputError) unless set
   int newton_max_iterations = 25;  ///< implicit Euler
+  /// Energy blow-up guard: stop (SolverError) when the total energy rises above its step-0
+  /// value by more than this many times the energy scale max(|KE_0| + |W_0|, |f_ext| D), D the
+  /// rest bounding-box diagonal (a stable run conserves or dissipates it). 0 disables.
+  double max_energy_growth = 100;
   double newton_rtol = 1e-10;
   /// Called after every step (and once at step 0); return false to stop.
   std::function<bool(const DynamicsState&)> callback;
@@ -55,7 +59,8 @@ double stable_time_step(const ForceModel& model, const std::vector<int>& fixed_d
                         double alpha = 0, double beta = 0);
 
 /// Integrates M a = forces(x) + f_ext - C v from (x0, v0) (rest and zero if null), Dirichlet DOFs
-/// held at X + u_D. Throws InputError for a bad dt and SolverError on NaN/Inf or Newton failure.
+/// held at X + u_D. Throws InputError for a bad dt and SolverError on NaN/Inf, energy blow-up
+/// (max_energy_growth) or Newton failure.
 DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
                         const std::map<int, double>& dirichlet, const DynamicsOptions& opt,
                         const Eigen::VectorXd* x0 = nullptr, const Eigen::VectorXd* v0 = nullptr);
