@@ -269,6 +269,7 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
   dopt.integrator = integ;
   dopt.alpha = spec.alpha;
   dopt.beta = spec.beta;
+  dopt.newton_rtol = spec.newton_rtol;
   std::vector<int> all_fixed = motion.dofs;
   res.stable_dt = mss::stable_time_step(*model, all_fixed, spec.alpha, spec.beta);
   double dt = spec.dt;
@@ -403,7 +404,7 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
                  {"corrective", spec.corrective}, {"drive", spec.drive},
                  {"drag", {drag.x(), drag.y(), drag.z()}}, {"path", path}, {"path_time", T},
                  {"integrator", spec.integrator}, {"end_time", spec.end_time}, {"dt", dt},
-                 {"alpha", spec.alpha}, {"beta", spec.beta},
+                 {"alpha", spec.alpha}, {"beta", spec.beta}, {"newton_rtol", spec.newton_rtol},
                  {"gravity", {spec.gravity.x(), spec.gravity.y(), spec.gravity.z()}},
                  {"fixed_boxes", describe_boxes(spec.fixed, spec.relative_boxes)},
                  {"dragged_boxes", describe_boxes(spec.dragged, spec.relative_boxes)}};

@@ -67,6 +67,8 @@ void declare(ParameterHandler& prm) {
                     "s; 0 with an explicit integrator: 0.9 x the stable step");
   prm.declare_entry("Rayleigh alpha", "0", Double(0.0), "Mass-proportional damping, 1/s");
   prm.declare_entry("Rayleigh beta", "0", Double(0.0), "Stiffness-proportional damping, s");
+  prm.declare_entry("Newton tolerance", "1e-6", Double(1e-14, 1e-2),
+                    "Implicit Euler: |residual| <= tol (|inertia| + |internal| + |external forces|)");
   prm.leave_subsection();
   prm.enter_subsection("Output");
   prm.declare_entry("Frames", "25", Integer(2, 10000), "Series entries (first and last step included)");
@@ -183,6 +185,7 @@ SimulateSpec read_simulate_parameters(const std::string& path) {
   s.dt = prm.get_double("Time step");
   s.alpha = prm.get_double("Rayleigh alpha");
   s.beta = prm.get_double("Rayleigh beta");
+  s.newton_rtol = prm.get_double("Newton tolerance");
   prm.leave_subsection();
   prm.enter_subsection("Output");
   s.frames = static_cast<int>(prm.get_integer("Frames"));

@@ -34,6 +34,7 @@ TEST(Driven, FreeBarDraggedByOneEndTranslatesRigidly) {
   s.path_time = 0.5;
   s.end_time = 0.6;
   s.dt = 0.02;
+  s.newton_rtol = 1e-12;
   const auto out = sim_test::fresh_dir("rigid");
   const auto r = experiments::run_simulation(s, out);
   EXPECT_EQ(r.bricks, 10 * 2 * 2);
@@ -53,16 +54,17 @@ TEST(Driven, UndampedExplicitRunConservesEnergy) {
   experiments::set_progress_quiet(true);
   auto s = bar_spec("energy");
   s.material = {1e5, 0.3, 1000};
-  s.corrective = "trace";  // conservative corrective forces
+  s.corrective = "none";  // springs only: energy() is their potential (corrective forces have none there)
   s.fixed = {NodeBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 1, 1)}};
   s.dragged = {NodeBox{Eigen::Vector3d(0.99, 0, 0), Eigen::Vector3d(1, 1, 1)}};
   s.drive = "force";
   s.path = "none";  // a constant tip load applied at t = 0: the bar oscillates
   s.drag = Eigen::Vector3d(0, -2, 0);
   s.integrator = "explicit";
-  s.dt = 0;  // 0.9 x stable step
-  s.end_time = 0.5;
+  s.dt = 0.002;  // about a third of the stable step (0.0063 s)
+  s.end_time = 2.0;
   const auto r = experiments::run_simulation(s, sim_test::fresh_dir("energy"));
+  std::printf("undamped explicit run: %d steps, energy drift %.3e of max |E|\n", r.steps, r.energy_drift);
   EXPECT_GT(r.steps, 100);
   EXPECT_GT(r.max_displacement, 1e-3);
   double e_lo = 1e300, e_hi = -1e300;
@@ -89,8 +91,12 @@ TEST(Driven, ImplicitEulerMatchesPrescribedPathAndBalancesEnergy) {
   const Eigen::MatrixX3d& x = r.node_frames.back();
   const Eigen::MatrixX3d& X = r.node_frames.front();
   for (Eigen::Index i = 0; i < X.rows(); ++i) {
-    if (X(i, 0) > 0.99) EXPECT_NEAR(x(i, 1) - X(i, 1), 0.05, 1e-14);
-    if (X(i, 0) < 0.01) EXPECT_NEAR((x.row(i) - X.row(i)).norm(), 0.0, 0.0);
+    if (X(i, 0) > 0.99) {
+      EXPECT_NEAR(x(i, 1) - X(i, 1), 0.05, 1e-14);
+    }
+    if (X(i, 0) < 0.01) {
+      EXPECT_EQ((x.row(i) - X.row(i)).norm(), 0.0);
+    }
   }
   EXPECT_GT(r.total_energy.back(), 0.0);
 }

@@ -16,12 +16,12 @@ using namespace mssfem;
 namespace fs = std::filesystem;
 
 namespace {
-struct Run {
+struct ExeRun {
   int status;
   std::string err;
 };
 
-Run mssfem_exe(const std::string& args, const std::string& dir) {
+ExeRun mssfem_exe(const std::string& args, const std::string& dir) {
   const std::string err_file = dir + "/stderr.txt";
   const std::string cmd = std::string(MSSFEM_EXE) + " " + args + " 2> " + err_file + " > /dev/null";
   const int rc = std::system(cmd.c_str());
@@ -53,12 +53,13 @@ std::string prm(const std::string& surface, const std::string& extra_geometry = 
 TEST(SimulateCli, BadInputIsRefusedWithoutOutput) {
   const std::string dir = sim_test::fresh_dir("cli");
   mesh::write_stl(dir + "/bar.stl", sim_test::box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0.3, 0.3)));
-  // A single open patch (a bent sheet, not flat): it encloses nothing.
+  // A single open patch (a planar quad tilted so that its bounding box is not flat): it
+  // encloses nothing (|winding number| < 1/2 everywhere).
   mesh::TriangleSurface patch;
-  patch.vertices.resize(5, 3);
-  patch.vertices << 0, 0, 0, 1, 0, 0.2, 1, 1, 0, 0, 1, 0.2, 0.5, 0.5, 0.6;
-  patch.triangles.resize(4, 3);
-  patch.triangles << 0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4;
+  patch.vertices.resize(4, 3);
+  patch.vertices << 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, -1;
+  patch.triangles.resize(2, 3);
+  patch.triangles << 0, 1, 2, 0, 3, 1;
   mesh::write_stl(dir + "/patch.stl", patch);
   write(dir, "garbage.off", "OFF\n3 1\nthis is not a mesh\n");
   const struct {
@@ -76,12 +77,12 @@ TEST(SimulateCli, BadInputIsRefusedWithoutOutput) {
   for (const auto& c : cases) {
     const std::string p = write(dir, c.name, c.text);
     const std::string out = dir + "/out_" + c.name;
-    const Run r = mssfem_exe("simulate " + p + " --out " + out, dir);
+    const ExeRun r = mssfem_exe("simulate " + p + " --out " + out, dir);
     EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.name << ": " << r.err;
     EXPECT_FALSE(fs::exists(out)) << c.name;
   }
-  const Run none = mssfem_exe("simulate " + dir + "/no_such.prm --out " + dir + "/o", dir);
+  const ExeRun none = mssfem_exe("simulate " + dir + "/no_such.prm --out " + dir + "/o", dir);
   EXPECT_EQ(none.status, 2);
   EXPECT_NE(none.err.find("no_such.prm"), std::string::npos) << none.err;
 }
@@ -114,7 +115,7 @@ TEST(SimulateCli, SmallRunWritesSeriesFramesAndSheet) {
     text.replace(pos, 21, "  set Render = true\n  set Image size = 160, 120\n  set Contact sheet frames = 2\n");
   }
   const std::string p = write(dir, "ball.prm", text);
-  const Run r = mssfem_exe("simulate " + p + " --out " + dir + "/out", dir);
+  const ExeRun r = mssfem_exe("simulate " + p + " --out " + dir + "/out", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("steps/s"), std::string::npos) << r.err;
   const fs::path o = fs::path(dir) / "out" / "t";

@@ -38,6 +38,7 @@ struct SimulateSpec {
   double end_time = 2.0;                            ///< s
   double dt = 0.01;                                 ///< s; 0: explicit stable step x safety
   double alpha = 0.0, beta = 0.0;                   ///< Rayleigh damping
+  double newton_rtol = 1e-6;                        ///< implicit Euler: relative residual
   int frames = 25;                                  ///< series entries (step 0 and the last included)
   bool render = true;
   int width = 640, height = 480;                    ///< frame size, pixels
