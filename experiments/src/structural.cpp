@@ -132,6 +132,10 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   fem_reference::ConvergenceOptions co;
   co.tolerance = o.reference_tolerance;
   co.max_dofs = o.reference_max_dofs;
+  // Beyond the default (p, r) sequence: the L-shape's re-entrant edge converges slowly at its
+  // nodes (2.1e-3 change at Q2 r3, 82k DOFs, from its 2x2x2 coarse mesh).
+  co.steps.push_back({3, 3});
+  co.steps.push_back({2, 4});
   const auto t_ref = std::chrono::steady_clock::now();
   const fem_reference::ConvergedReference ref =
       fem_reference::converged_reference(problems.front(), samples.points, co);
