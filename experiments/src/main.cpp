@@ -87,7 +87,8 @@ int main(int argc, char** argv) {
     for (const auto& r : resolutions) o.resolutions.push_back(mesh::parse_resolution(r));
     if (o.nu && !(*o.nu > -1.0 && *o.nu < 0.5))
       throw InputError("--nu " + format_number(*o.nu) + ": must satisfy -1 < nu < 0.5");
-    if (o.E && !(*o.E > 0.0)) throw InputError("--E " + format_number(*o.E) + ": must be > 0 Pa");
+    if (o.E && !(*o.E > 0.0 && std::isfinite(*o.E)))
+      throw InputError("--E " + format_number(*o.E) + ": must be finite and > 0 Pa");
     if (cmd == "run" && print_parameters) {
       print_default_parameters();
       return 0;

@@ -129,11 +129,15 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
     prm.parse_input(path, "", /*skip_undefined=*/false);  // unknown keys are errors
   } catch (const std::exception& e) {
     std::string msg = e.what();
-    // deal.II's messages carry a long stack header; keep the explanatory part.
+    // deal.II's messages carry a long stack header; keep the explanatory part, all of it (the
+    // entry's name, its value and the allowed pattern are on separate lines).
     const auto pos = msg.find("Additional information:");
     if (pos != std::string::npos) msg = msg.substr(pos + 23);
-    throw InputError("parameter file '" + path + "': " + split(msg, '\n').front() +
-                     (split(msg, '\n').size() > 1 ? " " + split(msg, '\n')[1] : ""));
+    for (const char* end : {"Stacktrace:", "--------"})
+      if (msg.find(end) != std::string::npos) msg = msg.substr(0, msg.find(end));
+    std::string joined;
+    for (const auto& line : split(msg, '\n')) joined += (joined.empty() ? "" : " ") + line;
+    throw InputError("parameter file '" + path + "': " + joined);
   }
   StructuralSpec s;
   prm.enter_subsection("Study");
@@ -148,8 +152,9 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
   prm.leave_subsection();
   prm.enter_subsection("Geometry");
   const std::string type = prm.get("Type");
-  const Eigen::Vector3d lo = vec3(prm.get("Lower corner"), "Geometry/Lower corner");
-  const Eigen::Vector3d hi = vec3(prm.get("Upper corner"), "Geometry/Upper corner");
+  const std::string lo_text = prm.get("Lower corner"), hi_text = prm.get("Upper corner");
+  const Eigen::Vector3d lo = vec3(lo_text, "Geometry/Lower corner");
+  const Eigen::Vector3d hi = vec3(hi_text, "Geometry/Upper corner");
   const double xn = prm.get_double("Notch x"), yn = prm.get_double("Notch y");
   const std::string mask_file = prm.get("Mask file"), surface_file = prm.get("Surface file");
   prm.leave_subsection();
@@ -176,10 +181,29 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
   prm.leave_subsection();
   opts.large_load = large;
 
+  if (type == "box" || type == "l-shape")
+    for (int d = 0; d < 3; ++d)
+      if (!(hi[d] > lo[d]))
+        throw InputError("parameters 'Geometry/Lower corner' = '" + lo_text +
+                         "' and 'Geometry/Upper corner' = '" + hi_text +
+                         "': the upper corner must exceed the lower one along " + "xyz"[d]);
+  if (type == "voxel-mask") (void)mesh::read_voxel_mask(mask_file);  // refuse a bad mask now
+
   // Geometry per resolution label.
   std::shared_ptr<mesh::TriangleSurface> surface;
   if (type == "surface") {
     if (brick_sizes.empty()) throw InputError("parameter 'Study/Brick sizes' must list at least one size for a surface");
+    for (const auto& b : brick_sizes) {
+      double h = 0;
+      size_t used = 0;
+      try {
+        h = std::stod(b, &used);
+      } catch (...) {
+        used = 0;
+      }
+      if (used != b.size() || !(h > 0) || !std::isfinite(h))
+        throw InputError("parameter 'Study/Brick sizes': '" + b + "' is not a size > 0 (m)");
+    }
     surface = std::make_shared<mesh::TriangleSurface>(mesh::read_surface(surface_file));
     for (const auto& b : brick_sizes) s.resolutions.push_back("h=" + b);
   } else if (type == "voxel-mask") {
@@ -205,7 +229,11 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
       } catch (...) {
       }
       if (!(h > 0)) throw InputError("parameter 'Study/Brick sizes': '" + label.substr(2) + "' is not a size > 0");
-      p.mesh = mesh::build_hex_mesh(mesh::voxelize(*surface, Eigen::Vector3d::Constant(h)));
+      try {
+        p.mesh = mesh::build_hex_mesh(mesh::voxelize(*surface, Eigen::Vector3d::Constant(h)));
+      } catch (const InputError& e) {
+        throw InputError("surface '" + surface_file + "' at brick size " + label.substr(2) + ": " + e.what());
+      }
     }
     p.material = mat;
     for (const auto& [name, plane] : sets) {

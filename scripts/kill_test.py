@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""Kill test (issue 8): `mssfem reproduce --quick` killed (SIGKILL and SIGINT alternately) at
+seeded random times never leaves a partial result that looks valid, and the rerun completes with
+outputs identical to an uninterrupted run.
+
+    kill_test.py MSSFEM_EXE WORKDIR [--kills N] [--seed S]
+
+After each kill: every CSV present parses with its full column count and ends with a newline,
+every JSON parses, and anything else is a temporary (a dot-file with .tmp in its name). The final
+uninterrupted rerun must remove the temporaries, and its CSVs must equal the reference run's
+(bitwise, wall-clock columns such as solve_s excepted; the JSON files must be the same set).
+Exit 0 on success.
+"""
+import argparse
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import compare_results  # noqa: E402
+
+ap = argparse.ArgumentParser()
+ap.add_argument("exe")
+ap.add_argument("work")
+ap.add_argument("--kills", type=int, default=6)
+ap.add_argument("--seed", type=int, default=8)
+args = ap.parse_args()
+rng = random.Random(args.seed)
+shutil.rmtree(args.work, ignore_errors=True)
+os.makedirs(args.work)
+ref, out = os.path.join(args.work, "reference"), os.path.join(args.work, "killed")
+env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
+
+
+def reproduce(d, **kw):
+    return subprocess.Popen([args.exe, "reproduce", "--quick", "--quiet", "--out", d], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            start_new_session=True, **kw)
+
+
+t0 = time.monotonic()
+p = reproduce(ref)
+_, err = p.communicate()
+if p.returncode != 0:
+    sys.exit(f"kill_test: reference run failed ({p.returncode}): {err.decode()[-2000:]}")
+T = time.monotonic() - t0
+print(f"kill_test: reference run {T:.1f} s, {len(compare_results.result_files(ref))} files")
+
+failures = []
+temporaries_seen = 0
+for k in range(args.kills):
+    sig = signal.SIGKILL if k % 2 == 0 else signal.SIGINT
+    at = rng.uniform(0.02, 0.98) * T
+    p = reproduce(out)
+    try:
+        p.wait(timeout=at)
+        print(f"kill_test: kill {k + 1}: finished before {at:.2f} s")
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, sig)  # our own child's process group (mssfem and any MPI helper)
+        p.wait()
+        print(f"kill_test: kill {k + 1}: {signal.Signals(sig).name} at {at:.2f} s, "
+              f"exit {p.returncode}")
+    p.stderr.close()
+    problems = compare_results.check_dir(out)
+    for rel in compare_results.result_files(out):
+        name = os.path.basename(rel)
+        temporaries_seen += name.startswith(".") and ".tmp" in name
+        if not name.startswith(".") and ".tmp" in name:
+            problems.append(f"{rel}: a temporary that is not a dot-file")
+    for x in problems:
+        failures.append(f"after kill {k + 1}: {x}")
+
+p = reproduce(out)
+_, err = p.communicate()
+if p.returncode != 0:
+    failures.append(f"rerun failed ({p.returncode}): {err.decode()[-2000:]}")
+left = [f for f in compare_results.result_files(out) if ".tmp" in f]
+if left:
+    failures.append(f"rerun left temporaries: {left}")
+diff, worst = compare_results.compare(ref, out, 0.0, bitwise=True)
+failures += [f"rerun vs reference: {x}" for x in diff]
+ja = sorted(f for f in compare_results.result_files(ref) if f.endswith(".json"))
+jb = sorted(f for f in compare_results.result_files(out) if f.endswith(".json"))
+if ja != jb:
+    failures.append(f"JSON sets differ: {ja} vs {jb}")
+failures += compare_results.check_dir(out)
+print(f"kill_test: {args.kills} kills (seed {args.seed}), {temporaries_seen} temporaries seen "
+      f"after kills, rerun: {len(diff)} CSV difference(s); total {time.monotonic() - t0:.1f} s")
+for x in failures:
+    print("kill_test: FAIL:", x)
+sys.exit(1 if failures else 0)

@@ -1,0 +1,280 @@
+// Hostile input through the mssfem executable (issue 8): parameter files, command-line values,
+// surfaces (STL/OBJ/OFF/PLY) and voxel masks that are empty, garbage, truncated, not closed,
+// non-finite, huge or out of range. Each must give a message naming the input (the needle), a
+// non-zero exit and no result file. Complements tests/experiments/test_cli.cpp (13 other cases).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+struct CliRun {
+  int status;
+  std::string err;
+};
+
+CliRun mssfem(const std::string& args, const std::string& dir) {
+  const std::string err_file = dir + "/stderr.txt";
+  const std::string cmd =
+      std::string(MSSFEM_EXE) + " " + args + " --quiet 2> " + err_file + " > /dev/null";
+  const int rc = std::system(cmd.c_str());
+  CliRun r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(err_file)};
+  fs::remove(err_file);
+  return r;
+}
+
+size_t files_in(const std::string& dir) {
+  size_t n = 0;
+  if (fs::exists(dir))
+    for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file();
+  return n;
+}
+
+struct Fixture {
+  std::string dir;
+  std::string file(const std::string& name, const std::string& bytes) const {
+    const std::string p = dir + "/" + name;
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  }
+  // A parameter file of the default study with one subsection's entries replaced.
+  std::string prm(const std::string& name, const std::string& body) const {
+    return file(name, body);
+  }
+  std::string surface_prm(const std::string& name, const std::string& surface,
+                          const std::string& sizes = "0.25") const {
+    return file(name + ".prm",
+                "subsection Study\n  set Brick sizes = " + sizes +
+                    "\nend\nsubsection Geometry\n  set Type = surface\n  set Surface file = " +
+                    surface + "\nend\n");
+  }
+  std::string mask_prm(const std::string& name, const std::string& mask_text) const {
+    const std::string mask = file(name + ".mask", mask_text);
+    return file(name + ".prm", "subsection Geometry\n  set Type = voxel-mask\n  set Mask file = " +
+                                   mask + "\nend\n");
+  }
+};
+
+std::string binary_stl(uint32_t announced, int present) {
+  std::string b(80, '\0');
+  b.replace(0, 6, "binary");
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<char>((announced >> (8 * i)) & 0xff));
+  for (int t = 0; t < present; ++t) b.append(50, '\0');
+  return b;
+}
+
+std::string garbage(size_t n, unsigned seed) {
+  std::mt19937 g(seed);
+  std::string s(n, '\0');
+  for (auto& c : s) c = static_cast<char>(g() & 0xff);
+  s[0] = 'X';  // not "solid"
+  return s;
+}
+
+const char* const kTet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
+
+TEST(Reliability, HostileInputIsRefusedWithoutResults) {
+  const auto root = fs::temp_directory_path() / "mssfem_reliability_input";
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const Fixture fx{root.string()};
+  const std::string out = fx.dir + "/out";
+  const std::string o = " --out " + out;
+  fs::create_directories(fx.dir + "/adir.stl");
+  const std::string surf_ok =
+      fx.file("ok.obj", std::string(kTet) + "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  struct Case {
+    std::string what, args, needle;
+  };
+  const std::vector<Case> cases = {
+      // --- surfaces, through `mssfem run` with Geometry/Type = surface ---
+      {"empty STL", "run " + fx.surface_prm("s1", fx.file("empty.stl", "")),
+       "empty.stl': empty file"},
+      {"binary garbage STL", "run " + fx.surface_prm("s2", fx.file("garbage.stl", garbage(300, 1))),
+       "garbage.stl'"},
+      {"truncated binary STL",
+       "run " + fx.surface_prm("s3", fx.file("trunc.stl", binary_stl(10, 2))),
+       "trunc.stl': truncated binary STL (header announces 10 triangles"},
+      {"huge binary STL count",
+       "run " + fx.surface_prm("s4", fx.file("huge.stl", binary_stl(0xffffffffu, 1))),
+       "huge.stl': truncated binary STL (header announces 4294967295"},
+      {"STL shorter than its header", "run " + fx.surface_prm("s5", fx.file("tiny.stl", "abc")),
+       "tiny.stl': truncated binary STL"},
+      {"ASCII STL without facets",
+       "run " + fx.surface_prm("s6", fx.file("nofacet.stl", "solid x\nendsolid x\n")),
+       "nofacet.stl'"},
+      {"NaN coordinates (STL)",
+       "run " +
+           fx.surface_prm(
+               "s7",
+               fx.file("nan.stl",
+                       "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\n"
+                       "vertex 0 1 0\nendloop\nendfacet\nendsolid x\n")),
+       "nan.stl'"},
+      {"Inf coordinates (OBJ)",
+       "run " + fx.surface_prm("s8", fx.file("inf.obj", "v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n")),
+       "inf.obj'"},
+      {"not closed (one triangle)",
+       "run " + fx.surface_prm("s9", fx.file("open.obj", std::string(kTet) + "f 1 2 3\n")),
+       "open.obj' at brick size 0.25"},
+      {"face index out of range (OBJ)",
+       "run " + fx.surface_prm("s10", fx.file("index.obj", std::string(kTet) + "f 1 2 9\n")),
+       "index.obj'"},
+      {"huge OFF counts",
+       "run " + fx.surface_prm("s11", fx.file("huge.off", "OFF\n2000000000 2000000000 0\n0 0 0\n")),
+       "huge.off': header announces 2000000000 vertices"},
+      {"OFF with fewer vertices than announced",
+       "run " + fx.surface_prm("s12", fx.file("short.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n3 0 1 2\n")),
+       "short.off'"},
+      {"OFF garbage", "run " + fx.surface_prm("s13", fx.file("garbage.off", garbage(200, 2))),
+       "garbage.off'"},
+      {"PLY garbage", "run " + fx.surface_prm("s14", fx.file("garbage.ply", garbage(200, 3))),
+       "garbage.ply'"},
+      {"PLY huge element count",
+       "run " + fx.surface_prm(
+                    "s15",
+                    fx.file("huge.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\n"
+                            "property float y\nproperty float z\nend_header\n0 0 0\n")),
+       "huge.ply': header announces 99999999999"},
+      {"PLY property before element",
+       "run " +
+           fx.surface_prm("s16",
+                          fx.file("prop.ply",
+                                  "ply\nformat ascii 1.0\nproperty float x\nelement face 1\n"
+                                  "property list uchar int vertex_indices\nend_header\n3 0 1 2\n")),
+       "prop.ply': PLY property before any element"},
+      {"unsupported extension", "run " + fx.surface_prm("s17", fx.file("shape.xyz", "0 0 0\n")),
+       "unsupported extension '.xyz'"},
+      {"surface is a directory", "run " + fx.surface_prm("s18", fx.dir + "/adir.stl"),
+       "adir.stl': no such file"},
+      {"negative brick size", "run " + fx.surface_prm("s19", surf_ok, "-0.1"),
+       "'Study/Brick sizes': '-0.1'"},
+      {"brick size with trailing junk", "run " + fx.surface_prm("s20", surf_ok, "0.1abc"),
+       "'Study/Brick sizes': '0.1abc'"},
+      // --- voxel masks, through `mssfem run` with Geometry/Type = voxel-mask ---
+      {"mask with too few cells", "run " + fx.mask_prm("m1", "2 2 1 1 1 1\n11\n1\n"),
+       "m1.mask': voxel mask has 3 cells, header announces 4"},
+      {"mask with too many cells", "run " + fx.mask_prm("m2", "2 1 1 1 1 1\n111\n"),
+       "m2.mask': voxel mask has more cells"},
+      {"mask with a bad character", "run " + fx.mask_prm("m3", "2 1 1 1 1 1\n1x\n"),
+       "m3.mask': unexpected character 'x'"},
+      {"mask with a huge count", "run " + fx.mask_prm("m4", "100000 1 1 1 1 1\n1\n"),
+       "m4.mask': voxel count 100000 along x"},
+      {"mask over the voxel limit", "run " + fx.mask_prm("m5", "4096 4096 8 1 1 1\n1\n"),
+       "m5.mask': 134217728 voxels"},
+      {"mask with a negative brick size", "run " + fx.mask_prm("m6", "1 1 1 -1 1 1\n1\n"),
+       "m6.mask': brick size -1 along x"},
+      {"mask with NaN brick size", "run " + fx.mask_prm("m7", "1 1 1 1 nan 1\n1\n"), "m7.mask'"},
+      {"mask without a brick", "run " + fx.mask_prm("m8", "2 1 1 1 1 1\n00\n"),
+       "m8.mask': voxel mask is empty"},
+      {"mask without a header", "run " + fx.mask_prm("m9", "11\n"), "m9.mask': voxel mask header"},
+      {"empty mask file", "run " + fx.mask_prm("m10", ""), "m10.mask': voxel mask header"},
+      {"missing mask file",
+       "run " +
+           fx.file("m11.prm", "subsection Geometry\n  set Type = voxel-mask\n  set Mask file = " +
+                                  fx.dir + "/nope.mask\nend\n"),
+       "nope.mask': cannot open"},
+      // --- parameter files ---
+      {"negative Young's modulus",
+       "run " + fx.prm("p1.prm", "subsection Material\n  set Young's modulus = -1\nend\n"),
+       "Young's modulus"},
+      {"non-numeric Young's modulus",
+       "run " + fx.prm("p2.prm", "subsection Material\n  set Young's modulus = abc\nend\n"),
+       "Young's modulus"},
+      {"negative density",
+       "run " + fx.prm("p3.prm", "subsection Material\n  set Density = -1\nend\n"), "Density"},
+      {"tolerance out of range",
+       "run " + fx.prm("p4.prm", "subsection Reference\n  set Tolerance = 0.9\nend\n"),
+       "Tolerance"},
+      {"Max DOFs out of range",
+       "run " + fx.prm("p5.prm", "subsection Reference\n  set Max DOFs = 10\nend\n"), "Max DOFs"},
+      {"unknown geometry type",
+       "run " + fx.prm("p6.prm", "subsection Geometry\n  set Type = sphere\nend\n"), "sphere"},
+      {"NaN in a vector",
+       "run " + fx.prm("p7.prm", "subsection Geometry\n  set Lower corner = 0, 0, nan\nend\n"),
+       "'Geometry/Lower corner'"},
+      {"words in a vector",
+       "run " + fx.prm("p8.prm", "subsection Loads\n  set Gravity = a, b, c\nend\n"),
+       "'Loads/Gravity'"},
+      {"two-component vector",
+       "run " + fx.prm("p9.prm", "subsection Loads\n  set Gravity = 0, 0\nend\n"),
+       "'Loads/Gravity'"},
+      {"unknown model",
+       "run " + fx.prm("p10.prm", "subsection Study\n  set Models = baudet, abaqus\nend\n"),
+       "'abaqus'"},
+      {"unknown corrective rule",
+       "run " + fx.prm("p11.prm", "subsection Study\n  set Corrective rule = foo\nend\n"),
+       "Corrective rule"},
+      {"unknown subsection",
+       "run " + fx.prm("p12.prm", "subsection Solver\n  set Tolerance = 1\nend\n"), "Solver"},
+      {"name with a slash",
+       "run " + fx.prm("p13.prm", "subsection Study\n  set Name = ../x\nend\n"), "'Study/Name'"},
+      {"bad boolean",
+       "run " + fx.prm("p14.prm", "subsection Study\n  set Large load variant = maybe\nend\n"),
+       "Large load variant"},
+      {"traction without a set name",
+       "run " +
+           fx.prm("p15.prm", "subsection Loads\n  set Traction resultant = top 1, 2, 3\nend\n"),
+       "'Loads/Traction resultant'"},
+      {"set on an unknown axis",
+       "run " + fx.prm("p16.prm", "subsection Boundary\n  set Sets = base: w=0; top: z=0.3\nend\n"),
+       "w=0'"},
+      {"upper corner below lower",
+       "run " + fx.prm("p17.prm", "subsection Geometry\n  set Upper corner = -1, 1, 1\nend\n"),
+       "'Geometry/Upper corner' = '-1, 1, 1'"},
+      {"malformed prescribed displacement",
+       "run " + fx.prm("p18.prm",
+                       "subsection Boundary\n  set Prescribed displacement = top: 1, 2\nend\n"),
+       "'Boundary/Prescribed displacement'"},
+      {"binary garbage parameter file", "run " + fx.prm("p19.prm", garbage(400, 4)), "p19.prm'"},
+      {"unterminated subsection",
+       "run " + fx.prm("p20.prm", "subsection Material\n  set Density = 1\n"), "p20.prm'"},
+      {"empty parameter file name", "run ''", "parameter file"},
+      // --- command-line values ---
+      {"--E inf", "shear-beam --E inf" + o, "--E inf"},
+      {"--E not a number", "shear-beam --E abc" + o, "--E"},
+      {"--nu NaN", "shear-beam --nu nan" + o, "--nu nan"},
+      {"negative resolution", "shear-beam --resolutions 2x2x-1" + o, "resolution '2x2x-1'"},
+      {"resolution overflowing int", "shear-beam --resolutions 99999999999x1x1" + o,
+       "resolution '99999999999x1x1'"},
+      {"resolution over the brick limit", "shear-beam --resolutions 2226868" + o,
+       "resolution '2226868': more than 67108864 bricks"},
+      {"four-axis resolution", "tensile --resolutions 2x2x6x7" + o, "resolution '2x2x6x7'"},
+      {"unknown --model", "tensile --model abaqus" + o, "abaqus"},
+      {"--reference-tolerance out of range", "shear-beam --reference-tolerance 2" + o,
+       "--reference-tolerance"},
+      {"unknown --corrective", "tensile --corrective sometimes" + o, "sometimes"},
+  };
+  ASSERT_GE(cases.size(), 25u);
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.what);
+    fs::remove_all(out);
+    const std::string args = c.args.find(" --out ") == std::string::npos ? c.args + o : c.args;
+    const CliRun r = mssfem(args, fx.dir);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos)
+        << args << "\nexpected: " << c.needle << "\nstderr: " << r.err;
+    EXPECT_EQ(r.err.find("Assertion"), std::string::npos) << r.err;  // no crash
+    EXPECT_EQ(r.err.find("Sanitizer"), std::string::npos) << r.err;
+    EXPECT_LT(r.err.size(), 2000u) << "message too long (stack dump?): " << r.err;
+    EXPECT_EQ(files_in(out), 0u) << args << ": left a result behind";
+  }
+  fs::remove_all(out);
+}
+
+}  // namespace
