@@ -74,12 +74,26 @@ TEST(SimulateCli, BadInputIsRefusedWithoutOutput) {
       {"badbox.prm", prm(dir + "/bar.stl", "", "  set Fixed boxes = 0, 0 : 1, 1, 1\n"), "Fixed boxes"},
       {"overlap.prm", prm(dir + "/bar.stl", "", "  set Fixed boxes = 0, 0, 0 : 1, 1, 1\n"), "both fixed and dragged"},
   };
+  experiments::set_progress_quiet(true);
+  bool first = true;
   for (const auto& c : cases) {
     const std::string p = write(dir, c.name, c.text);
     const std::string out = dir + "/out_" + c.name;
-    const ExeRun r = mssfem_exe("simulate " + p + " --out " + out, dir);
-    EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
-    EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.name << ": " << r.err;
+    if (first || c.name == "unreadable.prm") {
+      // Through the executable: exit status 2 and the message on stderr (each start costs ~2 s).
+      const ExeRun r = mssfem_exe("simulate " + p + " --out " + out, dir);
+      EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
+      EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.name << ": " << r.err;
+      first = false;
+    } else {
+      // Through the library: the same code path as the executable's simulate command.
+      try {
+        experiments::run_simulation(experiments::read_simulate_parameters(p), out);
+        ADD_FAILURE() << c.name << ": no error";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(c.needle), std::string::npos) << c.name << ": " << e.what();
+      }
+    }
     EXPECT_FALSE(fs::exists(out)) << c.name;
   }
   const ExeRun none = mssfem_exe("simulate " + dir + "/no_such.prm --out " + dir + "/o", dir);
