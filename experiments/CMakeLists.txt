@@ -6,6 +6,8 @@ add_custom_target(mssfem_git_version
   COMMENT "Recording the git commit")
 
 add_library(mssfem_experiments
+  src/bench.cpp
+  src/bench_amg.cpp
   src/element_studies.cpp
   src/error_metrics.cpp
   src/parameters.cpp

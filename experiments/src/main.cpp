@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "mssfem/experiments/bench.hpp"
 #include "mssfem/experiments/progress.hpp"
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/simulate.hpp"
@@ -77,6 +78,12 @@ int main(int argc, char** argv) {
   sim->add_flag("--no-render", sim_no_render, "Skip the PNG frames and the contact sheet");
   sim->add_flag("--print-parameters", print_parameters, "Print the annotated default parameters and exit");
   sim->add_flag("--quiet", quiet, "No progress output");
+  CLI::App* bench = app.add_subcommand("bench", "Performance benchmarks (issue 6): bench.csv, bench.md");
+  BenchOptions bo;
+  bench->add_option("--out", bo.out, "Output directory")->capture_default_str();
+  bench->add_flag("--quick", bo.quick, "Small meshes (smoke test)");
+  bench->add_option("--only", bo.only, "Sections: explicit, static, dynamics, scaling")->delimiter(',');
+  bench->add_option("--max-bricks", bo.max_scaling_bricks, "Largest scaling cube, bricks")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   set_progress_quiet(quiet);
@@ -104,6 +111,7 @@ int main(int argc, char** argv) {
     else if (cmd == "shear-beam") run_structural(shear_beam_spec(o), o);
     else if (cmd == "l-shape") run_structural(l_shape_spec(o), o);
     else if (cmd == "cantilever") run_structural(cantilever_spec(o), o);
+    else if (cmd == "bench") run_bench(bo);
     else if (cmd == "reproduce") run_reproduce(o);
     else if (cmd == "run") {
       if (prm_file.empty()) throw InputError("run: a parameter file is required (see --print-parameters)");

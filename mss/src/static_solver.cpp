@@ -46,6 +46,61 @@ double safe_norm(ForceModel& model, const ReducedSystem& rs, const Eigen::Vector
   return std::numeric_limits<double>::infinity();
 }
 
+/// Right-preconditioned restarted GMRES: A x = b to |b - A x| <= tol |b|; returns iterations
+/// (-1 if not converged in maxit).
+template <class Prec>
+int gmres(const SparseMatrix& A, const Eigen::VectorXd& b, Prec&& M, double tol, int maxit,
+          int restart, Eigen::VectorXd& x) {
+  const Eigen::Index n = b.size();
+  x = Eigen::VectorXd::Zero(n);
+  const double bn = b.norm();
+  if (bn == 0) return 0;
+  int total = 0;
+  Eigen::VectorXd r = b;
+  while (total < maxit) {
+    const double beta = r.norm();
+    if (beta <= tol * bn) return total;
+    Eigen::MatrixXd V(n, restart + 1), Z(n, restart);
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(restart + 1, restart);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(restart + 1), cs(restart), sn(restart);
+    V.col(0) = r / beta;
+    g(0) = beta;
+    int k = 0;
+    for (; k < restart && total < maxit; ++k, ++total) {
+      Z.col(k) = M(V.col(k).eval());
+      Eigen::VectorXd w = A * Z.col(k);
+      for (int i = 0; i <= k; ++i) {  // modified Gram-Schmidt
+        H(i, k) = w.dot(V.col(i));
+        w -= H(i, k) * V.col(i);
+      }
+      H(k + 1, k) = w.norm();
+      if (H(k + 1, k) > 0) V.col(k + 1) = w / H(k + 1, k);
+      for (int i = 0; i < k; ++i) {  // apply the previous rotations
+        const double t = cs(i) * H(i, k) + sn(i) * H(i + 1, k);
+        H(i + 1, k) = -sn(i) * H(i, k) + cs(i) * H(i + 1, k);
+        H(i, k) = t;
+      }
+      const double d = std::hypot(H(k, k), H(k + 1, k));
+      cs(k) = H(k, k) / d;
+      sn(k) = H(k + 1, k) / d;
+      H(k, k) = d;
+      H(k + 1, k) = 0;
+      g(k + 1) = -sn(k) * g(k);
+      g(k) = cs(k) * g(k);
+      if (std::abs(g(k + 1)) <= tol * bn) {
+        ++k;
+        ++total;
+        break;
+      }
+    }
+    const Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
+    x += Z.leftCols(k) * y;
+    r = b - A * x;
+    if (r.norm() <= tol * bn) return total;
+  }
+  return -1;
+}
+
 }  // namespace
 
 StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
@@ -129,10 +184,7 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
     for (Eigen::Index k = 0; k < K.nonZeros(); ++k) m = std::max(m, std::abs(K.valuePtr()[k]));
     return m;
   };
-  const auto count_factor = [&] {
-    ++res.factorizations;
-    if (quasi && opt.external) res.linear_iterations += opt.external->last_iterations();
-  };
+  const auto count_factor = [&] { ++res.factorizations; };
   const int steps = opt.load_steps;
   double lambda_prev = 0;
   for (int s = 1; s <= steps; ++s) {
@@ -141,7 +193,7 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
     const Eigen::VectorXd f = lambda * f_ext;
     std::vector<double> hist;
     int it = 0, stagnant = 0;
-    double r_first = -1, rn_prev = -1;
+    double r_first = -1;
     // Predictor with the prescribed-displacement increment: K_ff dx_f = r_f - K_fD du_D.
     const Eigen::VectorXd dD = (lambda - lambda_prev) * uD;
     if (dD.size() > 0 && dD.cwiseAbs().maxCoeff() > 0) {
@@ -193,25 +245,44 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
            << " N); try more load steps";
         throw SolverError(os.str());
       }
-      // Quasi-Newton bookkeeping: the reduction of the true residual decides reuse / refactor /
-      // abandoning the symmetric approximation.
-      const double ratio = rn_prev > 0 ? rn / rn_prev : 1.0;
-      if (quasi && have_qfactor && ratio > opt.abandon_ratio && refactored) quasi = false;
       Eigen::VectorXd dx;
-      if (quasi) {
-        refactored = false;
-        if (!have_qfactor || ratio > opt.reuse_ratio) {
+      const bool ext = opt.linear == LinearSolver::external;
+      if (quasi && ext) {
+        // Quasi-Newton steps with the caller's solver on the symmetric part, set up once.
+        if (!have_qfactor) {
           const SparseMatrix K = model.tangent(x);
           kmax = abs_max(K);
-          try {
-            qlin->factor(symmetric_part(rs.extract_ff(K)), where(s, steps, it));
-            have_qfactor = refactored = true;
-            count_factor();
-          } catch (const SolverError&) {
-            quasi = false;  // e.g. an indefinite symmetric part: exact tangent below
-          }
+          qlin->factor(symmetric_part(rs.extract_ff(K)), where(s, steps, it));
+          have_qfactor = true;
+          ++res.factorizations;
         }
-        if (quasi) dx = rs.scatter(qlin->solve(r, where(s, steps, it)));
+        dx = rs.scatter(qlin->solve(r, where(s, steps, it)));
+        res.linear_iterations += opt.external->last_iterations();
+      } else if (quasi) {
+        // Inexact Newton: GMRES on the exact reduced tangent, preconditioned by the CHOLMOD
+        // factor of its symmetric part (refactored when GMRES needs many iterations).
+        const SparseMatrix K = model.tangent(x);
+        kmax = abs_max(K);
+        const SparseMatrix A = rs.extract_ff(K);
+        try {
+          if (!have_qfactor || refactored) {
+            qlin->factor(symmetric_part(A), where(s, steps, it));
+            have_qfactor = true;
+            count_factor();
+          }
+          refactored = false;
+          const std::string w = where(s, steps, it);
+          Eigen::VectorXd dxf;
+          const int gi = gmres(
+              A, r, [&](const Eigen::VectorXd& v) { return qlin->solve(v, w); }, 1e-8,
+              opt.gmres_max_iterations, 50, dxf);
+          if (gi < 0) throw SolverError("GMRES did not converge");
+          res.linear_iterations += gi;
+          refactored = gi > opt.gmres_refactor_iterations;
+          dx = rs.scatter(dxf);
+        } catch (const SolverError&) {
+          quasi = false;  // e.g. an indefinite symmetric part: exact tangent below
+        }
       }
       if (!quasi) {
         const SparseMatrix K = model.tangent(x);
@@ -221,7 +292,6 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         count_factor();
         dx = rs.scatter(lin->solve(r, where(s, steps, it)));
       }
-      rn_prev = rn;
       if (!dx.allFinite()) {
         throw SolverError("solve_static: " + where(s, steps, it) +
                           ": the Newton step is NaN or Inf (singular tangent)");
@@ -251,7 +321,7 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
           res.converged_at_roundoff = true;
           break;
         }
-        if (quasi) {
+        if (quasi && !ext) {
           // The symmetric approximation gave no descent: exact tangent from here on.
           quasi = false;
           continue;

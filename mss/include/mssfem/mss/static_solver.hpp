@@ -19,10 +19,11 @@ enum class LinearSolver {
   cholmod,    ///< Eigen::CholmodSupernodalLLT (falls back to UMFPACK if not positive definite)
   umfpack,    ///< Eigen::UmfPackLU
   iterative,  ///< CG + IncompleteCholesky (symmetric) or BiCGSTAB + IncompleteLUT
-  /// Quasi-Newton: CHOLMOD supernodal on the symmetric part (K + K^T)/2 of the tangent, the
-  /// factor reused while the true residual falls fast, refactored when it slows and replaced by
-  /// the exact tangent (UMFPACK) when a fresh symmetric factor no longer converges (model.md
-  /// section 4). `automatic` picks it for unsymmetric tangents with >= symmetrized_min_dofs.
+  /// Inexact Newton: GMRES on the exact tangent preconditioned by a CHOLMOD supernodal factor of
+  /// its symmetric part (K + K^T)/2, the factor reused across iterations; the exact tangent
+  /// (UMFPACK) if that fails (model.md section 4). `automatic` picks it for unsymmetric
+  /// tangents with >= symmetrized_min_dofs free DOFs. `external`: quasi-Newton steps with the
+  /// caller's solver on the symmetric part.
   symmetrized,
   external  ///< StaticOptions::external (symmetrized, quasi-Newton like `symmetrized`)
 };
@@ -54,10 +55,10 @@ struct StaticOptions {
   /// `automatic` uses the symmetrized quasi-Newton iteration for unsymmetric tangents from this
   /// many free DOFs on (UMFPACK below).
   int symmetrized_min_dofs = 3000;
-  /// Quasi-Newton: keep the factor while |r_new| <= reuse_ratio |r_old|; after a refactor, give
-  /// up on the symmetric approximation when |r_new| > abandon_ratio |r_old|.
-  double reuse_ratio = 0.05;
-  double abandon_ratio = 0.5;
+  /// `symmetrized`: GMRES (restart 50, relative 1e-8) on the exact tangent, preconditioned by the
+  /// symmetric-part factor; refactored after a solve needing more than gmres_refactor_iterations.
+  int gmres_max_iterations = 300;
+  int gmres_refactor_iterations = 20;
   /// Used by LinearSolver::external (symmetric quasi-Newton matrix passed to factor()).
   std::shared_ptr<ExternalLinearSolver> external;
 };

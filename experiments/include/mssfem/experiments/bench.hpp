@@ -1,0 +1,30 @@
+#pragma once
+// `mssfem bench` (issue 6): explicit-step throughput against STREAM, static Newton against a
+// deal.II Q1 solve and the converged reference, scaling of the static solve to 1e6 bricks, and
+// implicit vs explicit dynamics. Writes <out>/bench.csv and <out>/bench.md.
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mssfem/mss/reduced.hpp"
+
+namespace mssfem::experiments {
+
+struct BenchOptions {
+  std::string out = "results";
+  bool quick = false;             ///< smaller meshes (smoke test, < 1 minute)
+  std::vector<std::string> only;  ///< sections: explicit, static, scaling, dynamics (all if empty)
+  int max_scaling_bricks = 1000000;  ///< largest scaling cube
+};
+
+void run_bench(const BenchOptions& o);
+
+/// CG preconditioned by Trilinos ML smoothed-aggregation AMG (six rigid-body modes of the free
+/// DOFs as near-null space), for the symmetrized quasi-Newton solves of large MSS meshes.
+/// free_positions: rest coordinates of each free DOF's node (#free x 3, DOFs interleaved x,y,z).
+std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_cg(const Eigen::MatrixX3d& free_positions,
+                                                          double rtol = 1e-8,
+                                                          int max_iterations = 2000);
+
+}  // namespace mssfem::experiments

@@ -1,0 +1,400 @@
+// `mssfem bench` (issue 6). Timings only here, never in tests.
+#include "mssfem/experiments/bench.hpp"
+
+#include <omp.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "mssfem/experiments/runtime_info.hpp"
+#include "mssfem/experiments/studies.hpp"
+#include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/geometry.hpp"
+#include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/dynamics.hpp"
+#include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/static_solver.hpp"
+
+namespace mssfem::experiments {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Row {
+  std::string bench, metric;
+  double value;
+  std::string unit;
+};
+
+class Report {
+ public:
+  void add(const std::string& b, const std::string& m, double v, const std::string& u) {
+    rows_.push_back({b, m, v, u});
+    std::printf("  %-34s %-28s %14.6g %s\n", b.c_str(), m.c_str(), v, u.c_str());
+    std::fflush(stdout);
+  }
+  const std::vector<Row>& rows() const { return rows_; }
+
+ private:
+  std::vector<Row> rows_;
+};
+
+std::string read_first(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(key, 0) == 0) {
+      const auto p = line.find(':');
+      std::string v = p == std::string::npos ? line : line.substr(p + 1);
+      v.erase(0, v.find_first_not_of(" \t"));
+      return v;
+    }
+  return "?";
+}
+
+/// Peak resident set since the last reset_peak(), MiB (VmHWM; getrusage as a fallback).
+void reset_peak() {
+  std::ofstream f("/proc/self/clear_refs");
+  f << "5";
+}
+double peak_mib() {
+  const std::string v = read_first("/proc/self/status", "VmHWM");
+  if (v != "?") return std::stod(v) / 1024.0;
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
+
+std::string env_or(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? v : "(unset)";
+}
+
+// ---------------------------------------------------------------- 1. explicit step
+/// STREAM triad a = b + s c over 3 x 24M doubles, best of 5, bytes counted as 24 per element.
+double stream_triad(int threads) {
+  const size_t n = 24u << 20;
+  std::vector<double> a(n), b(n), c(n);
+  omp_set_num_threads(threads);
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) {
+    a[i] = 0;
+    b[i] = 1.0 + 1e-9 * static_cast<double>(i);
+    c[i] = 2.0;
+  }
+  double best = 1e30;
+  for (int r = 0; r < 5; ++r) {
+    const auto t0 = Clock::now();
+    double* pa = a.data();
+    const double* pb = b.data();
+    const double* pc = c.data();
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; ++i) pa[i] = pb[i] + 3.0 * pc[i];
+    best = std::min(best, since(t0));
+  }
+  if (a[n / 2] < 0) std::printf("?");
+  return 24.0 * static_cast<double>(n) / best;
+}
+
+void bench_explicit(const BenchOptions& o, Report& rep) {
+  const int N = o.quick ? 32 : 64;
+  std::printf("\n[1] explicit symplectic Euler step, %d^3-brick cube\n", N);
+  const mesh::HexMesh m = mesh::build_hex_mesh(
+      mesh::box_grid(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), {N, N, N}));
+  const std::string b = "explicit_step";
+  rep.add(b, "bricks", m.num_bricks(), "");
+  rep.add(b, "nodes", m.num_nodes(), "");
+  const int max_threads = std::max(1, std::min(2, omp_get_num_procs()));
+  for (mss::CorrectiveRule rule : {mss::CorrectiveRule::none, mss::CorrectiveRule::deformation}) {
+    mss::ModelOptions mo;
+    mo.rule = rule;
+    auto model = mss::make_model(m, mesh::Material{1000.0, 0.3, 1.0}, mo);
+    const int S = model->springs().num_springs();
+    const std::string tag = rule == mss::CorrectiveRule::none ? "" : "_deformation";
+    if (rule == mss::CorrectiveRule::none) {
+      rep.add(b, "springs", S, "");
+      rep.add(b, "bytes_per_spring", model->fused_step_bytes() / S, "B");
+    }
+    const Eigen::VectorXd X = model->rest_positions();
+    Eigen::VectorXd minv(X.size());
+    for (Eigen::Index d = 0; d < X.size(); ++d) minv(d) = 1.0 / model->masses()(d / 3);
+    const Eigen::VectorXd fext = Eigen::VectorXd::Zero(X.size());
+    const double h = 1.0 / N, kmax = model->springs().k.maxCoeff();
+    const double dt = 0.05 * std::sqrt(model->masses().minCoeff() / kmax);
+    for (int threads = 1; threads <= max_threads; ++threads) {
+      omp_set_num_threads(threads);
+      Eigen::VectorXd x = X, v = Eigen::VectorXd::Zero(X.size());
+      for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += 0.01 * h * std::sin(0.37 * i);
+      model->symplectic_euler_step(x, v, dt, minv, fext);  // warm-up
+      const int steps = rule == mss::CorrectiveRule::none ? (o.quick ? 20 : 40) : (o.quick ? 4 : 8);
+      double best = 1e30;
+      for (int r = 0; r < 3; ++r) {
+        const auto t0 = Clock::now();
+        for (int s = 0; s < steps; ++s) model->symplectic_euler_step(x, v, dt, minv, fext);
+        best = std::min(best, since(t0) / steps);
+      }
+      if (!x.allFinite()) throw SolverError("bench: explicit step produced NaN");
+      const std::string th = "_" + std::to_string(threads) + "t";
+      rep.add(b, "seconds_per_step" + tag + th, best, "s");
+      rep.add(b, "bricks_per_second" + tag + th, m.num_bricks() / best, "1/s");
+      rep.add(b, "springs_per_second" + tag + th, S / best, "1/s");
+      if (rule == mss::CorrectiveRule::none) {
+        const double bw = stream_triad(threads);
+        const double achieved = model->fused_step_bytes() / best;
+        rep.add(b, "stream_triad" + th, bw / 1e9, "GB/s");
+        rep.add(b, "achieved_bandwidth" + th, achieved / 1e9, "GB/s");
+        rep.add(b, "bandwidth_fraction" + th, achieved / bw, "");
+        if (threads == max_threads) rep.add(b, "bandwidth_fraction", achieved / bw, "");
+      }
+    }
+  }
+  omp_set_num_threads(max_threads);
+}
+
+// ---------------------------------------------------------------- 2. static
+Eigen::MatrixX3d node_points(const mesh::Problem& p) {
+  return p.mesh.nodes;
+}
+
+double time_mss_static(const mesh::Problem& p, mss::StaticResult* out) {
+  const auto t0 = Clock::now();
+  *out = mss::solve_static(p);  // default model: Baudet, `deformation` rule; rtol 1e-10
+  return since(t0);
+}
+
+void bench_static(const BenchOptions& o, Report& rep) {
+  CommonOptions co;
+  struct Case {
+    std::string name, res, coarse;
+    StructuralSpec spec;
+  };
+  std::vector<Case> cases = {
+      {"shear_beam", o.quick ? "8x8x24" : "16x16x48", "2x2x6", shear_beam_spec(co)},
+      {"cantilever", o.quick ? "16x4x4" : "32x8x8", "4x1x1", cantilever_spec(co)}};
+  for (const Case& c : cases) {
+    const std::string b = "static_" + c.name + "_" + c.res;
+    std::printf("\n[2] static equilibrium: %s\n", b.c_str());
+    const mesh::Problem p = c.spec.build(c.res);
+    mss::StaticResult r;
+    time_mss_static(p, &r);  // warm-up (page faults, OpenBLAS threads)
+    const double t_mss = time_mss_static(p, &r);
+    int its = 0;
+    for (int i : r.iterations) its += i;
+    rep.add(b, "dofs", 3.0 * p.mesh.num_nodes(), "");
+    rep.add(b, "mss_seconds", t_mss, "s");
+    rep.add(b, "mss_newton_iterations", its, "");
+    rep.add(b, "mss_factorizations", r.factorizations, "");
+    std::printf("  MSS linear solver: %s; |r| history:", r.linear_solver.c_str());
+    for (const auto& h : r.residuals)
+      for (double v : h) std::printf(" %.3g", v);
+    std::printf("\n");
+    if (std::getenv("MSSFEM_BENCH_NO_Q1")) continue;  // development shortcut
+    fem_reference::FemOptions fo;
+    fo.degree = 1;
+    const Eigen::MatrixX3d pts = p.mesh.nodes.topRows(1);
+    fem_reference::solve_fem(p, fo, pts);  // warm-up
+    const fem_reference::FemSolution q1 = fem_reference::solve_fem(p, fo, pts);
+    const double t_q1 = q1.setup_s + q1.assemble_s + q1.solve_s;
+    rep.add(b, "q1_seconds", t_q1, "s");
+    rep.add(b, "q1_dofs", static_cast<double>(q1.dofs), "");
+    std::printf("  Q1 solver: %s (%d iterations)\n", q1.solver.c_str(), q1.iterations);
+    rep.add(b, "mss_over_q1_time", t_mss / t_q1, "");
+    if (std::getenv("MSSFEM_BENCH_NO_REFERENCE")) continue;  // development shortcut
+    fem_reference::ConvergenceOptions cvo;
+    cvo.require_converged = false;
+    const auto t0 = Clock::now();
+    const fem_reference::ConvergedReference ref =
+        fem_reference::converged_reference(c.spec.build(c.coarse), node_points(p), cvo);
+    const double t_ref = since(t0);
+    rep.add(b, "reference_seconds", t_ref, "s");
+    rep.add(b, "reference_dofs", static_cast<double>(ref.solution.dofs), "");
+    rep.add(b, "reference_over_mss_time", t_ref / t_mss, "");
+    const double umax = ref.solution.u_at_points.rowwise().norm().maxCoeff();
+    rep.add(b, "mss_max_error_over_max_u",
+            (r.displacements - ref.solution.u_at_points).rowwise().norm().maxCoeff() / umax, "");
+  }
+}
+
+// ---------------------------------------------------------------- 3. scaling
+void bench_scaling(const BenchOptions& o, Report& rep) {
+  std::printf("\n[3] static solve of a clamped cube (base clamped, shear traction on top)\n");
+  std::vector<int> sizes = {10, 16, 22, 32, 46, 64, 100};
+  if (o.quick) sizes = {10, 16, 22};
+  std::vector<double> lx, ly;
+  for (int N : sizes) {
+    if (static_cast<long long>(N) * N * N > o.max_scaling_bricks) continue;
+    reset_peak();
+    const auto t0 = Clock::now();
+    mesh::Problem p;
+    p.mesh = mesh::build_hex_mesh(
+        mesh::box_grid(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), {N, N, N}));
+    p.material = {1000.0, 0.3, 0.0};
+    p.sets["base"] = mesh::faces_on_plane(p.mesh, 2, 0.0);
+    p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 1.0);
+    p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
+    p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {1.0, 0, 0})});
+    const bool direct = N <= 32;
+    mss::StaticOptions so;
+    if (!direct) {
+      const std::map<int, double> dir = mesh::dirichlet_dofs(p);
+      std::vector<int> free;
+      for (int d = 0; d < 3 * p.mesh.num_nodes(); ++d)
+        if (!dir.count(d)) free.push_back(d);
+      Eigen::MatrixX3d pos(static_cast<Eigen::Index>(free.size()), 3);
+      for (size_t i = 0; i < free.size(); ++i)
+        pos.row(static_cast<Eigen::Index>(i)) = p.mesh.nodes.row(free[i] / 3);
+      so.linear = mss::LinearSolver::external;
+      so.external = make_ml_amg_cg(pos);
+    }
+    const mss::StaticResult r = mss::solve_static(p, {}, so);
+    const double t = since(t0);
+    const double mem = peak_mib();
+    int its = 0;
+    for (int i : r.iterations) its += i;
+    const long long nb = p.mesh.num_bricks();
+    const std::string b = "scaling_" + std::to_string(nb) + "_bricks";
+    rep.add(b, "seconds", t, "s");
+    rep.add(b, "dofs", 3.0 * p.mesh.num_nodes(), "");
+    rep.add(b, "newton_iterations", its, "");
+    rep.add(b, "factorizations", r.factorizations, "");
+    if (!direct) rep.add(b, "cg_iterations", r.linear_iterations, "");
+    rep.add(b, "peak_rss", mem, "MiB");
+    std::printf("  solver: %s\n", r.linear_solver.c_str());
+    if (N == 100) rep.add("scaling_1e6_bricks", "seconds", t, "s");
+    lx.push_back(std::log(static_cast<double>(nb)));
+    ly.push_back(std::log(t));
+  }
+  if (lx.size() >= 2) {
+    const double n = static_cast<double>(lx.size());
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (size_t i = 0; i < lx.size(); ++i) {
+      sx += lx[i];
+      sy += ly[i];
+      sxx += lx[i] * lx[i];
+      sxy += lx[i] * ly[i];
+    }
+    rep.add("scaling", "loglog_slope_time_vs_bricks", (n * sxy - sx * sy) / (n * sxx - sx * sx),
+            "");
+  }
+}
+
+// ---------------------------------------------------------------- 4. dynamics
+void bench_dynamics(const BenchOptions& o, Report& rep) {
+  const std::string res = o.quick ? "16x4x4" : "32x8x8";
+  const std::string b = "dynamics_cantilever_" + res;
+  std::printf("\n[4] dynamics: %s, implicit Euler (100x dt) vs symplectic Euler (stable dt)\n",
+              b.c_str());
+  const mesh::Problem p = cantilever_spec(CommonOptions{}).build(res);
+  auto model = mss::make_model(p.mesh, p.material);
+  const Eigen::VectorXd fext = mss::flatten(mesh::consistent_nodal_loads(p));
+  const std::map<int, double> dir = mesh::dirichlet_dofs(p);
+  std::vector<int> fixed;
+  for (const auto& kv : dir) fixed.push_back(kv.first);
+  const double dt_stable = mss::stable_time_step(*model, fixed);
+  const double dt_e = 0.9 * dt_stable, dt_i = 100 * dt_e;
+  const int implicit_steps = o.quick ? 3 : 10, explicit_steps = 100 * implicit_steps;
+  Eigen::VectorXd minv(fext.size());
+  for (Eigen::Index d = 0; d < minv.size(); ++d)
+    minv(d) = dir.count(static_cast<int>(d)) ? 0.0 : 1.0 / model->masses()(d / 3);
+  Eigen::VectorXd x = model->rest_positions(), v = Eigen::VectorXd::Zero(x.size());
+  model->symplectic_euler_step(x, v, dt_e, minv, fext);  // warm-up
+  x = model->rest_positions();
+  v.setZero();
+  auto t0 = Clock::now();
+  for (int s = 0; s < explicit_steps; ++s) model->symplectic_euler_step(x, v, dt_e, minv, fext);
+  const double t_exp = since(t0);
+  mss::DynamicsOptions dop;
+  dop.integrator = mss::Integrator::implicit_euler;
+  dop.dt = dt_i;
+  dop.steps = implicit_steps;
+  // The round-off floor of the spring forces (k (l - L0) at |x| ~ 0.4 m) is ~4e-9 of the
+  // gravity load per node here: the default 1e-10 is out of reach.
+  dop.newton_rtol = 1e-7;
+  t0 = Clock::now();
+  const mss::DynamicsResult ir = mss::simulate(*model, fext, dir, dop);
+  const double t_imp = since(t0);
+  rep.add(b, "explicit_dt", dt_e, "s");
+  rep.add(b, "implicit_dt", dt_i, "s");
+  rep.add(b, "simulated_time", implicit_steps * dt_i, "s");
+  rep.add(b, "explicit_seconds_per_step", t_exp / explicit_steps, "s");
+  rep.add(b, "implicit_seconds_per_step", t_imp / implicit_steps, "s");
+  rep.add(b, "implicit_over_explicit_step_cost",
+          (t_imp / implicit_steps) / (t_exp / explicit_steps), "");
+  rep.add(b, "implicit_over_explicit_equal_time", t_imp / t_exp, "");
+  rep.add(b, "tip_displacement_difference_over_max",
+          (ir.x - x).cwiseAbs().maxCoeff() /
+              std::max(1e-300, (x - model->rest_positions()).cwiseAbs().maxCoeff()),
+          "");
+}
+
+bool wanted(const BenchOptions& o, const std::string& s) {
+  return o.only.empty() || std::find(o.only.begin(), o.only.end(), s) != o.only.end();
+}
+
+}  // namespace
+
+void run_bench(const BenchOptions& o) {
+  const auto t0 = Clock::now();
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  std::ostringstream hdr;
+  hdr << "machine: " << host << ", nproc " << sysconf(_SC_NPROCESSORS_ONLN) << ", "
+      << read_first("/proc/cpuinfo", "model name") << ", "
+      << std::llround(static_cast<double>(sysconf(_SC_PHYS_PAGES)) * sysconf(_SC_PAGE_SIZE) /
+                      (1 << 30))
+      << " GiB\n";
+  hdr << "BLAS: " << blas_library() << "\n";
+  hdr << "OMP_NUM_THREADS=" << env_or("OMP_NUM_THREADS")
+      << " OPENBLAS_NUM_THREADS=" << env_or("OPENBLAS_NUM_THREADS") << ", OpenMP max threads "
+      << omp_get_max_threads() << "\n";
+  double load[3] = {0, 0, 0};
+  if (getloadavg(load, 3) == 3)
+    hdr << "load average at start: " << load[0] << " " << load[1] << " " << load[2] << "\n";
+  std::printf("mssfem bench%s\n%s", o.quick ? " --quick" : "", hdr.str().c_str());
+  Report rep;
+  if (wanted(o, "explicit")) bench_explicit(o, rep);
+  if (wanted(o, "static")) bench_static(o, rep);
+  if (wanted(o, "dynamics")) bench_dynamics(o, rep);
+  if (wanted(o, "scaling")) bench_scaling(o, rep);
+  if (getloadavg(load, 3) == 3)
+    hdr << "load average at end: " << load[0] << " " << load[1] << " " << load[2] << "\n";
+  rep.add("bench", "total_seconds", since(t0), "s");
+  std::filesystem::create_directories(o.out);
+  {
+    std::ofstream csv(o.out + "/bench.csv");
+    csv << "benchmark,metric,value,unit\n";
+    for (const Row& r : rep.rows()) {
+      char v[64];
+      std::snprintf(v, sizeof v, "%.6g", r.value);
+      csv << r.bench << "," << r.metric << "," << v << "," << r.unit << "\n";
+    }
+  }
+  {
+    std::ofstream md(o.out + "/bench.md");
+    md << "# mssfem bench" << (o.quick ? " (--quick)" : "") << "\n\n";
+    std::istringstream h(hdr.str());
+    for (std::string line; std::getline(h, line);) md << "- " << line << "\n";
+    md << "\n| benchmark | metric | value | unit |\n|---|---|---:|---|\n";
+    for (const Row& r : rep.rows()) {
+      char v[64];
+      std::snprintf(v, sizeof v, "%.4g", r.value);
+      md << "| " << r.bench << " | " << r.metric << " | " << v << " | " << r.unit << " |\n";
+    }
+  }
+  std::printf("\nwrote %s/bench.csv and %s/bench.md (%.1f s)\n", o.out.c_str(), o.out.c_str(),
+              since(t0));
+}
+
+}  // namespace mssfem::experiments
