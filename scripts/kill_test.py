@@ -74,6 +74,11 @@ for k in range(args.kills):
     for x in problems:
         failures.append(f"after kill {k + 1}: {x}")
 
+# A temporary as a kill during a write leaves it (truncated, pid of a dead process): the rerun
+# must remove it, and it must never be mistaken for a result.
+os.makedirs(out, exist_ok=True)
+with open(os.path.join(out, ".shear-beam.tmp999999.csv"), "w") as f:
+    f.write("model,resolution,nodes\nbaudet,2x2")
 p = reproduce(out)
 _, err = p.communicate()
 if p.returncode != 0:

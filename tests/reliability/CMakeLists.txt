@@ -21,10 +21,10 @@ if(MSSFEM_PYTHON3)
 endif()
 
 # libFuzzer targets (clang, ASan + UBSan) over the voxel-mask, surface and resolution readers,
-# 10 s each; built by fuzz/run.sh into <build>/fuzz (the first run compiles, a few minutes).
+# 10 s each (about 40 s); built by fuzz/run.sh into build-fuzz/ once (the first run compiles
+# the CGAL readers with clang, a few minutes on 2 cores; later runs reuse the objects).
 find_program(MSSFEM_CLANGXX14 clang++-14)
 if(MSSFEM_CLANGXX14)
   add_test(NAME fuzz_short COMMAND ${PROJECT_SOURCE_DIR}/fuzz/run.sh 10)
-  set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900
-                       ENVIRONMENT "MSSFEM_FUZZ_BUILD=${CMAKE_BINARY_DIR}/fuzz")
+  set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900)
 endif()
