@@ -57,9 +57,11 @@ void check_header(const std::string& path, const std::string& ext, const std::st
     if (word.find('n') != std::string::npos) in >> word;  // nOFF: dimension
     std::string tok;
     unsigned long long counts[2];
+    bool binary = false;
     for (auto& c : counts) {
       while (in >> tok && tok[0] == '#') std::getline(in, line);
       if (tok == "BINARY") {
+        binary = true;
         while (in >> tok && tok[0] == '#') std::getline(in, line);
       }
       if (tok.empty() || tok.find_first_not_of("0123456789") != std::string::npos) return;
@@ -72,6 +74,32 @@ void check_header(const std::string& path, const std::string& ext, const std::st
     }
     too_many("vertices", counts[0]);
     too_many("faces", counts[1]);
+    if (binary || word != "OFF") return;
+    // Plain ASCII OFF: CGAL casts each face index (read as a double) to size_t, undefined for
+    // negative or huge values; check them here. Vertex lines, then face lines "k i1 ... ik".
+    std::getline(in, line);  // rest of the counts line
+    const auto next_line = [&](std::string& l) {
+      while (std::getline(in, l)) {
+        const auto b = l.find_first_not_of(" \t\r");
+        if (b != std::string::npos && l[b] != '#') return true;
+      }
+      return false;
+    };
+    for (unsigned long long v = 0; v < counts[0]; ++v)
+      if (!next_line(line)) return;  // CGAL reports the short file
+    for (unsigned long long f = 0; f < counts[1]; ++f) {
+      if (!next_line(line)) return;
+      std::istringstream ls(line);
+      double k = 0;
+      if (!(ls >> k) || !(k >= 0 && k <= 1e6)) return;
+      for (int i = 0; i < static_cast<int>(k); ++i) {
+        double idx = 0;
+        if (!(ls >> idx)) return;
+        if (!(idx >= 0 && idx < static_cast<double>(counts[0])))
+          throw InputError(where + ": face " + std::to_string(f) + " refers to vertex " +
+                           std::to_string(idx) + " of " + std::to_string(counts[0]));
+      }
+    }
     return;
   }
   if (ext == ".ply") {
