@@ -19,7 +19,7 @@ namespace mssfem::experiments {
 namespace {
 
 constexpr int kLargeLoadMaxNodes = 10000;  // the large-load variant's size limit
-constexpr int kLargeLoadSteps = 5;         // load steps of the large-load variant
+constexpr int kLargeLoadSteps = 10;        // load steps of the large-load variant
 
 // Union of the node positions of every resolution; index[r][n] is node n of resolution r.
 struct SamplePoints {
@@ -175,7 +175,16 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
           continue;
         }
         const mesh::Problem& pv = is_large ? scaled_loads(p, large_scale) : p;
-        const ModelRun run = run_model(m, pv, spec.corrective, is_large ? kLargeLoadSteps : 1);
+        ModelRun run;
+        try {
+          run = run_model(m, pv, spec.corrective, is_large ? kLargeLoadSteps : 1);
+        } catch (const SolverError& e) {
+          if (!is_large) throw;
+          // A large-load solve that does not converge is reported, not fatal to the study.
+          runs.push_back({{"model", m}, {"resolution", rn}, {"variant", "large-load"}, {"failed", e.what()}});
+          progress.step(m + " " + rn + " large: FAILED (" + std::string(e.what()) + ")");
+          continue;
+        }
         const Eigen::MatrixX3d ref_u = is_large ? Eigen::MatrixX3d(u_ref * large_scale) : u_ref;
         const NodeErrors e = node_errors(run.u, ref_u, excluded);
         CsvTable& table = is_large ? large : summary;
