@@ -140,6 +140,10 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
       {"OFF with fewer vertices than announced",
        "run " + fx.surface_prm("s12", fx.file("short.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n3 0 1 2\n")),
        "short.off'"},
+      {"negative OFF face index",
+       "run " +
+           fx.surface_prm("s21", fx.file("neg.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n")),
+       "neg.off': face 0 refers to vertex -1"},
       {"OFF garbage", "run " + fx.surface_prm("s13", fx.file("garbage.off", garbage(200, 2))),
        "garbage.off'"},
       {"PLY garbage", "run " + fx.surface_prm("s14", fx.file("garbage.ply", garbage(200, 3))),
