@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   CommonOptions o;
   std::vector<std::string> resolutions;
-  bool no_node_files = false, no_large = false, quiet = false, print_parameters = false;
+  bool no_node_files = false, no_large = false, quiet = false, print_parameters = false, force = false;
   std::string prm_file;
   struct Cmd {
     const char* name;
@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
       {"reproduce", "Every study above"},
   };
   for (const auto& c : cmds) add_common(app.add_subcommand(c.name, c.help), o, resolutions, no_node_files, no_large, quiet);
+  app.get_subcommand("reproduce")->add_flag("--force", force, "Rerun studies whose results are up to date");
   CLI::App* run = app.add_subcommand("run", "A user's own structural study from a deal.II parameter file");
   add_common(run, o, resolutions, no_node_files, no_large, quiet);
   run->add_option("file", prm_file, "Parameter file (.prm)");
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
     else if (cmd == "l-shape") run_structural(l_shape_spec(o), o);
     else if (cmd == "cantilever") run_structural(cantilever_spec(o), o);
     else if (cmd == "bench") run_bench(bo);
-    else if (cmd == "reproduce") run_reproduce(o);
+    else if (cmd == "reproduce") run_reproduce(o, force);
     else if (cmd == "run") {
       if (prm_file.empty()) throw InputError("run: a parameter file is required (see --print-parameters)");
       run_parameter_file(prm_file, o);
