@@ -245,7 +245,7 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 1.0);
     p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
     p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {1.0, 0, 0})});
-    const bool direct = N <= 32;
+    const bool direct = N <= 22;
     mss::StaticOptions so;
     if (!direct) {
       const std::map<int, double> dir = mesh::dirichlet_dofs(p);
@@ -256,7 +256,7 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
       for (size_t i = 0; i < free.size(); ++i)
         pos.row(static_cast<Eigen::Index>(i)) = p.mesh.nodes.row(free[i] / 3);
       so.linear = mss::LinearSolver::external;
-      so.external = make_ml_amg_cg(pos);
+      so.external = make_ml_amg_cg(pos, 1e-2);  // inner solve of a flexible GMRES
     }
     const mss::StaticResult r = mss::solve_static(p, {}, so);
     const double t = since(t0);
@@ -276,6 +276,8 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     lx.push_back(std::log(static_cast<double>(nb)));
     ly.push_back(std::log(t));
   }
+  if (o.max_scaling_bricks < 1000000)
+    rep.add("scaling_1e6_bricks", "seconds", std::nan(""), "s");  // not run (--max-bricks)
   if (lx.size() >= 2) {
     const double n = static_cast<double>(lx.size());
     double sx = 0, sy = 0, sxx = 0, sxy = 0;

@@ -247,26 +247,19 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
       }
       Eigen::VectorXd dx;
       const bool ext = opt.linear == LinearSolver::external;
-      if (quasi && ext) {
-        // Quasi-Newton steps with the caller's solver on the symmetric part, set up once.
-        if (!have_qfactor) {
-          const SparseMatrix K = model.tangent(x);
-          kmax = abs_max(K);
-          qlin->factor(symmetric_part(rs.extract_ff(K)), where(s, steps, it));
-          have_qfactor = true;
-          ++res.factorizations;
-        }
-        dx = rs.scatter(qlin->solve(r, where(s, steps, it)));
-        res.linear_iterations += opt.external->last_iterations();
-      } else if (quasi) {
+      if (quasi) {
         // Inexact Newton: GMRES on the exact reduced tangent, preconditioned by the CHOLMOD
-        // factor of its symmetric part (refactored when GMRES needs many iterations).
+        // factor of its symmetric part (or the caller's solver on it; flexible GMRES keeps the
+        // preconditioned vectors), refactored when GMRES needs many iterations.
         const SparseMatrix K = model.tangent(x);
         kmax = abs_max(K);
         const SparseMatrix A = rs.extract_ff(K);
         try {
           if (!have_qfactor || refactored) {
-            qlin->factor(symmetric_part(A), where(s, steps, it));
+            if (ext)
+              opt.external->factor(symmetric_part(A));
+            else
+              qlin->factor(symmetric_part(A), where(s, steps, it));
             have_qfactor = true;
             count_factor();
           }
@@ -274,8 +267,14 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
           const std::string w = where(s, steps, it);
           Eigen::VectorXd dxf;
           const int gi = gmres(
-              A, r, [&](const Eigen::VectorXd& v) { return qlin->solve(v, w); }, 1e-8,
-              opt.gmres_max_iterations, 50, dxf);
+              A, r,
+              [&](const Eigen::VectorXd& v) {
+                if (!ext) return qlin->solve(v, w);
+                Eigen::VectorXd z = opt.external->solve(v);  // inexact: flexible GMRES
+                res.linear_iterations += opt.external->last_iterations();
+                return z;
+              },
+              1e-8, opt.gmres_max_iterations, 50, dxf);
           if (gi < 0) throw SolverError("GMRES did not converge");
           res.linear_iterations += gi;
           refactored = gi > opt.gmres_refactor_iterations;
@@ -321,7 +320,7 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
           res.converged_at_roundoff = true;
           break;
         }
-        if (quasi && !ext) {
+        if (quasi) {
           // The symmetric approximation gave no descent: exact tangent from here on.
           quasi = false;
           continue;
