@@ -3,6 +3,8 @@
 # bounded time from its seed corpus in fuzz/corpus/<target>/ (new inputs found go to
 # build-fuzz/corpus/<target>/, crashes to build-fuzz/crashes/).
 #   fuzz/run.sh [seconds-per-target] [target...]     default 20 s, all targets
+# With MSSFEM_FUZZ_RUNS=N each target instead runs exactly N inputs from seed 1 into a fresh
+# corpus (seconds is then only a cap): the same inputs on every machine, as the ctest does.
 # Exit status is non-zero if a target crashes or a sanitizer reports. Longer runs: e.g.
 #   fuzz/run.sh 3600 surface         (or run build-fuzz/fuzz_surface directly, see README)
 set -eu
@@ -16,10 +18,10 @@ cxx=${CXX_FUZZ:-clang++-14}
 mkdir -p "$out/obj" "$out/crashes"
 flags="-std=c++20 -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
   -fno-omit-frame-pointer -Wall -Wextra -Werror -Wno-unused-command-line-argument
-  -I$root/mesh/include -isystem /usr/include/eigen3"
+  -I$root/mesh/include -isystem /usr/include/eigen3 -DNDEBUG"
 # The mesh sources the readers need (no VTK): compiled once, reused by every target.
 objs=""
-for src in geometry hex_mesh surface surface_io atomic_file; do
+for src in geometry hex_mesh surface off_check ply_check surface_io atomic_file; do
   o="$out/obj/$src.o"
   if [ ! -f "$o" ] || [ "$root/mesh/src/$src.cpp" -nt "$o" ]; then
     echo "fuzz: compiling mesh/src/$src.cpp"
@@ -34,18 +36,27 @@ for t in $targets; do
     echo "fuzz: building $exe"
     $cxx $flags -fsanitize=fuzzer "$here/fuzz_$t.cpp" $objs -o "$exe"
   fi
-  mkdir -p "$out/corpus/$t"
-  echo "fuzz: running $t for $seconds s"
+  if [ -n "${MSSFEM_FUZZ_RUNS:-}" ]; then
+    corpus=$(mktemp -d)
+    budget="-runs=$MSSFEM_FUZZ_RUNS -seed=1"
+    echo "fuzz: running $t for $MSSFEM_FUZZ_RUNS inputs (seed 1, at most $seconds s)"
+  else
+    corpus="$out/corpus/$t"
+    mkdir -p "$corpus"
+    budget=""
+    echo "fuzz: running $t for $seconds s"
+  fi
   # Seeds are read-only inputs; the first corpus directory receives the new ones.
   if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
-      "$exe" -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=65536 -timeout=10 \
+      "$exe" $budget -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=65536 -timeout=10 \
       -print_final_stats=1 -artifact_prefix="$out/crashes/$t-" \
-      "$out/corpus/$t" "$here/corpus/$t" > "$out/$t.log" 2>&1; then
+      "$corpus" "$here/corpus/$t" > "$out/$t.log" 2>&1; then
     echo "fuzz: $t FAILED (see $out/$t.log and $out/crashes/)"
     tail -40 "$out/$t.log"
     status=1
   else
     grep -E "stat::number_of_executed_units|stat::new_units_added" "$out/$t.log" | sed "s/^/fuzz: $t /"
   fi
+  if [ -n "${MSSFEM_FUZZ_RUNS:-}" ]; then rm -rf "$corpus"; fi
 done
 exit $status

@@ -5,6 +5,8 @@ add_library(mssfem_mesh
   src/problem.cpp
   src/skin.cpp
   src/surface.cpp
+  src/off_check.cpp
+  src/ply_check.cpp
   src/surface_io.cpp
   src/vtk_io.cpp)
 add_library(mssfem::mesh ALIAS mssfem_mesh)

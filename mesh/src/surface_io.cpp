@@ -6,29 +6,24 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "mssfem/mesh/atomic_file.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/surface.hpp"
+#include "surface_checks.hpp"
 
 namespace mssfem::mesh {
 namespace {
 
-// Checks of the headers CGAL trusts: counts larger than the file could hold (CGAL reserves them
-// up front), binary STL shorter than its triangle count, PLY properties before any element (an
-// out-of-bounds access in CGAL 5.5's PLY reader). Throws InputError naming the file.
+// Checks of what CGAL's readers trust: a binary STL shorter than its triangle count, and the
+// whole of an OFF or PLY file (off_check.cpp, ply_check.cpp: counts larger than the file could
+// hold, list sizes, casts and unchecked indexing). Throws InputError naming the file.
 void check_header(const std::string& path, const std::string& ext, const std::string& where) {
   const auto size = static_cast<unsigned long long>(std::filesystem::file_size(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(where + ": cannot open file");
-  const auto too_many = [&](const std::string& what, unsigned long long n) {
-    if (n > size)
-      throw InputError(where + ": header announces " + std::to_string(n) + " " + what +
-                       ", more than the file's " + std::to_string(size) + " bytes can hold");
-  };
   if (ext == ".stl") {
     char head[84] = {};
     in.read(head, sizeof head);
@@ -50,80 +45,13 @@ void check_header(const std::string& path, const std::string& ext, const std::st
     return;
   }
   if (ext == ".off") {
-    // [ST][C][N][4][n]OFF [BINARY], then (after comments) nv nf ne.
-    std::string word, line;
-    while (in >> word && word[0] == '#') std::getline(in, line);
-    if (word.find("OFF") == std::string::npos) return;    // headerless OFF: CGAL decides
-    if (word.find('n') != std::string::npos) in >> word;  // nOFF: dimension
-    std::string tok;
-    unsigned long long counts[2];
-    bool binary = false;
-    for (auto& c : counts) {
-      while (in >> tok && tok[0] == '#') std::getline(in, line);
-      if (tok == "BINARY") {
-        binary = true;
-        while (in >> tok && tok[0] == '#') std::getline(in, line);
-      }
-      if (tok.empty() || tok.find_first_not_of("0123456789") != std::string::npos) return;
-      try {
-        c = std::stoull(tok);
-      } catch (...) {
-        throw InputError(where + ": OFF count '" + tok + "' is out of range");
-      }
-      tok.clear();
-    }
-    too_many("vertices", counts[0]);
-    too_many("faces", counts[1]);
-    if (binary || word != "OFF") return;
-    // Plain ASCII OFF: CGAL casts each face index (read as a double) to size_t, undefined for
-    // negative or huge values; check them here. Vertex lines, then face lines "k i1 ... ik".
-    std::getline(in, line);  // rest of the counts line
-    const auto next_line = [&](std::string& l) {
-      while (std::getline(in, l)) {
-        const auto b = l.find_first_not_of(" \t\r");
-        if (b != std::string::npos && l[b] != '#') return true;
-      }
-      return false;
-    };
-    for (unsigned long long v = 0; v < counts[0]; ++v)
-      if (!next_line(line)) return;  // CGAL reports the short file
-    for (unsigned long long f = 0; f < counts[1]; ++f) {
-      if (!next_line(line)) return;
-      std::istringstream ls(line);
-      double k = 0;
-      if (!(ls >> k) || !(k >= 0 && k <= 1e6)) return;
-      for (int i = 0; i < static_cast<int>(k); ++i) {
-        double idx = 0;
-        if (!(ls >> idx)) return;
-        if (!(idx >= 0 && idx < static_cast<double>(counts[0])))
-          throw InputError(where + ": face " + std::to_string(f) + " refers to vertex " +
-                           std::to_string(idx) + " of " + std::to_string(counts[0]));
-      }
-    }
+    in.close();
+    detail::check_off(path, size, where);
     return;
   }
   if (ext == ".ply") {
-    std::string line;
-    bool any_element = false;
-    for (int lines = 0; std::getline(in, line) && lines < 10000; ++lines) {
-      std::istringstream ls(line);
-      std::string key;
-      ls >> key;
-      if (key == "end_header") return;
-      if (key == "element") {
-        std::string name, count;
-        ls >> name >> count;
-        if (count.empty() || count.find_first_not_of("0123456789") != std::string::npos ||
-            count.size() > 19)
-          throw InputError(where + ": PLY element '" + name + "' has count '" + count +
-                           "' (expected a non-negative integer)");
-        too_many("'" + name + "' elements", std::stoull(count));
-        any_element = true;
-      } else if (key == "property" && !any_element) {
-        throw InputError(where + ": PLY property before any element in the header");
-      }
-    }
-    throw InputError(where + ": PLY header has no end_header");
+    in.close();
+    detail::check_ply(path, size, where);
   }
 }
 

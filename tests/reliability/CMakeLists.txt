@@ -20,11 +20,13 @@ if(MSSFEM_PYTHON3)
   set_tests_properties(reliability_kill PROPERTIES LABELS dealii TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
-# libFuzzer targets (clang, ASan + UBSan) over the voxel-mask, surface and resolution readers,
-# 10 s each (about 40 s); built by fuzz/run.sh into build-fuzz/ once (the first run compiles
-# the CGAL readers with clang, a few minutes on 2 cores; later runs reuse the objects).
+# libFuzzer targets (clang, ASan + UBSan) over the voxel-mask, surface and resolution readers:
+# the seed corpus (which holds every input a longer run has found) plus 40,000 mutations from
+# seed 1 per target, the same inputs on every machine (about 10 s each under ASan); built by
+# fuzz/run.sh into build-fuzz/ (the first run compiles the CGAL readers with clang).
 find_program(MSSFEM_CLANGXX14 clang++-14)
 if(MSSFEM_CLANGXX14)
-  add_test(NAME fuzz_short COMMAND ${PROJECT_SOURCE_DIR}/fuzz/run.sh 10)
-  set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900)
+  add_test(NAME fuzz_short COMMAND ${PROJECT_SOURCE_DIR}/fuzz/run.sh 120)
+  set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900
+                       ENVIRONMENT MSSFEM_FUZZ_RUNS=40000)
 endif()

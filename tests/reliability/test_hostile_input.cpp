@@ -144,6 +144,43 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
        "run " +
            fx.surface_prm("s21", fx.file("neg.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n")),
        "neg.off': face 0 refers to vertex -1"},
+      {"OFF face announcing 3.3e12 vertices (fuzzer find)",
+       "run " + fx.surface_prm("s22", fx.file("bigface.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n"
+                                                              "3.3e12 0 1 2\n")),
+       "bigface.off': face 0 announces 3300000000000"},
+      {"COFF vertex colour count changes (fuzzer find)",
+       "run " + fx.surface_prm("s23", fx.file("ragged.off", "COFF\n3 1 0\n0 0 0 255 0 0\n1 0 0\n"
+                                                             "0 1 0\n3 0 1 2\n")),
+       "ragged.off': vertex 1 has 3 numbers, vertex 0 has 6"},
+      {"binary OFF",
+       "run " + fx.surface_prm("s24", fx.file("bin.off", std::string("OFF BINARY\n\0\0\0\3", 15))),
+       "bin.off': binary OFF is not supported"},
+      {"PLY list count beyond the file (fuzzer find)",
+       "run " + fx.surface_prm(
+                    "s25",
+                    fx.file("list.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                            "property float y\nproperty float z\nelement face 1\n"
+                            "property list int int vertex_indices\nend_header\n0 0 0\n1 0 0\n"
+                            "0 1 0\n1200000000 0 1 2\n")),
+       "list.ply': PLY face 0 list 'vertex_indices' announces"},
+      {"PLY integer coordinates (null dereference in CGAL without assertions)",
+       "run " + fx.surface_prm(
+                    "s26",
+                    fx.file("intxyz.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty int x\n"
+                            "property int y\nproperty int z\nelement face 1\n"
+                            "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n"
+                            "0 1 0\n3 0 1 2\n")),
+       "intxyz.ply': PLY vertex property 'x' must be float or double"},
+      {"PLY body shorter than its header (fuzzer find)",
+       "run " + fx.surface_prm(
+                    "s27",
+                    fx.file("shortbody.ply",
+                            "ply\nformat ascii 1.0\nelement face 7\n"
+                            "property list int int vertex_indices\nelement face2 7\n"
+                            "property list int int vertex_indices\nend_header\n0 0 x\n")),
+       "shortbody.ply': PLY face 2 of 7: property 'vertex_indices' is missing or malformed"},
       {"OFF garbage", "run " + fx.surface_prm("s13", fx.file("garbage.off", garbage(200, 2))),
        "garbage.off'"},
       {"PLY garbage", "run " + fx.surface_prm("s14", fx.file("garbage.ply", garbage(200, 3))),
@@ -154,14 +191,14 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
                     fx.file("huge.ply",
                             "ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\n"
                             "property float y\nproperty float z\nend_header\n0 0 0\n")),
-       "huge.ply': header announces 99999999999"},
+       "huge.ply': PLY header line 3: header announces 99999999999"},
       {"PLY property before element",
        "run " +
            fx.surface_prm("s16",
                           fx.file("prop.ply",
                                   "ply\nformat ascii 1.0\nproperty float x\nelement face 1\n"
                                   "property list uchar int vertex_indices\nend_header\n3 0 1 2\n")),
-       "prop.ply': PLY property before any element"},
+       "prop.ply': PLY header line 3: property before any element"},
       {"unsupported extension", "run " + fx.surface_prm("s17", fx.file("shape.xyz", "0 0 0\n")),
        "unsupported extension '.xyz'"},
       {"surface is a directory", "run " + fx.surface_prm("s18", fx.dir + "/adir.stl"),
