@@ -14,9 +14,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/runtime_info.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/mesh/atomic_file.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
@@ -168,9 +170,39 @@ Eigen::MatrixX3d node_points(const mesh::Problem& p) {
   return p.mesh.nodes;
 }
 
-double time_mss_static(const mesh::Problem& p, mss::StaticResult* out) {
+/// Rest coordinates of each free DOF's node (#free x 3), for the AMG near-null space.
+Eigen::MatrixX3d free_dof_positions(const mesh::Problem& p) {
+  const std::map<int, double> dir = mesh::dirichlet_dofs(p);
+  std::vector<int> free;
+  for (int d = 0; d < 3 * p.mesh.num_nodes(); ++d)
+    if (!dir.count(d)) free.push_back(d);
+  Eigen::MatrixX3d pos(static_cast<Eigen::Index>(free.size()), 3);
+  for (size_t i = 0; i < free.size(); ++i)
+    pos.row(static_cast<Eigen::Index>(i)) = p.mesh.nodes.row(free[i] / 3);
+  return pos;
+}
+
+/// Symmetrized Newton with GMRES preconditioned by one ML V-cycle of the symmetric part, or
+/// (quasi_newton) quasi-Newton steps solved by ML-AMG CG on the symmetric part to cg_rtol.
+mss::StaticOptions amg_options(const mesh::Problem& p, bool quasi_newton = false,
+                               double cg_rtol = 1e-3) {
+  mss::StaticOptions so;
+  so.linear = mss::LinearSolver::external;
+  if (const char* q = std::getenv("MSSFEM_BENCH_QN")) {  // development: quasi-Newton CG rtol
+    quasi_newton = true;
+    cg_rtol = std::atof(q);
+  }
+  so.external_quasi_newton = quasi_newton;
+  so.external = quasi_newton ? make_ml_amg_cg(free_dof_positions(p), cg_rtol, 5000)
+                             : make_ml_amg_vcycle(free_dof_positions(p));
+  return so;
+}
+
+/// Default model (Baudet, `deformation` rule), Newton to rtol 1e-10; wall time including the
+/// model build, the AMG hierarchy (amg) or the CHOLMOD analysis and factors (default).
+double time_mss_static(const mesh::Problem& p, bool amg, mss::StaticResult* out) {
   const auto t0 = Clock::now();
-  *out = mss::solve_static(p);  // default model: Baudet, `deformation` rule; rtol 1e-10
+  *out = amg ? mss::solve_static(p, {}, amg_options(p)) : mss::solve_static(p);
   return since(t0);
 }
 
@@ -187,19 +219,29 @@ void bench_static(const BenchOptions& o, Report& rep) {
     const std::string b = "static_" + c.name + "_" + c.res;
     std::printf("\n[2] static equilibrium: %s\n", b.c_str());
     const mesh::Problem p = c.spec.build(c.res);
-    mss::StaticResult r;
-    time_mss_static(p, &r);  // warm-up (page faults, OpenBLAS threads)
-    const double t_mss = time_mss_static(p, &r);
-    int its = 0;
-    for (int i : r.iterations) its += i;
     rep.add(b, "dofs", 3.0 * p.mesh.num_nodes(), "");
-    rep.add(b, "mss_seconds", t_mss, "s");
-    rep.add(b, "mss_newton_iterations", its, "");
-    rep.add(b, "mss_factorizations", r.factorizations, "");
-    std::printf("  MSS linear solver: %s; |r| history:", r.linear_solver.c_str());
-    for (const auto& h : r.residuals)
-      for (double v : h) std::printf(" %.3g", v);
-    std::printf("\n");
+    mss::StaticResult r;
+    double t_mss = 1e300;
+    for (const bool amg : {false, true}) {
+      mss::StaticResult ra;
+      time_mss_static(p, amg, &ra);  // warm-up (page faults, OpenBLAS threads)
+      const double t = time_mss_static(p, amg, &ra);
+      int its = 0;
+      for (int i : ra.iterations) its += i;
+      const std::string tag = amg ? "mss_amg_" : "mss_direct_";
+      rep.add(b, tag + "seconds", t, "s");
+      rep.add(b, tag + "newton_iterations", its, "");
+      rep.add(b, tag + "linear_iterations", ra.linear_iterations, "");
+      std::printf("  MSS linear solver: %s; |r| history:", ra.linear_solver.c_str());
+      for (const auto& h : ra.residuals)
+        for (double v : h) std::printf(" %.3g", v);
+      std::printf("\n");
+      if (t < t_mss) {
+        t_mss = t;
+        r = ra;
+      }
+    }
+    rep.add(b, "mss_seconds", t_mss, "s");  // the faster of the two
     if (std::getenv("MSSFEM_BENCH_NO_Q1")) continue;  // development shortcut
     fem_reference::FemOptions fo;
     fo.degree = 1;
@@ -245,20 +287,12 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 1.0);
     p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
     p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {1.0, 0, 0})});
-    const bool direct = N <= 22;
-    mss::StaticOptions so;
-    if (!direct) {
-      const std::map<int, double> dir = mesh::dirichlet_dofs(p);
-      std::vector<int> free;
-      for (int d = 0; d < 3 * p.mesh.num_nodes(); ++d)
-        if (!dir.count(d)) free.push_back(d);
-      Eigen::MatrixX3d pos(static_cast<Eigen::Index>(free.size()), 3);
-      for (size_t i = 0; i < free.size(); ++i)
-        pos.row(static_cast<Eigen::Index>(i)) = p.mesh.nodes.row(free[i] / 3);
-      so.linear = mss::LinearSolver::external;
-      so.external = make_ml_amg_cg(pos, 1e-2);  // inner solve of a flexible GMRES
-    }
-    const mss::StaticResult r = mss::solve_static(p, {}, so);
+    const bool direct = N <= 22 && !std::getenv("MSSFEM_BENCH_AMG");
+    const mss::StaticOptions so = direct ? mss::StaticOptions{} : amg_options(p);
+    mss::ModelOptions mo;
+    if (const char* rule = std::getenv("MSSFEM_BENCH_RULE"))  // development: corrective rule
+      mo.rule = mss::parse_corrective_rule(rule);
+    const mss::StaticResult r = mss::solve_static(p, mo, so);
     const double t = since(t0);
     const double mem = peak_mib();
     int its = 0;
@@ -269,7 +303,8 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     rep.add(b, "dofs", 3.0 * p.mesh.num_nodes(), "");
     rep.add(b, "newton_iterations", its, "");
     rep.add(b, "factorizations", r.factorizations, "");
-    if (!direct) rep.add(b, "cg_iterations", r.linear_iterations, "");
+    // GMRES iterations plus the external solver's inner iterations (one per V-cycle).
+    if (!direct) rep.add(b, "gmres_plus_vcycles", r.linear_iterations, "");
     rep.add(b, "peak_rss", mem, "MiB");
     std::printf("  solver: %s\n", r.linear_solver.c_str());
     if (N == 100) rep.add("scaling_1e6_bricks", "seconds", t, "s");
@@ -357,6 +392,7 @@ void run_bench(const BenchOptions& o) {
       << std::llround(static_cast<double>(sysconf(_SC_PHYS_PAGES)) * sysconf(_SC_PAGE_SIZE) /
                       (1 << 30))
       << " GiB\n";
+  hdr << "commit: " << commit_id() << "\n";
   hdr << "BLAS: " << blas_library() << "\n";
   hdr << "OMP_NUM_THREADS=" << env_or("OMP_NUM_THREADS")
       << " OPENBLAS_NUM_THREADS=" << env_or("OPENBLAS_NUM_THREADS") << ", OpenMP max threads "
@@ -374,17 +410,15 @@ void run_bench(const BenchOptions& o) {
     hdr << "load average at end: " << load[0] << " " << load[1] << " " << load[2] << "\n";
   rep.add("bench", "total_seconds", since(t0), "s");
   std::filesystem::create_directories(o.out);
-  {
-    std::ofstream csv(o.out + "/bench.csv");
+  write_atomically(o.out + "/bench.csv", [&](std::ostream& csv) {
     csv << "benchmark,metric,value,unit\n";
     for (const Row& r : rep.rows()) {
       char v[64];
       std::snprintf(v, sizeof v, "%.6g", r.value);
       csv << r.bench << "," << r.metric << "," << v << "," << r.unit << "\n";
     }
-  }
-  {
-    std::ofstream md(o.out + "/bench.md");
+  });
+  write_atomically(o.out + "/bench.md", [&](std::ostream& md) {
     md << "# mssfem bench" << (o.quick ? " (--quick)" : "") << "\n\n";
     std::istringstream h(hdr.str());
     for (std::string line; std::getline(h, line);) md << "- " << line << "\n";
@@ -394,7 +428,7 @@ void run_bench(const BenchOptions& o) {
       std::snprintf(v, sizeof v, "%.4g", r.value);
       md << "| " << r.bench << " | " << r.metric << " | " << v << " | " << r.unit << " |\n";
     }
-  }
+  });
   std::printf("\nwrote %s/bench.csv and %s/bench.md (%.1f s)\n", o.out.c_str(), o.out.c_str(),
               since(t0));
 }

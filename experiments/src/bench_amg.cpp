@@ -9,6 +9,8 @@
 
 #include <Teuchos_ParameterList.hpp>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <memory>
 #include <vector>
 
@@ -23,6 +25,7 @@ using RowMajor = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
 class MlAmgCg final : public mss::ExternalLinearSolver {
  public:
+  /// maxit = 0: solve() is one V-cycle (a fixed linear preconditioner for the outer GMRES).
   MlAmgCg(const Eigen::MatrixX3d& pos, double rtol, int maxit)
       : pos_(pos), rtol_(rtol), maxit_(maxit) {
     int init = 0;
@@ -34,7 +37,7 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     prec_.reset();
     mat_.reset();
   }
-  std::string name() const override { return "ml-amg-cg"; }
+  std::string name() const override { return maxit_ == 0 ? "ml-amg" : "ml-amg-cg"; }
   int last_iterations() const override { return iterations_; }
 
   void factor(const SparseMatrix& A) override {
@@ -53,7 +56,7 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
                                const_cast<int*>(A.innerIndexPtr() + k));
     }
     mat_->FillComplete();
-    A_ = A;  // for the CG products (symmetric: CSC viewed as CSR, parallel product)
+    if (maxit_ > 0) A_ = A;  // for the CG products (symmetric: CSC viewed as CSR)
     // Six rigid-body modes of the free DOFs.
     null_.assign(static_cast<size_t>(6) * static_cast<size_t>(n), 0.0);
     Eigen::Vector3d mean = pos_.colwise().mean().transpose();
@@ -75,9 +78,13 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     list.set("null space: type", "pre-computed");
     list.set("null space: dimension", 6);
     list.set("null space: vectors", null_.data());
-    list.set("aggregation: threshold", 1e-4);
-    list.set("smoother: type", "Chebyshev");
-    list.set("smoother: sweeps", 2);
+    const auto env = [](const char* k, const char* d) {
+      const char* v = std::getenv(k);  // development overrides
+      return std::string(v ? v : d);
+    };
+    list.set("aggregation: threshold", std::stod(env("MSSFEM_ML_THRESHOLD", "1e-4")));
+    list.set("smoother: type", env("MSSFEM_ML_SMOOTHER", "Chebyshev"));
+    list.set("smoother: sweeps", std::stoi(env("MSSFEM_ML_SWEEPS", "2")));
     list.set("coarse: max size", 2000);
     prec_ = std::make_unique<ML_Epetra::MultiLevelPreconditioner>(*mat_, list, true);
   }
@@ -94,6 +101,11 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     };
     const double bn = b.norm();
     iterations_ = 0;
+    if (maxit_ == 0) {  // one V-cycle
+      precondition(b, x);
+      iterations_ = 1;
+      return x;
+    }
     if (bn == 0) return x;
     precondition(r, z);
     p = z;
@@ -130,7 +142,13 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
 
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_cg(const Eigen::MatrixX3d& free_positions,
                                                           double rtol, int max_iterations) {
+  if (max_iterations < 1) throw InputError("make_ml_amg_cg: max_iterations must be >= 1");
   return std::make_shared<MlAmgCg>(free_positions, rtol, max_iterations);
+}
+
+std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_vcycle(
+    const Eigen::MatrixX3d& free_positions) {
+  return std::make_shared<MlAmgCg>(free_positions, 0.0, 0);
 }
 
 }  // namespace mssfem::experiments

@@ -251,9 +251,14 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         // Inexact Newton: GMRES on the exact reduced tangent, preconditioned by the CHOLMOD
         // factor of its symmetric part (or the caller's solver on it; flexible GMRES keeps the
         // preconditioned vectors), refactored when GMRES needs many iterations.
-        const SparseMatrix K = model.tangent(x);
-        kmax = abs_max(K);
-        const SparseMatrix A = rs.extract_ff(K);
+        // Plain quasi-Newton steps after the first need neither the tangent nor its assembly.
+        const bool need_tangent = !(ext && opt.external_quasi_newton && have_qfactor);
+        SparseMatrix A;
+        if (need_tangent) {
+          const SparseMatrix K = model.tangent(x);
+          kmax = abs_max(K);
+          A = rs.extract_ff(K);
+        }
         try {
           if (!have_qfactor || refactored) {
             if (ext)
@@ -266,18 +271,23 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
           refactored = false;
           const std::string w = where(s, steps, it);
           Eigen::VectorXd dxf;
-          const int gi = gmres(
-              A, r,
-              [&](const Eigen::VectorXd& v) {
-                if (!ext) return qlin->solve(v, w);
-                Eigen::VectorXd z = opt.external->solve(v);  // inexact: flexible GMRES
-                res.linear_iterations += opt.external->last_iterations();
-                return z;
-              },
-              1e-8, opt.gmres_max_iterations, 50, dxf);
-          if (gi < 0) throw SolverError("GMRES did not converge");
-          res.linear_iterations += gi;
-          refactored = gi > opt.gmres_refactor_iterations;
+          if (ext && opt.external_quasi_newton) {
+            dxf = opt.external->solve(r);  // the symmetric part's step
+            res.linear_iterations += opt.external->last_iterations();
+          } else {
+            const int gi = gmres(
+                A, r,
+                [&](const Eigen::VectorXd& v) {
+                  if (!ext) return qlin->solve(v, w);
+                  Eigen::VectorXd z = opt.external->solve(v);  // inexact: flexible GMRES
+                  res.linear_iterations += opt.external->last_iterations();
+                  return z;
+                },
+                1e-8, opt.gmres_max_iterations, 50, dxf);
+            if (gi < 0) throw SolverError("GMRES did not converge");
+            res.linear_iterations += gi;
+            refactored = gi > opt.gmres_refactor_iterations;
+          }
           dx = rs.scatter(dxf);
         } catch (const SolverError&) {
           quasi = false;  // e.g. an indefinite symmetric part: exact tangent below
@@ -345,10 +355,13 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
     res.residuals.push_back(std::move(hist));
     lambda_prev = lambda;
   }
+  const std::string qname = opt.linear == LinearSolver::external && opt.external
+                                ? opt.external->name()
+                                : (qlin ? qlin->name() : "");
   if (have_qfactor && !used_exact) {
-    res.linear_solver = qlin->name() + "-symmetrized";
+    res.linear_solver = qname + "-symmetrized";
   } else if (have_qfactor) {
-    res.linear_solver = qlin->name() + "-symmetrized+" + lin->name();
+    res.linear_solver = qname + "-symmetrized+" + lin->name();
   } else {
     res.linear_solver = lin->name();
   }

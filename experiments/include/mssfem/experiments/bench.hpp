@@ -26,5 +26,9 @@ void run_bench(const BenchOptions& o);
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_cg(const Eigen::MatrixX3d& free_positions,
                                                           double rtol = 1e-8,
                                                           int max_iterations = 2000);
+/// The same ML hierarchy applied as one V-cycle per solve() (a fixed preconditioner for the
+/// GMRES of the symmetrized Newton iteration; last_iterations() counts V-cycles).
+std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_vcycle(
+    const Eigen::MatrixX3d& free_positions);
 
 }  // namespace mssfem::experiments

@@ -61,6 +61,11 @@ struct StaticOptions {
   int gmres_refactor_iterations = 20;
   /// Used by LinearSolver::external (symmetric quasi-Newton matrix passed to factor()).
   std::shared_ptr<ExternalLinearSolver> external;
+  /// LinearSolver::external: false runs GMRES on the exact tangent preconditioned by the
+  /// external solve; true takes the external solve of the symmetric part as the step (plain
+  /// quasi-Newton: no GMRES vectors, converges linearly at the rate of the tangent's asymmetry,
+  /// which is small near rest; the outer iteration limit is 4 max_iterations).
+  bool external_quasi_newton = false;
 };
 
 struct StaticResult {
