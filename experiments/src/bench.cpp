@@ -1,6 +1,7 @@
 // `mssfem bench` (issue 6). Timings only here, never in tests.
 #include "mssfem/experiments/bench.hpp"
 
+#include <malloc.h>
 #include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -66,11 +67,19 @@ std::string read_first(const std::string& path, const std::string& key) {
   return "?";
 }
 
-/// Peak resident set since the last reset_peak(), MiB (VmHWM; getrusage as a fallback).
+/// Resident set now, MiB (VmRSS).
+double rss_mib() {
+  const std::string v = read_first("/proc/self/status", "VmRSS");
+  return v == "?" ? 0.0 : std::stod(v) / 1024.0;
+}
+/// Returns freed heap to the system and resets the high-water mark to the current resident set
+/// (clear_refs 5), so peak_mib() - rss_mib() before a run is that run's own peak.
 void reset_peak() {
+  malloc_trim(0);
   std::ofstream f("/proc/self/clear_refs");
   f << "5";
 }
+/// Peak resident set since the last reset_peak(), MiB (VmHWM; getrusage as a fallback).
 double peak_mib() {
   const std::string v = read_first("/proc/self/status", "VmHWM");
   if (v != "?") return std::stod(v) / 1024.0;
@@ -182,19 +191,15 @@ Eigen::MatrixX3d free_dof_positions(const mesh::Problem& p) {
   return pos;
 }
 
-/// Symmetrized Newton with GMRES preconditioned by one ML V-cycle of the symmetric part, or
-/// (quasi_newton) quasi-Newton steps solved by ML-AMG CG on the symmetric part to cg_rtol.
-mss::StaticOptions amg_options(const mesh::Problem& p, bool quasi_newton = false,
-                               double cg_rtol = 1e-3) {
+/// Symmetrized Newton: GMRES on the exact tangent preconditioned by one ML V-cycle of its
+/// symmetric part at the first iterate (the hierarchy is kept: it changes little near rest).
+mss::StaticOptions amg_options(const mesh::Problem& p, int restart = 50) {
   mss::StaticOptions so;
   so.linear = mss::LinearSolver::external;
-  if (const char* q = std::getenv("MSSFEM_BENCH_QN")) {  // development: quasi-Newton CG rtol
-    quasi_newton = true;
-    cg_rtol = std::atof(q);
-  }
-  so.external_quasi_newton = quasi_newton;
-  so.external = quasi_newton ? make_ml_amg_cg(free_dof_positions(p), cg_rtol, 5000)
-                             : make_ml_amg_vcycle(free_dof_positions(p));
+  so.external = make_ml_amg_vcycle(free_dof_positions(p));
+  so.gmres_restart = restart;
+  so.gmres_max_iterations = 3000;
+  so.gmres_refactor_iterations = so.gmres_max_iterations;
   return so;
 }
 
@@ -223,6 +228,7 @@ void bench_static(const BenchOptions& o, Report& rep) {
     mss::StaticResult r;
     double t_mss = 1e300;
     for (const bool amg : {false, true}) {
+      if (amg && std::getenv("MSSFEM_BENCH_NO_AMG")) continue;  // development shortcut
       mss::StaticResult ra;
       time_mss_static(p, amg, &ra);  // warm-up (page faults, OpenBLAS threads)
       const double t = time_mss_static(p, amg, &ra);
@@ -275,9 +281,25 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
   std::vector<int> sizes = {10, 16, 22, 32, 46, 64, 100};
   if (o.quick) sizes = {10, 16, 22};
   std::vector<double> lx, ly;
+  const double ram_mib = static_cast<double>(sysconf(_SC_PHYS_PAGES)) *
+                         static_cast<double>(sysconf(_SC_PAGE_SIZE)) / (1 << 20);
+  double mib_per_dof = 0;  // peak RSS per DOF of the last AMG size
+  bool ran_1e6 = false;
   for (int N : sizes) {
     if (static_cast<long long>(N) * N * N > o.max_scaling_bricks) continue;
+    const double dofs = 3.0 * (N + 1) * (N + 1) * (N + 1);
+    if (mib_per_dof > 0 && mib_per_dof * dofs > 0.85 * ram_mib) {
+      // Peak memory grows linearly with the DOFs (the assembled tangent has 243 nonzeros per
+      // row: each corrective element couples its 8 corners; the tangent, its symmetric part and
+      // the AMG's copy coexist): refuse a size that cannot fit rather than swap or be killed.
+      const std::string b = "scaling_" + std::to_string(N * N * N) + "_bricks";
+      std::printf("  %s: not run, estimated peak %.0f MiB > 85%% of %.0f MiB RAM\n", b.c_str(),
+                  mib_per_dof * dofs, ram_mib);
+      rep.add(b, "estimated_peak_rss_not_run", mib_per_dof * dofs, "MiB");
+      continue;
+    }
     reset_peak();
+    const double rss0 = rss_mib();
     const auto t0 = Clock::now();
     mesh::Problem p;
     p.mesh = mesh::build_hex_mesh(
@@ -287,12 +309,9 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 1.0);
     p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
     p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {1.0, 0, 0})});
-    const bool direct = N <= 22 && !std::getenv("MSSFEM_BENCH_AMG");
-    const mss::StaticOptions so = direct ? mss::StaticOptions{} : amg_options(p);
-    mss::ModelOptions mo;
-    if (const char* rule = std::getenv("MSSFEM_BENCH_RULE"))  // development: corrective rule
-      mo.rule = mss::parse_corrective_rule(rule);
-    const mss::StaticResult r = mss::solve_static(p, mo, so);
+    const bool direct = N <= 22;
+    const mss::StaticOptions so = direct ? mss::StaticOptions{} : amg_options(p, 150);
+    const mss::StaticResult r = mss::solve_static(p, {}, so);
     const double t = since(t0);
     const double mem = peak_mib();
     int its = 0;
@@ -306,13 +325,17 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     // GMRES iterations plus the external solver's inner iterations (one per V-cycle).
     if (!direct) rep.add(b, "gmres_plus_vcycles", r.linear_iterations, "");
     rep.add(b, "peak_rss", mem, "MiB");
+    rep.add(b, "peak_rss_increase", mem - rss0, "MiB");  // this solve's own memory
     std::printf("  solver: %s\n", r.linear_solver.c_str());
-    if (N == 100) rep.add("scaling_1e6_bricks", "seconds", t, "s");
+    if (N == 100) {
+      rep.add("scaling_1e6_bricks", "seconds", t, "s");
+      ran_1e6 = true;
+    }
+    if (!direct) mib_per_dof = (mem - rss0) / (3.0 * p.mesh.num_nodes());
     lx.push_back(std::log(static_cast<double>(nb)));
     ly.push_back(std::log(t));
   }
-  if (o.max_scaling_bricks < 1000000)
-    rep.add("scaling_1e6_bricks", "seconds", std::nan(""), "s");  // not run (--max-bricks)
+  if (!ran_1e6) rep.add("scaling_1e6_bricks", "seconds", std::nan(""), "s");  // not run
   if (lx.size() >= 2) {
     const double n = static_cast<double>(lx.size());
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -367,6 +390,8 @@ void bench_dynamics(const BenchOptions& o, Report& rep) {
   rep.add(b, "simulated_time", implicit_steps * dt_i, "s");
   rep.add(b, "explicit_seconds_per_step", t_exp / explicit_steps, "s");
   rep.add(b, "implicit_seconds_per_step", t_imp / implicit_steps, "s");
+  rep.add(b, "implicit_newton_iterations", ir.newton_iterations, "");
+  rep.add(b, "implicit_factorizations", ir.factorizations, "");
   rep.add(b, "implicit_over_explicit_step_cost",
           (t_imp / implicit_steps) / (t_exp / explicit_steps), "");
   rep.add(b, "implicit_over_explicit_equal_time", t_imp / t_exp, "");

@@ -39,8 +39,10 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
   }
   std::string name() const override { return maxit_ == 0 ? "ml-amg" : "ml-amg-cg"; }
   int last_iterations() const override { return iterations_; }
+  bool is_linear() const override { return maxit_ == 0; }
 
   void factor(const SparseMatrix& A) override {
+    if (maxit_ > 0) A_ = A;  // for the CG products (symmetric: CSC viewed as CSR)
     // A is symmetric (the quasi-Newton matrix): its CSC columns are CSR rows.
     const int n = static_cast<int>(A.rows());
     prec_.reset();
@@ -56,7 +58,6 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
                                const_cast<int*>(A.innerIndexPtr() + k));
     }
     mat_->FillComplete();
-    if (maxit_ > 0) A_ = A;  // for the CG products (symmetric: CSC viewed as CSR)
     // Six rigid-body modes of the free DOFs.
     null_.assign(static_cast<size_t>(6) * static_cast<size_t>(n), 0.0);
     Eigen::Vector3d mean = pos_.colwise().mean().transpose();

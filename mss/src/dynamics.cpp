@@ -87,6 +87,9 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
   if (f_ext.size() != n) throw InputError("simulate: load vector size != 3 x nodes");
   if (opt.steps < 0) throw InputError("simulate: steps must be >= 0");
   if (opt.alpha < 0 || opt.beta < 0) throw InputError("simulate: damping alpha, beta must be >= 0");
+  if (!(opt.reuse_factor_rate >= 0 && opt.reuse_factor_rate < 1))
+    throw InputError("simulate: reuse_factor_rate = " + std::to_string(opt.reuse_factor_rate) +
+                     "; must be in [0, 1)");
   const Setup su = setup(model, dirichlet);
   ReducedSystem rs(n, su.fixed);
   const bool expl = opt.integrator != Integrator::implicit_euler;
@@ -181,6 +184,7 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
   Eigen::VectorXd a = accel(x, v);
   std::unique_ptr<LinearSolve> lin;
   if (!expl) lin = std::make_unique<LinearSolve>(LinearSolver::automatic, StaticOptions{}, false);
+  bool have_factor = false;  // implicit Euler: the factor is kept across steps
   int step = 0;
   for (step = 1; go && step <= opt.steps; ++step) {
     switch (opt.integrator) {
@@ -202,6 +206,7 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
         for (size_t i = 0; i < su.fixed.size(); ++i) x(su.fixed[i]) = xo(su.fixed[i]);
         const Eigen::VectorXd Mfree = rs.gather(Mv);
         bool conv = false;
+        double r_prev = std::numeric_limits<double>::infinity();
         for (int it = 0; it < opt.newton_max_iterations; ++it) {
           const Eigen::VectorXd vv = (x - xo) / dt;
           const Eigen::VectorXd fint = model.forces(x);
@@ -219,12 +224,20 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
             conv = true;
             break;
           }
-          SparseMatrix J = model.tangent(x);
-          if (opt.beta > 0) J += (opt.beta / dt) * K0;
-          SparseMatrix Jff = rs.extract_ff(J);
-          for (int i = 0; i < rs.num_free(); ++i)
-            Jff.coeffRef(i, i) += Mfree(i) * (1 / (dt * dt) + opt.alpha / dt);
-          lin->factor(Jff, "implicit Euler step " + std::to_string(step));
+          // Modified Newton: keep the factor while it contracts the residual fast enough.
+          const double rn = r.norm();
+          if (!have_factor || opt.reuse_factor_rate <= 0 || rn > opt.reuse_factor_rate * r_prev) {
+            SparseMatrix J = model.tangent(x);
+            if (opt.beta > 0) J += (opt.beta / dt) * K0;
+            SparseMatrix Jff = rs.extract_ff(J);
+            for (int i = 0; i < rs.num_free(); ++i)
+              Jff.coeffRef(i, i) += Mfree(i) * (1 / (dt * dt) + opt.alpha / dt);
+            lin->factor(Jff, "implicit Euler step " + std::to_string(step));
+            have_factor = true;
+            ++res.factorizations;
+          }
+          r_prev = rn;
+          ++res.newton_iterations;
           x -= rs.scatter(lin->solve(r, "implicit Euler step " + std::to_string(step)));
         }
         if (!conv)

@@ -47,28 +47,34 @@ double safe_norm(ForceModel& model, const ReducedSystem& rs, const Eigen::Vector
 }
 
 /// Right-preconditioned restarted GMRES: A x = b to |b - A x| <= tol |b|; returns iterations
-/// (-1 if not converged in maxit).
+/// (-1 if not converged in maxit). flexible: keeps the preconditioned vectors (M may change
+/// between calls); otherwise x is updated by M applied once to the Krylov combination, which
+/// halves the memory (restart + 1 vectors).
 template <class Prec>
 int gmres(const SparseMatrix& A, const Eigen::VectorXd& b, Prec&& M, double tol, int maxit,
-          int restart, Eigen::VectorXd& x) {
+          int restart, bool flexible, Eigen::VectorXd& x) {
   const Eigen::Index n = b.size();
   x = Eigen::VectorXd::Zero(n);
   const double bn = b.norm();
   if (bn == 0) return 0;
+  // A row-major copy: Eigen runs a row-major sparse times dense product on all OpenMP threads
+  // (a column-major one on one), and the products dominate each iteration.
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> Ar = A;
   int total = 0;
   Eigen::VectorXd r = b;
   while (total < maxit) {
     const double beta = r.norm();
     if (beta <= tol * bn) return total;
-    Eigen::MatrixXd V(n, restart + 1), Z(n, restart);
+    Eigen::MatrixXd V(n, restart + 1), Z(flexible ? n : 0, flexible ? restart : 0);
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(restart + 1, restart);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(restart + 1), cs(restart), sn(restart);
     V.col(0) = r / beta;
     g(0) = beta;
     int k = 0;
     for (; k < restart && total < maxit; ++k, ++total) {
-      Z.col(k) = M(V.col(k).eval());
-      Eigen::VectorXd w = A * Z.col(k);
+      Eigen::VectorXd z = M(V.col(k).eval());
+      Eigen::VectorXd w = Ar * z;
+      if (flexible) Z.col(k) = z;
       for (int i = 0; i <= k; ++i) {  // modified Gram-Schmidt
         H(i, k) = w.dot(V.col(i));
         w -= H(i, k) * V.col(i);
@@ -94,8 +100,11 @@ int gmres(const SparseMatrix& A, const Eigen::VectorXd& b, Prec&& M, double tol,
       }
     }
     const Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
-    x += Z.leftCols(k) * y;
-    r = b - A * x;
+    if (flexible)
+      x += Z.leftCols(k) * y;
+    else
+      x += M((V.leftCols(k) * y).eval());
+    r = b - Ar * x;
     if (r.norm() <= tol * bn) return total;
   }
   return -1;
@@ -251,14 +260,9 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         // Inexact Newton: GMRES on the exact reduced tangent, preconditioned by the CHOLMOD
         // factor of its symmetric part (or the caller's solver on it; flexible GMRES keeps the
         // preconditioned vectors), refactored when GMRES needs many iterations.
-        // Plain quasi-Newton steps after the first need neither the tangent nor its assembly.
-        const bool need_tangent = !(ext && opt.external_quasi_newton && have_qfactor);
-        SparseMatrix A;
-        if (need_tangent) {
-          const SparseMatrix K = model.tangent(x);
-          kmax = abs_max(K);
-          A = rs.extract_ff(K);
-        }
+        const SparseMatrix K = model.tangent(x);
+        kmax = abs_max(K);
+        const SparseMatrix A = rs.extract_ff(K);
         try {
           if (!have_qfactor || refactored) {
             if (ext)
@@ -271,23 +275,21 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
           refactored = false;
           const std::string w = where(s, steps, it);
           Eigen::VectorXd dxf;
-          if (ext && opt.external_quasi_newton) {
-            dxf = opt.external->solve(r);  // the symmetric part's step
-            res.linear_iterations += opt.external->last_iterations();
-          } else {
-            const int gi = gmres(
-                A, r,
-                [&](const Eigen::VectorXd& v) {
-                  if (!ext) return qlin->solve(v, w);
-                  Eigen::VectorXd z = opt.external->solve(v);  // inexact: flexible GMRES
-                  res.linear_iterations += opt.external->last_iterations();
-                  return z;
-                },
-                1e-8, opt.gmres_max_iterations, 50, dxf);
-            if (gi < 0) throw SolverError("GMRES did not converge");
-            res.linear_iterations += gi;
-            refactored = gi > opt.gmres_refactor_iterations;
-          }
+          // A fixed preconditioner (a factor, a V-cycle) needs no stored preconditioned
+          // vectors; an inner iterative solve does (flexible GMRES).
+          const bool flexible = ext && !opt.external->is_linear();
+          const int gi = gmres(
+              A, r,
+              [&](const Eigen::VectorXd& v) {
+                if (!ext) return qlin->solve(v, w);
+                Eigen::VectorXd z = opt.external->solve(v);
+                res.linear_iterations += opt.external->last_iterations();
+                return z;
+              },
+              1e-8, opt.gmres_max_iterations, opt.gmres_restart, flexible, dxf);
+          if (gi < 0) throw SolverError("GMRES did not converge");
+          res.linear_iterations += gi;
+          refactored = gi > opt.gmres_refactor_iterations;
           dx = rs.scatter(dxf);
         } catch (const SolverError&) {
           quasi = false;  // e.g. an indefinite symmetric part: exact tangent below

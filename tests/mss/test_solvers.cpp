@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "mss_test_util.hpp"
+#include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/mss/dynamics.hpp"
 
@@ -157,6 +158,31 @@ TEST(Dynamics, ImplicitEulerAndDampingReachStaticEquilibrium) {
   const DynamicsResult s = simulate(*model, f, bc, d);
   EXPECT_LT(s.dt, stable_time_step(*model, {}, d.alpha, d.beta) + 1e-15);
   EXPECT_LT(rel_diff(unflatten(s.x - model->rest_positions()), st.displacements), 1e-4);
+}
+
+// Modified Newton (factor kept across iterations and steps) solves the same implicit Euler
+// equations as full Newton: the trajectories agree to the Newton tolerance (the per-step
+// residual bound 1e-10 of the force scale, amplified by at most the step count), with fewer
+// factorizations than iterations.
+TEST(Dynamics, ImplicitEulerFactorReuseMatchesFullNewton) {
+  const mesh::Problem p = cantilever(4, 2, 2, 5.0);
+  auto model = make_model(p.mesh, p.material);
+  const Eigen::VectorXd f = flatten(mesh::consistent_nodal_loads(p));
+  const auto bc = mesh::dirichlet_dofs(p);
+  DynamicsOptions o;
+  o.integrator = Integrator::implicit_euler;
+  o.dt = 50 * stable_time_step(*model, {});
+  o.steps = 20;
+  o.reuse_factor_rate = 0;  // full Newton
+  const DynamicsResult full = simulate(*model, f, bc, o);
+  o.reuse_factor_rate = 0.2;
+  const DynamicsResult reuse = simulate(*model, f, bc, o);
+  EXPECT_EQ(full.factorizations, full.newton_iterations);
+  EXPECT_LT(reuse.factorizations, reuse.newton_iterations / 2);
+  const Eigen::VectorXd u = full.x - model->rest_positions();
+  EXPECT_LT((reuse.x - full.x).norm(), 1e-6 * u.norm());
+  o.reuse_factor_rate = 1.0;  // outside [0, 1)
+  EXPECT_THROW(simulate(*model, f, bc, o), mssfem::InputError);
 }
 
 }  // namespace

@@ -15,7 +15,9 @@ struct BenchOptions {
   std::string out = "results";
   bool quick = false;             ///< smaller meshes (smoke test, < 1 minute)
   std::vector<std::string> only;  ///< sections: explicit, static, scaling, dynamics (all if empty)
-  int max_scaling_bricks = 1000000;  ///< largest scaling cube
+  /// Largest scaling cube. Sizes whose peak memory (extrapolated from the last one) would
+  /// exceed 85 % of RAM are skipped with the estimate recorded.
+  int max_scaling_bricks = 1000000;
 };
 
 void run_bench(const BenchOptions& o);

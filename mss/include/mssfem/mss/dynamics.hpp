@@ -41,6 +41,10 @@ struct DynamicsOptions {
   /// rest bounding-box diagonal (a stable run conserves or dissipates it). 0 disables.
   double max_energy_growth = 100;
   double newton_rtol = 1e-10;
+  /// Implicit Euler: keep the factorization, across iterations and steps (modified Newton),
+  /// while each iteration cuts the residual by at least this factor; refactor at the current
+  /// iterate when one does not (0: full Newton, refactor every iteration). As simulate_driven.
+  double reuse_factor_rate = 0.2;
   /// Called after every step (and once at step 0); return false to stop.
   std::function<bool(const DynamicsState&)> callback;
 };
@@ -51,6 +55,8 @@ struct DynamicsResult {
   int steps = 0;
   std::vector<double> total_energy;  ///< per step, starting with step 0
   bool unstable_dt = false;          ///< dt above stable_dt (only with allow_unstable)
+  int newton_iterations = 0;         ///< implicit Euler, summed over the steps
+  int factorizations = 0;            ///< implicit Euler: numeric factorizations
 };
 
 /// 2 / omega_max (damped: (2/omega)(sqrt(1 + xi^2) - xi)) with omega_max^2 bounded by

@@ -49,6 +49,9 @@ class ExternalLinearSolver {
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b) = 0;
   virtual std::string name() const = 0;
   virtual int last_iterations() const { return 0; }
+  /// True if solve() is a fixed linear map between factor() calls (a factorization, a
+  /// multigrid cycle); false for an inner iterative solve to a tolerance (flexible GMRES).
+  virtual bool is_linear() const { return false; }
 };
 
 /// Factor-then-solve wrapper: CHOLMOD supernodal / UMFPACK with the pattern analysed once, CG /

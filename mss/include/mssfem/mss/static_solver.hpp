@@ -58,14 +58,10 @@ struct StaticOptions {
   /// `symmetrized`: GMRES (restart 50, relative 1e-8) on the exact tangent, preconditioned by the
   /// symmetric-part factor; refactored after a solve needing more than gmres_refactor_iterations.
   int gmres_max_iterations = 300;
+  int gmres_restart = 50;  ///< Krylov vectors kept (memory: 2 x restart vectors of free DOFs)
   int gmres_refactor_iterations = 20;
   /// Used by LinearSolver::external (symmetric quasi-Newton matrix passed to factor()).
   std::shared_ptr<ExternalLinearSolver> external;
-  /// LinearSolver::external: false runs GMRES on the exact tangent preconditioned by the
-  /// external solve; true takes the external solve of the symmetric part as the step (plain
-  /// quasi-Newton: no GMRES vectors, converges linearly at the rate of the tangent's asymmetry,
-  /// which is small near rest; the outer iteration limit is 4 max_iterations).
-  bool external_quasi_newton = false;
 };
 
 struct StaticResult {
