@@ -10,6 +10,7 @@ add_library(mssfem_experiments
   src/bench_amg.cpp
   src/element_studies.cpp
   src/error_metrics.cpp
+  src/parameter_text.cpp
   src/parameters.cpp
   src/progress.cpp
   src/render.cpp

@@ -11,6 +11,7 @@
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/surface.hpp"
+#include "parameter_text.hpp"
 
 namespace mssfem::experiments {
 namespace {
@@ -73,35 +74,9 @@ void declare(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, sep)) {
-    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
-    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
-  }
-  return out;
-}
+using detail::split;
+using detail::vec3;
 
-Eigen::Vector3d vec3(const std::string& text, const std::string& key) {
-  const auto parts = split(text, ',');
-  Eigen::Vector3d v;
-  bool ok = parts.size() == 3;
-  for (size_t i = 0; ok && i < 3; ++i) {
-    size_t used = 0;
-    try {
-      v[static_cast<Eigen::Index>(i)] = std::stod(parts[i], &used);
-    } catch (...) {
-      used = 0;
-    }
-    ok = used == parts[i].size() && std::isfinite(v[static_cast<Eigen::Index>(i)]);
-  }
-  if (!ok) throw InputError("parameter '" + key + "' = '" + text + "': expected three finite numbers 'a, b, c'");
-  return v;
-}
-
-// "name: rest" items separated by ';'.
 std::vector<std::pair<std::string, std::string>> named_items(const std::string& text, const std::string& key) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& item : split(text, ';')) {
