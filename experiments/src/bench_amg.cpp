@@ -9,8 +9,6 @@
 
 #include <Teuchos_ParameterList.hpp>
 #include <cmath>
-#include <cstdlib>
-#include <string>
 #include <memory>
 #include <vector>
 
@@ -79,34 +77,31 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     list.set("null space: type", "pre-computed");
     list.set("null space: dimension", 6);
     list.set("null space: vectors", null_.data());
-    const auto env = [](const char* k, const char* d) {
-      const char* v = std::getenv(k);  // development overrides
-      return std::string(v ? v : d);
-    };
-    list.set("aggregation: threshold", std::stod(env("MSSFEM_ML_THRESHOLD", "1e-4")));
-    list.set("smoother: type", env("MSSFEM_ML_SMOOTHER", "Chebyshev"));
-    list.set("smoother: sweeps", std::stoi(env("MSSFEM_ML_SWEEPS", "2")));
+    list.set("aggregation: threshold", 1e-4);
+    list.set("smoother: type", "Chebyshev");
+    list.set("smoother: sweeps", 2);
     list.set("coarse: max size", 2000);
     prec_ = std::make_unique<ML_Epetra::MultiLevelPreconditioner>(*mat_, list, true);
   }
 
   Eigen::VectorXd solve(const Eigen::VectorXd& b) override {
     const Eigen::Index n = b.size();
-    const Eigen::Map<const RowMajor> Ar(A_.rows(), A_.cols(), A_.nonZeros(), A_.outerIndexPtr(),
-                                        A_.innerIndexPtr(), A_.valuePtr());
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(n), r = b, z(n), p(n), q(n);
     const auto precondition = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
       Epetra_Vector vin(View, *map_, const_cast<double*>(in.data()));
       Epetra_Vector vout(View, *map_, out.data());
       prec_->ApplyInverse(vin, vout);
     };
-    const double bn = b.norm();
-    iterations_ = 0;
-    if (maxit_ == 0) {  // one V-cycle
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    if (maxit_ == 0) {  // one V-cycle: no CG work vectors
       precondition(b, x);
       iterations_ = 1;
       return x;
     }
+    const Eigen::Map<const RowMajor> Ar(A_.rows(), A_.cols(), A_.nonZeros(), A_.outerIndexPtr(),
+                                        A_.innerIndexPtr(), A_.valuePtr());
+    Eigen::VectorXd r = b, z(n), p(n), q(n);
+    const double bn = b.norm();
+    iterations_ = 0;
     if (bn == 0) return x;
     precondition(r, z);
     p = z;

@@ -55,10 +55,12 @@ struct StaticOptions {
   /// `automatic` uses the symmetrized quasi-Newton iteration for unsymmetric tangents from this
   /// many free DOFs on (UMFPACK below).
   int symmetrized_min_dofs = 3000;
-  /// `symmetrized`: GMRES (restart 50, relative 1e-8) on the exact tangent, preconditioned by the
+  /// `symmetrized`: GMRES (relative 1e-8) on the exact tangent, preconditioned by the
   /// symmetric-part factor; refactored after a solve needing more than gmres_refactor_iterations.
   int gmres_max_iterations = 300;
-  int gmres_restart = 50;  ///< Krylov vectors kept (memory: 2 x restart vectors of free DOFs)
+  /// Krylov vectors kept: restart + 1 vectors of the free DOFs, twice that with an inner
+  /// iterative external solver (flexible GMRES).
+  int gmres_restart = 50;
   int gmres_refactor_iterations = 20;
   /// Used by LinearSolver::external (symmetric quasi-Newton matrix passed to factor()).
   std::shared_ptr<ExternalLinearSolver> external;
