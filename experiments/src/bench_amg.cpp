@@ -9,6 +9,7 @@
 
 #include <Teuchos_ParameterList.hpp>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -21,11 +22,61 @@ namespace {
 using mss::SparseMatrix;
 using RowMajor = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
+/// Near-null space of the M2 spring grid for smoothed aggregation, column-major #DOF x dim in
+/// `null`; returns dim. The six rigid-body modes, plus, when the nodes lie on a lattice (a
+/// voxel mesh), the grid's three hourglass (assembled twist) fields
+///   u_x = (-1)^(j+k),  u_y = (-1)^(i+k),  u_z = (-1)^(i+j)   (i, j, k the node's lattice index):
+/// each brick's edges and inner diagonals keep their length to first order (model.md section
+/// 5: one brick's three twist modes), so these have zero spring energy on an unconstrained grid
+/// (tests/mss/test_modes.cpp). Clamping gives them energy only through the boundary: smooth
+/// envelopes of them are the MSS tangent's lowest modes, which the rigid modes alone leave to
+/// the Krylov method (GMRES iterations growing like N). DOFs interleaved x, y, z per node.
+int near_null_space(const Eigen::MatrixX3d& pos, std::vector<double>& null) {
+  const int n = static_cast<int>(pos.rows());
+  const Eigen::Vector3d mean = pos.colwise().mean().transpose();
+  const Eigen::Vector3d lo = pos.colwise().minCoeff().transpose();
+  Eigen::Vector3d h = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double d = pos(i, a) - lo[a];
+      if (d > 1e-12 * (1 + std::abs(lo[a])) && d < h[a]) h[a] = d;
+    }
+  std::vector<int> parity(static_cast<size_t>(3) * n, 0);
+  bool lattice = n > 0 && h.allFinite();
+  for (int i = 0; i < n && lattice; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double q = (pos(i, a) - lo[a]) / h[a];
+      const double r = std::round(q);
+      if (std::abs(q - r) > 1e-6) lattice = false;
+      parity[3 * static_cast<size_t>(i) + a] = static_cast<int>(static_cast<long long>(r) & 1);
+    }
+  const int dim = lattice ? 9 : 6;
+  null.assign(static_cast<size_t>(dim) * static_cast<size_t>(n), 0.0);
+  const auto at = [&](int v, int i) -> double& {
+    return null[static_cast<size_t>(v) * static_cast<size_t>(n) + static_cast<size_t>(i)];
+  };
+  for (int i = 0; i < n; ++i) {
+    const int comp = i % 3;
+    const Eigen::Vector3d p = pos.row(i).transpose() - mean;
+    at(comp, i) = 1.0;  // translations
+    // rotations about x, y, z: u = e_axis x p
+    const double rx[3] = {0, -p.z(), p.y()}, ry[3] = {p.z(), 0, -p.x()}, rz[3] = {-p.y(), p.x(), 0};
+    at(3, i) = rx[comp];
+    at(4, i) = ry[comp];
+    at(5, i) = rz[comp];
+    if (lattice) {
+      const int* q = &parity[3 * static_cast<size_t>(i)];
+      at(6 + comp, i) = ((q[(comp + 1) % 3] + q[(comp + 2) % 3]) & 1) ? -1.0 : 1.0;
+    }
+  }
+  return dim;
+}
+
 class MlAmgCg final : public mss::ExternalLinearSolver {
  public:
   /// maxit = 0: solve() is one V-cycle (a fixed linear preconditioner for the outer GMRES).
-  MlAmgCg(const Eigen::MatrixX3d& pos, double rtol, int maxit)
-      : pos_(pos), rtol_(rtol), maxit_(maxit) {
+  MlAmgCg(const Eigen::MatrixX3d& pos, double rtol, int maxit, bool smoothed)
+      : pos_(pos), rtol_(rtol), maxit_(maxit), smoothed_(smoothed) {
     int init = 0;
     MPI_Initialized(&init);
     if (!init) MPI_Init(nullptr, nullptr);
@@ -41,47 +92,16 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
 
   void factor(const SparseMatrix& A) override {
     if (maxit_ > 0) A_ = A;  // for the CG products (symmetric: CSC viewed as CSR)
-    // A is symmetric (the quasi-Newton matrix): its CSC columns are CSR rows.
-    const int n = static_cast<int>(A.rows());
-    prec_.reset();
-    mat_.reset();
-    map_ = std::make_unique<Epetra_Map>(n, 0, *comm_);
-    std::vector<int> counts(static_cast<size_t>(n));
-    for (int c = 0; c < n; ++c)
-      counts[static_cast<size_t>(c)] = A.outerIndexPtr()[c + 1] - A.outerIndexPtr()[c];
-    mat_ = std::make_unique<Epetra_CrsMatrix>(Copy, *map_, counts.data(), true);
-    for (int c = 0; c < n; ++c) {
-      const int k = A.outerIndexPtr()[c];
-      mat_->InsertGlobalValues(c, counts[static_cast<size_t>(c)], A.valuePtr() + k,
-                               const_cast<int*>(A.innerIndexPtr() + k));
-    }
-    mat_->FillComplete();
-    // Six rigid-body modes of the free DOFs.
-    null_.assign(static_cast<size_t>(6) * static_cast<size_t>(n), 0.0);
-    Eigen::Vector3d mean = pos_.colwise().mean().transpose();
-    for (int i = 0; i < n; ++i) {
-      const int comp = i % 3;
-      const Eigen::Vector3d p = pos_.row(i).transpose() - mean;
-      null_[static_cast<size_t>(comp) * n + i] = 1.0;  // translations
-      // rotations about x, y, z: u = e_axis x p
-      const double rx[3] = {0, -p.z(), p.y()}, ry[3] = {p.z(), 0, -p.x()},
-                   rz[3] = {-p.y(), p.x(), 0};
-      null_[3 * static_cast<size_t>(n) + i] = rx[comp];
-      null_[4 * static_cast<size_t>(n) + i] = ry[comp];
-      null_[5 * static_cast<size_t>(n) + i] = rz[comp];
-    }
-    Teuchos::ParameterList list;
-    ML_Epetra::SetDefaults("SA", list);
-    list.set("ML output", 0);
-    list.set("PDE equations", 3);
-    list.set("null space: type", "pre-computed");
-    list.set("null space: dimension", 6);
-    list.set("null space: vectors", null_.data());
-    list.set("aggregation: threshold", 1e-4);
-    list.set("smoother: type", "Chebyshev");
-    list.set("smoother: sweeps", 2);
-    list.set("coarse: max size", 2000);
-    prec_ = std::make_unique<ML_Epetra::MultiLevelPreconditioner>(*mat_, list, true);
+    copy_matrix(A);
+    build_hierarchy();
+  }
+  void factor_owned(SparseMatrix&& A) override {
+    copy_matrix(A);
+    if (maxit_ > 0)
+      A_ = std::move(A);
+    else
+      A = SparseMatrix();  // ML keeps its own copy: free this one before the hierarchy
+    build_hierarchy();
   }
 
   Eigen::VectorXd solve(const Eigen::VectorXd& b) override {
@@ -122,9 +142,48 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
   }
 
  private:
+  // A is symmetric (the quasi-Newton matrix): its CSC columns are CSR rows.
+  void copy_matrix(const SparseMatrix& A) {
+    const int n = static_cast<int>(A.rows());
+    prec_.reset();
+    mat_.reset();
+    map_ = std::make_unique<Epetra_Map>(n, 0, *comm_);
+    std::vector<int> counts(static_cast<size_t>(n));
+    for (int c = 0; c < n; ++c)
+      counts[static_cast<size_t>(c)] = A.outerIndexPtr()[c + 1] - A.outerIndexPtr()[c];
+    mat_ = std::make_unique<Epetra_CrsMatrix>(Copy, *map_, counts.data(), true);
+    for (int c = 0; c < n; ++c) {
+      const int k = A.outerIndexPtr()[c];
+      mat_->InsertGlobalValues(c, counts[static_cast<size_t>(c)], A.valuePtr() + k,
+                               const_cast<int*>(A.innerIndexPtr() + k));
+    }
+    mat_->FillComplete();
+  }
+
+  void build_hierarchy() {
+    const int dim = near_null_space(pos_, null_);
+    Teuchos::ParameterList list;
+    ML_Epetra::SetDefaults("SA", list);
+    list.set("ML output", 0);
+    list.set("PDE equations", 3);
+    list.set("null space: type", "pre-computed");
+    list.set("null space: dimension", dim);
+    list.set("null space: vectors", null_.data());
+    list.set("aggregation: threshold", 1e-4);
+    list.set("smoother: type", "Chebyshev");
+    list.set("smoother: sweeps", 2);
+    list.set("coarse: max size", 2000);
+    // Plain aggregation (tentative prolongator, no Jacobi smoothing): about a third of the
+    // hierarchy's memory (the smoothed prolongator, its transpose and A P are each about the
+    // size of A), for more Krylov iterations.
+    if (!smoothed_) list.set("aggregation: damping factor", 0.0);
+    prec_ = std::make_unique<ML_Epetra::MultiLevelPreconditioner>(*mat_, list, true);
+  }
+
   Eigen::MatrixX3d pos_;
   double rtol_;
   int maxit_;
+  bool smoothed_;
   int iterations_ = 0;
   std::unique_ptr<Epetra_MpiComm> comm_;
   std::unique_ptr<Epetra_Map> map_;
@@ -139,12 +198,12 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_cg(const Eigen::MatrixX3d& free_positions,
                                                           double rtol, int max_iterations) {
   if (max_iterations < 1) throw InputError("make_ml_amg_cg: max_iterations must be >= 1");
-  return std::make_shared<MlAmgCg>(free_positions, rtol, max_iterations);
+  return std::make_shared<MlAmgCg>(free_positions, rtol, max_iterations, true);
 }
 
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_vcycle(
-    const Eigen::MatrixX3d& free_positions) {
-  return std::make_shared<MlAmgCg>(free_positions, 0.0, 0);
+    const Eigen::MatrixX3d& free_positions, bool smoothed_prolongator) {
+  return std::make_shared<MlAmgCg>(free_positions, 0.0, 0, smoothed_prolongator);
 }
 
 }  // namespace mssfem::experiments

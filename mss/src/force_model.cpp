@@ -6,8 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <mutex>
+#include <string>
 
 #include "mssfem/mesh/error.hpp"
 
@@ -349,13 +352,16 @@ Eigen::VectorXd MassSpringModel::energy_gradient(const Eigen::VectorXd& x) const
 
 MassSpringModel::~MassSpringModel() = default;
 
-/// The block pattern of the tangent (3 x 3 blocks per coupled node pair, all diagonal blocks) and,
-/// per spring / element node pair and column component, the value slot of its first row: rows
-/// 3a..3a+2 of a block are consecutive in its column, so slot + r addresses row 3a + r.
+/// The block pattern of the tangent (3 x 3 blocks per coupled node pair, all diagonal blocks),
+/// without values (allocated per assemble()), and per spring / element node pair where its
+/// block sits: rows 3a..3a+2 of a block are consecutive in each of its three columns.
 struct MassSpringModel::Pattern {
-  SparseMatrix K;
-  std::vector<long long> spring_slot;  // S x (2 x 2 blocks) x 3 columns
-  std::vector<long long> elem_slot;    // E x (nc x nc blocks) x 3 columns
+  Eigen::Index size = 0;
+  std::vector<int> outer, inner;  // compressed columns
+  // Block (a, b) of node pair (p_a, p_b), column c, starts at outer[3 p_b + c] + 3 pos: pos is
+  // p_a's rank among the nodes coupled to p_b (16-bit: 2 bytes instead of 24 per block).
+  std::vector<std::uint16_t> spring_pos;  // S x (2 x 2 blocks)
+  std::vector<std::uint16_t> elem_pos;    // E x (nc x nc blocks)
 };
 
 const MassSpringModel::Pattern& MassSpringModel::pattern(bool with_corrective) const {
@@ -376,7 +382,9 @@ const MassSpringModel::Pattern& MassSpringModel::pattern(bool with_corrective) c
     for (int a = 0; a < nc; ++a)
       for (int b = 0; b < nc; ++b)
         rows[static_cast<size_t>(corrective_->corners(e, b))].push_back(corrective_->corners(e, a));
-  for (auto& r : rows) {
+#pragma omp parallel for schedule(dynamic, 4096)
+  for (int i = 0; i < n; ++i) {
+    auto& r = rows[static_cast<size_t>(i)];
     std::sort(r.begin(), r.end());
     r.erase(std::unique(r.begin(), r.end()), r.end());
   }
@@ -388,45 +396,48 @@ const MassSpringModel::Pattern& MassSpringModel::pattern(bool with_corrective) c
           colstart[static_cast<size_t>(3 * b + c)] +
           3 * static_cast<long long>(rows[static_cast<size_t>(b)].size());
   const long long nnz = colstart.back();
-  SparseMatrix& K = pat->K;
-  K.resize(3 * n, 3 * n);
-  K.makeCompressed();
-  K.resizeNonZeros(nnz);
+  if (nnz > std::numeric_limits<int>::max()) {
+    throw InputError("MassSpringModel: the tangent would have " + std::to_string(nnz) +
+                     " nonzeros, above the 32-bit sparse index limit " +
+                     std::to_string(std::numeric_limits<int>::max()) + "; use a coarser mesh");
+  }
+  pat->size = 3 * static_cast<Eigen::Index>(n);
+  pat->outer.resize(static_cast<size_t>(3 * n) + 1);
+  pat->inner.resize(static_cast<size_t>(nnz));
   for (int j = 0; j <= 3 * n; ++j)
-    K.outerIndexPtr()[j] = static_cast<int>(colstart[static_cast<size_t>(j)]);
+    pat->outer[static_cast<size_t>(j)] = static_cast<int>(colstart[static_cast<size_t>(j)]);
+#pragma omp parallel for schedule(dynamic, 4096)
   for (int b = 0; b < n; ++b)
     for (int c = 0; c < 3; ++c) {
       long long k = colstart[static_cast<size_t>(3 * b + c)];
       for (int a : rows[static_cast<size_t>(b)])
-        for (int r = 0; r < 3; ++r) {
-          K.innerIndexPtr()[k] = 3 * a + r;
-          K.valuePtr()[k++] = 0.0;
-        }
+        for (int r = 0; r < 3; ++r) pat->inner[static_cast<size_t>(k++)] = 3 * a + r;
     }
-  const auto block_slot = [&](int a, int b, int c) {
+  const auto block_pos = [&](int a, int b) {
     const auto& r = rows[static_cast<size_t>(b)];
-    const long long pos = std::lower_bound(r.begin(), r.end(), a) - r.begin();
-    return colstart[static_cast<size_t>(3 * b + c)] + 3 * pos;
+    return static_cast<std::uint16_t>(std::lower_bound(r.begin(), r.end(), a) - r.begin());
   };
-  pat->spring_slot.resize(static_cast<size_t>(S) * 12);
+  for (const auto& r : rows)
+    if (r.size() > std::numeric_limits<std::uint16_t>::max())
+      throw InputError("MassSpringModel: a node is coupled to " + std::to_string(r.size()) +
+                       " nodes, above the 65535 this assembly supports");
+  pat->spring_pos.resize(static_cast<size_t>(S) * 4);
+#pragma omp parallel for schedule(static)
   for (int s = 0; s < S; ++s) {
     const int nd[2] = {springs_.nodes(s, 0), springs_.nodes(s, 1)};
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b)
-        for (int c = 0; c < 3; ++c)
-          pat->spring_slot[static_cast<size_t>(s) * 12 + static_cast<size_t>((2 * a + b) * 3 + c)] =
-              block_slot(nd[a], nd[b], c);
+        pat->spring_pos[static_cast<size_t>(s) * 4 + static_cast<size_t>(2 * a + b)] =
+            block_pos(nd[a], nd[b]);
   }
-  pat->elem_slot.resize(static_cast<size_t>(ne) * static_cast<size_t>(nc * nc * 3));
+  pat->elem_pos.resize(static_cast<size_t>(ne) * static_cast<size_t>(nc * nc));
+#pragma omp parallel for schedule(static)
   for (int e = 0; e < ne; ++e)
     for (int a = 0; a < nc; ++a)
       for (int b = 0; b < nc; ++b)
-        for (int c = 0; c < 3; ++c)
-          pat->elem_slot[(static_cast<size_t>(e) * static_cast<size_t>(nc * nc) +
-                          static_cast<size_t>(a * nc + b)) *
-                             3 +
-                         static_cast<size_t>(c)] =
-              block_slot(corrective_->corners(e, a), corrective_->corners(e, b), c);
+        pat->elem_pos[static_cast<size_t>(e) * static_cast<size_t>(nc * nc) +
+                      static_cast<size_t>(a * nc + b)] =
+            block_pos(corrective_->corners(e, a), corrective_->corners(e, b));
   slot = std::move(pat);
   return *slot;
 }
@@ -435,8 +446,14 @@ SparseMatrix MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corre
   check(x);
   const int S = springs_.num_springs();
   const Pattern& pat = pattern(with_corrective);
-  SparseMatrix K = pat.K;  // zero values, final pattern
+  SparseMatrix K(pat.size, pat.size);  // final pattern, zero values
+  K.makeCompressed();
+  K.resizeNonZeros(static_cast<Eigen::Index>(pat.inner.size()));
+  std::copy(pat.outer.begin(), pat.outer.end(), K.outerIndexPtr());
+  std::copy(pat.inner.begin(), pat.inner.end(), K.innerIndexPtr());
   double* val = K.valuePtr();
+  const int* outer = K.outerIndexPtr();
+  std::fill(val, val + K.nonZeros(), 0.0);
   // Blocks are computed in parallel per chunk and scattered sequentially in a fixed order:
   // deterministic sums, bounded buffers.
   constexpr int kChunk = 8192;
@@ -460,11 +477,15 @@ SparseMatrix MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corre
     }
     for (int s = s0; s < s1; ++s) {
       const Eigen::Matrix3d& Ks = blocks[static_cast<size_t>(s - s0)];
-      const long long* sl = &pat.spring_slot[static_cast<size_t>(s) * 12];
+      const std::uint16_t* pos = &pat.spring_pos[static_cast<size_t>(s) * 4];
+      const int nd[2] = {springs_.nodes(s, 0), springs_.nodes(s, 1)};
       for (int ab = 0; ab < 4; ++ab) {
         const double sg = (ab == 0 || ab == 3) ? 1.0 : -1.0;  // K_pp = K_qq = Ks, K_pq = -Ks
-        for (int c = 0; c < 3; ++c)
-          for (int r = 0; r < 3; ++r) val[sl[ab * 3 + c] + r] += sg * Ks(r, c);
+        const int col0 = 3 * nd[ab & 1];
+        for (int c = 0; c < 3; ++c) {
+          double* v = val + outer[col0 + c] + 3 * pos[ab];
+          for (int r = 0; r < 3; ++r) v[r] += sg * Ks(r, c);
+        }
       }
     }
   }
@@ -480,13 +501,16 @@ SparseMatrix MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corre
         jac[static_cast<size_t>(e - e0)] = element_corrective_jacobian(cs, e, x, load_scale_);
       for (int e = e0; e < e1; ++e) {
         const auto& J = jac[static_cast<size_t>(e - e0)];
-        const long long* sl =
-            &pat.elem_slot[static_cast<size_t>(e) * static_cast<size_t>(nc * nc * 3)];
+        const std::uint16_t* pos =
+            &pat.elem_pos[static_cast<size_t>(e) * static_cast<size_t>(nc * nc)];
         for (int a = 0; a < nc; ++a)
-          for (int b = 0; b < nc; ++b)
-            for (int c = 0; c < 3; ++c)
-              for (int r = 0; r < 3; ++r)
-                val[sl[(a * nc + b) * 3 + c] + r] -= J(3 * a + r, 3 * b + c);  // K = -df/dx
+          for (int b = 0; b < nc; ++b) {
+            const int col0 = 3 * cs.corners(e, b);
+            for (int c = 0; c < 3; ++c) {
+              double* v = val + outer[col0 + c] + 3 * pos[a * nc + b];
+              for (int r = 0; r < 3; ++r) v[r] -= J(3 * a + r, 3 * b + c);  // K = -df/dx
+            }
+          }
       }
     }
   }

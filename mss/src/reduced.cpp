@@ -41,6 +41,51 @@ Eigen::VectorXd ReducedSystem::scatter(const Eigen::VectorXd& vf) const {
   return v;
 }
 
+namespace {
+
+/// 64-bit FNV-1a hash of a compressed sparse pattern (outer then inner indices).
+unsigned long long pattern_fingerprint(const SparseMatrix& K) {
+  unsigned long long h = 1469598103934665603ULL;
+  const auto mix = [&h](const int* p, long long m) {
+    for (long long i = 0; i < m; ++i) {
+      h ^= static_cast<unsigned int>(p[i]);
+      h *= 1099511628211ULL;
+    }
+  };
+  mix(K.outerIndexPtr(), K.outerSize() + 1);
+  mix(K.innerIndexPtr(), K.nonZeros());
+  return h;
+}
+
+/// (S + S^T) / 2 in place for a structurally symmetric compressed S; false (S partly
+/// modified) if some (r, c) has no (c, r).
+bool average_pairs_in_place(SparseMatrix& S) {
+  const int* outer = S.outerIndexPtr();
+  const int* inner = S.innerIndexPtr();
+  double* v = S.valuePtr();
+  bool ok = true;
+  // Each pair is read and written only by the thread owning its lower column.
+#pragma omp parallel for schedule(dynamic, 1024) reduction(&& : ok)
+  for (int c = 0; c < static_cast<int>(S.cols()); ++c)
+    for (int k = outer[c]; k < outer[c + 1]; ++k) {
+      const int r = inner[k];
+      if (r <= c) continue;
+      const int* b = inner + outer[r];
+      const int* e = inner + outer[r + 1];
+      const int* f = std::lower_bound(b, e, c);
+      if (f == e || *f != c) {
+        ok = false;
+        continue;
+      }
+      const double m = (v[k] + v[f - inner]) * 0.5;
+      v[k] = m;
+      v[f - inner] = m;
+    }
+  return ok;
+}
+
+}  // namespace
+
 SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
   const int nf = num_free();
   if (!K.isCompressed() || K.rows() != n_ || K.cols() != n_) {
@@ -59,18 +104,14 @@ SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
     return A;
   }
   const long long nnz = K.nonZeros();
-  const auto same = [&](const FFCache& c) {
-    return static_cast<long long>(c.inner.size()) == nnz &&
-           std::equal(c.outer.begin(), c.outer.end(), K.outerIndexPtr()) &&
-           std::equal(c.inner.begin(), c.inner.end(), K.innerIndexPtr());
-  };
-  if (!ff_cache_ || !same(*ff_cache_)) {
+  const unsigned long long h = pattern_fingerprint(K);
+  if (!ff_cache_ || ff_cache_->nnz != nnz || ff_cache_->fingerprint != h) {
     // Columns in order, rows sorted within a column: the reduced matrix is built compressed.
     auto c = std::make_shared<FFCache>();
-    c->outer.assign(K.outerIndexPtr(), K.outerIndexPtr() + n_ + 1);
-    c->inner.assign(K.innerIndexPtr(), K.innerIndexPtr() + nnz);
-    std::vector<int> outer(static_cast<size_t>(nf) + 1, 0), inner;
-    inner.reserve(static_cast<size_t>(nnz));
+    c->nnz = nnz;
+    c->fingerprint = h;
+    c->outer.assign(static_cast<size_t>(nf) + 1, 0);
+    c->inner.reserve(static_cast<size_t>(nnz));
     c->src.reserve(static_cast<size_t>(nnz));
     for (int col = 0; col < n_; ++col) {
       const int fc = map_[static_cast<size_t>(col)];
@@ -78,20 +119,21 @@ SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
       for (int k = K.outerIndexPtr()[col]; k < K.outerIndexPtr()[col + 1]; ++k) {
         const int fr = map_[static_cast<size_t>(K.innerIndexPtr()[k])];
         if (fr < 0) continue;
-        inner.push_back(fr);
+        c->inner.push_back(fr);
         c->src.push_back(k);
       }
-      outer[static_cast<size_t>(fc) + 1] = static_cast<int>(inner.size());
+      c->outer[static_cast<size_t>(fc) + 1] = static_cast<int>(c->inner.size());
     }
-    c->A.resize(nf, nf);
-    c->A.makeCompressed();
-    c->A.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
-    std::copy(outer.begin(), outer.end(), c->A.outerIndexPtr());
-    std::copy(inner.begin(), inner.end(), c->A.innerIndexPtr());
+    c->inner.shrink_to_fit();
+    c->src.shrink_to_fit();
     ff_cache_ = std::move(c);
   }
   const FFCache& c = *ff_cache_;
-  SparseMatrix A = c.A;
+  SparseMatrix A(nf, nf);
+  A.makeCompressed();
+  A.resizeNonZeros(static_cast<Eigen::Index>(c.inner.size()));
+  std::copy(c.outer.begin(), c.outer.end(), A.outerIndexPtr());
+  std::copy(c.inner.begin(), c.inner.end(), A.innerIndexPtr());
   double* v = A.valuePtr();
   const double* kv = K.valuePtr();
   const long long m = static_cast<long long>(c.src.size());
@@ -101,10 +143,91 @@ SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
 }
 
 SparseMatrix symmetric_part(const SparseMatrix& A) {
+  if (A.isCompressed() && A.rows() == A.cols()) {
+    SparseMatrix S = A;
+    if (average_pairs_in_place(S)) return S;
+  }
   const SparseMatrix At = A.transpose();
   SparseMatrix S = A + At;
   S *= 0.5;
   return S;
+}
+
+SparseMatrix symmetric_part(const RowMajorMatrix& A) {
+  // A's rows read as columns are A^T, whose symmetric part is A's.
+  SparseMatrix S(A.cols(), A.rows());
+  if (A.isCompressed() && A.rows() == A.cols()) {
+    S.makeCompressed();
+    S.resizeNonZeros(A.nonZeros());
+    std::copy(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1, S.outerIndexPtr());
+    std::copy(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros(), S.innerIndexPtr());
+    std::copy(A.valuePtr(), A.valuePtr() + A.nonZeros(), S.valuePtr());
+    if (average_pairs_in_place(S)) return S;
+  }
+  return symmetric_part(SparseMatrix(A));
+}
+
+RowMajorMatrix ReducedSystem::extract_ff_rows(const SparseMatrix& K) const {
+  if (!K.isCompressed() || K.rows() != n_ || K.cols() != n_) return RowMajorMatrix(extract_ff(K));
+  const int nf = num_free();
+  const int* ko = K.outerIndexPtr();
+  const int* ki = K.innerIndexPtr();
+  const long long nnz = K.nonZeros();
+  const unsigned long long h = pattern_fingerprint(K);
+  if (!ff_row_cache_ || ff_row_cache_->nnz != nnz || ff_row_cache_->fingerprint != h) {
+    // Row i of K[free, free] has the pattern of column i (structural symmetry); its value at
+    // column j sits in column j of K, row i.
+    auto c = std::make_shared<FFRowCache>();
+    c->nnz = nnz;
+    c->fingerprint = h;
+    c->outer.assign(static_cast<size_t>(nf) + 1, 0);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < nf; ++i) {
+      const int col = free_[static_cast<size_t>(i)];
+      int cnt = 0;
+      for (int k = ko[col]; k < ko[col + 1]; ++k) cnt += map_[static_cast<size_t>(ki[k])] >= 0;
+      c->outer[static_cast<size_t>(i) + 1] = cnt;
+    }
+    for (int i = 0; i < nf; ++i)
+      c->outer[static_cast<size_t>(i) + 1] += c->outer[static_cast<size_t>(i)];
+    bool sym = true;
+#pragma omp parallel for schedule(dynamic, 1024) reduction(&& : sym)
+    for (int i = 0; i < nf; ++i) {
+      const int row = free_[static_cast<size_t>(i)];
+      for (int k = ko[row]; k < ko[row + 1]; ++k) {
+        const int j = ki[k];
+        if (map_[static_cast<size_t>(j)] < 0) continue;
+        const int* f = std::lower_bound(ki + ko[j], ki + ko[j + 1], row);
+        if (f == ki + ko[j + 1] || *f != row) sym = false;
+      }
+    }
+    c->symmetric_pattern = sym;
+    ff_row_cache_ = std::move(c);
+  }
+  const FFRowCache& c = *ff_row_cache_;
+  if (!c.symmetric_pattern) return RowMajorMatrix(extract_ff(K));
+  RowMajorMatrix A(nf, nf);
+  A.makeCompressed();
+  A.resizeNonZeros(static_cast<Eigen::Index>(c.outer.back()));
+  std::copy(c.outer.begin(), c.outer.end(), A.outerIndexPtr());
+  int* ai = A.innerIndexPtr();
+  double* av = A.valuePtr();
+  const double* kv = K.valuePtr();
+#pragma omp parallel for schedule(dynamic, 1024) if (nf > 30000)
+  for (int i = 0; i < nf; ++i) {
+    const int row = free_[static_cast<size_t>(i)];
+    int t = c.outer[static_cast<size_t>(i)];
+    for (int k = ko[row]; k < ko[row + 1]; ++k) {
+      const int fj = map_[static_cast<size_t>(ki[k])];
+      if (fj < 0) continue;
+      // K(row, j) is in column j (found again each time: a cached slot map would be 1 GB at
+      // 1e6 bricks, the search costs ~1 s there).
+      const int j = ki[k];
+      ai[t] = fj;
+      av[t++] = kv[std::lower_bound(ki + ko[j], ki + ko[j + 1], row) - ki];
+    }
+  }
+  return A;
 }
 
 SparseMatrix ReducedSystem::extract_fd(const SparseMatrix& K) const {

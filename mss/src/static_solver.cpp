@@ -46,20 +46,19 @@ double safe_norm(ForceModel& model, const ReducedSystem& rs, const Eigen::Vector
   return std::numeric_limits<double>::infinity();
 }
 
-/// Right-preconditioned restarted GMRES: A x = b to |b - A x| <= tol |b|; returns iterations
+/// Right-preconditioned restarted GMRES (A in rows: Eigen runs a row-major sparse times dense
+/// product on all OpenMP threads, a column-major one on one): A x = b to |b - A x| <= tol |b|;
+/// returns iterations
 /// (-1 if not converged in maxit). flexible: keeps the preconditioned vectors (M may change
 /// between calls); otherwise x is updated by M applied once to the Krylov combination, which
 /// halves the memory (restart + 1 vectors).
 template <class Prec>
-int gmres(const SparseMatrix& A, const Eigen::VectorXd& b, Prec&& M, double tol, int maxit,
+int gmres(const RowMajorMatrix& Ar, const Eigen::VectorXd& b, Prec&& M, double tol, int maxit,
           int restart, bool flexible, Eigen::VectorXd& x) {
   const Eigen::Index n = b.size();
   x = Eigen::VectorXd::Zero(n);
   const double bn = b.norm();
   if (bn == 0) return 0;
-  // A row-major copy: Eigen runs a row-major sparse times dense product on all OpenMP threads
-  // (a column-major one on one), and the products dominate each iteration.
-  const Eigen::SparseMatrix<double, Eigen::RowMajor> Ar = A;
   int total = 0;
   Eigen::VectorXd r = b;
   while (total < maxit) {
@@ -203,6 +202,7 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
     std::vector<double> hist;
     int it = 0, stagnant = 0;
     double r_first = -1;
+    double eta = opt.gmres_forcing_start;  // Eisenstat-Walker forcing term of the last solve
     // Predictor with the prescribed-displacement increment: K_ff dx_f = r_f - K_fD du_D.
     const Eigen::VectorXd dD = (lambda - lambda_prev) * uD;
     if (dD.size() > 0 && dD.cwiseAbs().maxCoeff() > 0) {
@@ -260,15 +260,21 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         // Inexact Newton: GMRES on the exact reduced tangent, preconditioned by the CHOLMOD
         // factor of its symmetric part (or the caller's solver on it; flexible GMRES keeps the
         // preconditioned vectors), refactored when GMRES needs many iterations.
-        const SparseMatrix K = model.tangent(x);
-        kmax = abs_max(K);
-        const SparseMatrix A = rs.extract_ff(K);
+        // At most two matrices of the free DOFs coexist with the preconditioner's own copy (the
+        // tangent and its reduced rows, then those rows and their symmetric part, freed once
+        // the preconditioner has copied it): at 1e6 bricks each is 3 GB.
+        RowMajorMatrix Ar;
+        {
+          const SparseMatrix K = model.tangent(x);
+          kmax = abs_max(K);
+          Ar = rs.extract_ff_rows(K);
+        }
         try {
           if (!have_qfactor || refactored) {
             if (ext)
-              opt.external->factor(symmetric_part(A));
+              opt.external->factor_owned(symmetric_part(Ar));
             else
-              qlin->factor(symmetric_part(A), where(s, steps, it));
+              qlin->factor(symmetric_part(Ar), where(s, steps, it));
             have_qfactor = true;
             count_factor();
           }
@@ -278,15 +284,27 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
           // A fixed preconditioner (a factor, a V-cycle) needs no stored preconditioned
           // vectors; an inner iterative solve does (flexible GMRES).
           const bool flexible = ext && !opt.external->is_linear();
+          double gmres_tol = 1e-8;
+          if (opt.gmres_forcing_start > 0) {
+            if (hist.size() >= 2) {  // choice 2, with its safeguard
+              const double ratio = rn / hist[hist.size() - 2];
+              const double prev = eta;
+              eta = 0.9 * ratio * ratio;
+              if (0.9 * prev * prev > 0.1) eta = std::max(eta, 0.9 * prev * prev);
+            }
+            eta = std::min(eta, 0.1);
+            // No tighter than what reaches the tolerance (half of it), nor than 1e-8.
+            gmres_tol = std::max({eta, 0.5 * (opt.rtol * ref + opt.atol) / rn, 1e-8});
+          }
           const int gi = gmres(
-              A, r,
+              Ar, r,
               [&](const Eigen::VectorXd& v) {
                 if (!ext) return qlin->solve(v, w);
                 Eigen::VectorXd z = opt.external->solve(v);
                 res.linear_iterations += opt.external->last_iterations();
                 return z;
               },
-              1e-8, opt.gmres_max_iterations, opt.gmres_restart, flexible, dxf);
+              gmres_tol, opt.gmres_max_iterations, opt.gmres_restart, flexible, dxf);
           if (gi < 0) throw SolverError("GMRES did not converge");
           res.linear_iterations += gi;
           refactored = gi > opt.gmres_refactor_iterations;

@@ -134,5 +134,40 @@ TEST(SingularSolve, LoadExcitingMechanismFailsWithCause) {
   }
 }
 
+// The assembled twist modes of an unconstrained M2 grid: u_x = (-1)^(j+k), u_y = (-1)^(i+k),
+// u_z = (-1)^(i+j) keep every edge and inner diagonal at its rest length to first order, so the
+// rest tangent (springs and corrective part) annihilates them; the AMG near-null space of the
+// large static solves (experiments/src/bench_amg.cpp) is built on this. The other sign
+// patterns, e.g. u_x = (-1)^j, stretch springs: a check that the test can fail.
+TEST(ZeroEnergyModes, GridHourglassFieldsAreInTheRestTangentKernel) {
+  const mesh::Material mat{1000.0, 0.3, 1.0};
+  const Eigen::Vector3d h(1.0, 1.2, 1.4);  // brick sizes, m (eq. 10 edges stay positive)
+  for (CorrectiveRule r : {CorrectiveRule::deformation, CorrectiveRule::none}) {
+    ModelOptions mo;
+    mo.rule = r;
+    const mesh::HexMesh m = block(3, 4, 5, h);
+    auto model = make_model(m, mat, mo);
+    const SparseMatrix K = model->tangent(model->rest_positions());
+    const double kmax = K.coeffs().cwiseAbs().maxCoeff();
+    const auto field = [&](int comp, int flip_a, int flip_b) {
+      Eigen::VectorXd u = Eigen::VectorXd::Zero(K.rows());
+      for (int n = 0; n < m.num_nodes(); ++n) {
+        int s = 0;
+        for (int a : {flip_a, flip_b})
+          if (a >= 0) s += static_cast<int>(std::lround(m.nodes(n, a) / h[a]));
+        u[3 * n + comp] = (s % 2) ? -1.0 : 1.0;
+      }
+      return u;
+    };
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::VectorXd hg = field(c, (c + 1) % 3, (c + 2) % 3);
+      EXPECT_LT((K * hg).norm(), 1e-12 * kmax * hg.norm()) << to_string(r) << " component " << c;
+      const Eigen::VectorXd one_flip = field(c, (c + 1) % 3, -1);
+      EXPECT_GT((K * one_flip).norm(), 1e-2 * kmax * one_flip.norm() / std::sqrt(K.rows()))
+          << to_string(r) << " component " << c;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mssfem::mss

@@ -6,6 +6,7 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/mss/dynamics.hpp"
+#include "mssfem/mss/reduced.hpp"
 
 namespace mssfem::mss {
 namespace {
@@ -73,6 +74,45 @@ TEST(StaticSolver, LinearSolversAgree) {
   const StaticResult e = solve_static(p, mo, so);
   EXPECT_EQ(e.linear_solver, "bicgstab");
   EXPECT_LT(rel_diff(e.displacements, d.displacements), 1e-8);
+}
+
+// The row-major reduction and the in-place symmetric part are the same matrices as the
+// column-major reduction and (A + A^T) / 2, bit for bit: an unsymmetric tangent (deformed,
+// `deformation` rule) with single-component (roller) Dirichlet DOFs, and a matrix whose pattern
+// is not symmetric (the fallback path).
+TEST(ReducedSystem, RowReductionAndSymmetricPartAreExact) {
+  const mesh::HexMesh m = block(3, 2, 2, Eigen::Vector3d::Ones());
+  auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
+  Eigen::VectorXd x = model->rest_positions();
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.02 * std::sin(1.7 * static_cast<double>(i));
+  const SparseMatrix K = model->tangent(x);
+  std::vector<int> fixed;
+  for (int n = 0; n < m.num_nodes(); ++n)
+    if (m.nodes(n, 0) == 0.0) fixed.push_back(3 * n + (n % 3));  // one component per node
+  const ReducedSystem rs(model->num_dofs(), fixed);
+  const SparseMatrix A = rs.extract_ff(K);
+  const RowMajorMatrix Ar = rs.extract_ff_rows(K);
+  ASSERT_GT((A - SparseMatrix(A.transpose())).norm(), 1e-6 * A.norm());  // unsymmetric
+  EXPECT_EQ((SparseMatrix(Ar) - A).norm(), 0.0);
+  EXPECT_EQ(Ar.nonZeros(), A.nonZeros());
+  EXPECT_EQ((rs.extract_ff_rows(K) - Ar).norm(), 0.0);  // cached pattern, same values
+  const SparseMatrix At = A.transpose();
+  const SparseMatrix ref = 0.5 * (A + At);
+  for (const SparseMatrix& S : {symmetric_part(A), symmetric_part(Ar)}) {
+    EXPECT_EQ((S - ref).norm(), 0.0);
+    EXPECT_EQ((S - SparseMatrix(S.transpose())).norm(), 0.0);
+  }
+  SparseMatrix U(3, 3);  // structurally unsymmetric
+  U.insert(0, 0) = 2.0;
+  U.insert(1, 0) = 1.0;
+  U.insert(1, 1) = 3.0;
+  U.insert(2, 2) = 4.0;
+  U.insert(2, 1) = -1.0;
+  U.makeCompressed();
+  const ReducedSystem all(3, {});
+  EXPECT_EQ((SparseMatrix(all.extract_ff_rows(U)) - U).norm(), 0.0);
+  const SparseMatrix Ut = U.transpose();
+  EXPECT_EQ((symmetric_part(U) - SparseMatrix(0.5 * (U + Ut))).norm(), 0.0);
 }
 
 TEST(StaticSolver, LargeDeflectionWithLoadStepsIsPathIndependent) {

@@ -22,15 +22,19 @@ struct BenchOptions {
 
 void run_bench(const BenchOptions& o);
 
-/// CG preconditioned by Trilinos ML smoothed-aggregation AMG (six rigid-body modes of the free
-/// DOFs as near-null space), for the symmetrized quasi-Newton solves of large MSS meshes.
+/// CG preconditioned by Trilinos ML smoothed-aggregation AMG, for the symmetrized quasi-Newton
+/// solves of large MSS meshes. Near-null space: the six rigid-body modes of the free DOFs and,
+/// for nodes on a lattice, the M2 grid's three hourglass (assembled twist) fields, which have
+/// zero spring energy (bench_amg.cpp; without them GMRES iterations grow like N).
 /// free_positions: rest coordinates of each free DOF's node (#free x 3, DOFs interleaved x,y,z).
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_cg(const Eigen::MatrixX3d& free_positions,
                                                           double rtol = 1e-8,
                                                           int max_iterations = 2000);
 /// The same ML hierarchy applied as one V-cycle per solve() (a fixed preconditioner for the
 /// GMRES of the symmetrized Newton iteration; last_iterations() counts V-cycles).
+/// smoothed_prolongator = false: plain aggregation, about a third of the hierarchy's memory for
+/// more iterations (what lets 1e6 bricks fit in 24 GiB).
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_vcycle(
-    const Eigen::MatrixX3d& free_positions);
+    const Eigen::MatrixX3d& free_positions, bool smoothed_prolongator = true);
 
 }  // namespace mssfem::experiments

@@ -11,6 +11,8 @@
 
 namespace mssfem::mss {
 
+using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
 /// Splits n DOFs into free and fixed ones (fixed sorted as given).
 class ReducedSystem {
  public:
@@ -21,24 +23,41 @@ class ReducedSystem {
   Eigen::VectorXd gather(const Eigen::VectorXd& v) const;        ///< free entries
   Eigen::VectorXd gather_fixed(const Eigen::VectorXd& v) const;  ///< fixed entries
   Eigen::VectorXd scatter(const Eigen::VectorXd& vf) const;      ///< free -> full, 0 elsewhere
-  /// K[free, free]. The reduced pattern and the value map of the last K's pattern are cached:
-  /// a K with the same (compressed) pattern only copies values (no triplets).
+  /// K[free, free]. The reduced pattern and the value map of the last K's pattern are cached
+  /// (recognised by its nonzero count and a 64-bit hash of its indices, not a copy of them: at
+  /// 1e6 bricks a copy is 1 GB): a K with the same (compressed) pattern only copies values.
   SparseMatrix extract_ff(const SparseMatrix& K) const;
+  /// K[free, free] in compressed rows, built straight from K's columns (no column-major copy
+  /// and conversion: two matrices instead of three at the peak). K must be compressed and
+  /// structurally symmetric, as every tangent here is; otherwise the row-major copy of
+  /// extract_ff(K). Cached like extract_ff.
+  RowMajorMatrix extract_ff_rows(const SparseMatrix& K) const;
   SparseMatrix extract_fd(const SparseMatrix& K) const;  ///< K[free, fixed]
 
  private:
   int n_;
   std::vector<int> fixed_, free_, map_;  // map_: dof -> free index or -(fixed index) - 1
   struct FFCache {
-    std::vector<int> outer, inner;  // pattern of the K it was built for
-    SparseMatrix A;                 // reduced pattern
-    std::vector<long long> src;     // A.valuePtr()[t] = K.valuePtr()[src[t]]
+    long long nnz = 0;                   // the K it was built for: nonzeros and
+    unsigned long long fingerprint = 0;  // a 64-bit FNV-1a hash of its outer and inner indices
+    std::vector<int> outer, inner;       // reduced pattern (compressed columns)
+    std::vector<int> src;                // A.valuePtr()[t] = K.valuePtr()[src[t]]
   };
   mutable std::shared_ptr<FFCache> ff_cache_;
+  struct FFRowCache {
+    long long nnz = 0;
+    unsigned long long fingerprint = 0;
+    std::vector<int> outer;  // reduced row starts; the row's columns are K's column, filtered
+    bool symmetric_pattern = true;
+  };
+  mutable std::shared_ptr<FFRowCache> ff_row_cache_;
 };
 
-/// (A + A^T) / 2, exactly symmetric.
+/// (A + A^T) / 2, exactly symmetric. A structurally symmetric compressed A is averaged in
+/// place on one copy (no transpose and sum).
 SparseMatrix symmetric_part(const SparseMatrix& A);
+/// The same from compressed rows (a symmetric matrix's rows are its columns).
+SparseMatrix symmetric_part(const RowMajorMatrix& A);
 
 /// A linear solver supplied by the caller (e.g. an AMG-preconditioned Krylov method from a
 /// library mss does not link): factor() gets the reduced matrix, solve() a right-hand side.
@@ -46,6 +65,9 @@ class ExternalLinearSolver {
  public:
   virtual ~ExternalLinearSolver() = default;
   virtual void factor(const SparseMatrix& A) = 0;
+  /// factor() of a matrix the caller no longer needs: an implementation that copies A into its
+  /// own format may free it before building its preconditioner (one matrix less at the peak).
+  virtual void factor_owned(SparseMatrix&& A) { factor(A); }
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b) = 0;
   virtual std::string name() const = 0;
   virtual int last_iterations() const { return 0; }

@@ -62,6 +62,11 @@ struct StaticOptions {
   /// iterative external solver (flexible GMRES).
   int gmres_restart = 50;
   int gmres_refactor_iterations = 20;
+  /// GMRES relative tolerance of each inexact Newton step. 0 (default): 1e-8. > 0: the
+  /// Eisenstat-Walker forcing term (choice 2, gamma 0.9, alpha 2, SIAM J. Sci. Comput. 17, 1996)
+  /// started at this value, safeguarded, at most 0.1 and never tighter than needed to reach
+  /// rtol: fewer Krylov iterations far from the solution, more Newton iterations.
+  double gmres_forcing_start = 0;
   /// Used by LinearSolver::external (symmetric quasi-Newton matrix passed to factor()).
   std::shared_ptr<ExternalLinearSolver> external;
 };
