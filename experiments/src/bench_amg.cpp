@@ -1,5 +1,5 @@
 // AMG-preconditioned CG for large MSS static solves (Trilinos ML through Epetra, serial).
-#include <Epetra_CrsMatrix.h>
+#include <Epetra_BasicRowMatrix.h>
 #include <Epetra_Map.h>
 #include <Epetra_MpiComm.h>
 #include <Epetra_MultiVector.h>
@@ -8,6 +8,7 @@
 #include <mpi.h>
 
 #include <Teuchos_ParameterList.hpp>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -20,7 +21,7 @@ namespace mssfem::experiments {
 namespace {
 
 using mss::SparseMatrix;
-using RowMajor = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+using RowMajorView = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>>;
 
 /// Near-null space of the M2 spring grid for smoothed aggregation, column-major #DOF x dim in
 /// `null`; returns dim. The six rigid-body modes, plus, when the nodes lie on a lattice (a
@@ -72,6 +73,61 @@ int near_null_space(const Eigen::MatrixX3d& pos, std::vector<double>& null) {
   return dim;
 }
 
+/// A symmetric Eigen matrix seen by ML as an Epetra_RowMatrix, without a copy: its CSC columns
+/// are its CSR rows. Multiply() is Eigen's row-major product on all OpenMP threads, so ML's
+/// smoothers use both cores (Epetra's own CRS product is serial in this build).
+class SymmetricEigenRows final : public Epetra_BasicRowMatrix {
+ public:
+  SymmetricEigenRows(const Epetra_Comm& comm, const Epetra_Map& map, SparseMatrix A)
+      : Epetra_BasicRowMatrix(comm), A_(std::move(A)) {
+    SetMaps(map, map);
+  }
+  const SparseMatrix& matrix() const { return A_; }
+  RowMajorView rows() const {
+    return RowMajorView(A_.rows(), A_.cols(), A_.nonZeros(), A_.outerIndexPtr(), A_.innerIndexPtr(),
+                        A_.valuePtr());
+  }
+  int ExtractMyRowCopy(int row, int length, int& num, double* values, int* indices) const override {
+    const int b = A_.outerIndexPtr()[row], e = A_.outerIndexPtr()[row + 1];
+    num = e - b;
+    if (num > length) return -1;
+    std::copy(A_.valuePtr() + b, A_.valuePtr() + e, values);
+    std::copy(A_.innerIndexPtr() + b, A_.innerIndexPtr() + e, indices);
+    return 0;
+  }
+  int ExtractMyEntryView(int k, double*& value, int& row, int& col) override {
+    value = const_cast<double*>(A_.valuePtr()) + k;
+    return entry(k, row, col);
+  }
+  int ExtractMyEntryView(int k, const double*& value, int& row, int& col) const override {
+    value = A_.valuePtr() + k;
+    return entry(k, row, col);
+  }
+  int NumMyRowEntries(int row, int& num) const override {
+    num = A_.outerIndexPtr()[row + 1] - A_.outerIndexPtr()[row];
+    return 0;
+  }
+  int Multiply(bool /*transpose: A is symmetric*/, const Epetra_MultiVector& X,
+               Epetra_MultiVector& Y) const override {
+    const Eigen::Index n = A_.rows();
+    const RowMajorView R = rows();
+    for (int j = 0; j < X.NumVectors(); ++j) {
+      Eigen::Map<Eigen::VectorXd> y(Y[j], n);
+      y.noalias() = R * Eigen::Map<const Eigen::VectorXd>(X[j], n);
+    }
+    return 0;
+  }
+
+ private:
+  int entry(int k, int& row, int& col) const {
+    const int* o = A_.outerIndexPtr();
+    row = static_cast<int>(std::upper_bound(o, o + A_.outerSize() + 1, k) - o) - 1;
+    col = A_.innerIndexPtr()[k];
+    return 0;
+  }
+  SparseMatrix A_;
+};
+
 class MlAmgCg final : public mss::ExternalLinearSolver {
  public:
   /// maxit = 0: solve() is one V-cycle (a fixed linear preconditioner for the outer GMRES).
@@ -90,17 +146,13 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
   int last_iterations() const override { return iterations_; }
   bool is_linear() const override { return maxit_ == 0; }
 
-  void factor(const SparseMatrix& A) override {
-    if (maxit_ > 0) A_ = A;  // for the CG products (symmetric: CSC viewed as CSR)
-    copy_matrix(A);
-    build_hierarchy();
-  }
+  void factor(const SparseMatrix& A) override { factor_owned(SparseMatrix(A)); }
+  /// A is symmetric (the quasi-Newton matrix); ML works on it in place.
   void factor_owned(SparseMatrix&& A) override {
-    copy_matrix(A);
-    if (maxit_ > 0)
-      A_ = std::move(A);
-    else
-      A = SparseMatrix();  // ML keeps its own copy: free this one before the hierarchy
+    prec_.reset();
+    mat_.reset();
+    map_ = std::make_unique<Epetra_Map>(static_cast<int>(A.rows()), 0, *comm_);
+    mat_ = std::make_unique<SymmetricEigenRows>(*comm_, *map_, std::move(A));
     build_hierarchy();
   }
 
@@ -117,8 +169,7 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
       iterations_ = 1;
       return x;
     }
-    const Eigen::Map<const RowMajor> Ar(A_.rows(), A_.cols(), A_.nonZeros(), A_.outerIndexPtr(),
-                                        A_.innerIndexPtr(), A_.valuePtr());
+    const RowMajorView Ar = mat_->rows();
     Eigen::VectorXd r = b, z(n), p(n), q(n);
     const double bn = b.norm();
     iterations_ = 0;
@@ -142,24 +193,6 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
   }
 
  private:
-  // A is symmetric (the quasi-Newton matrix): its CSC columns are CSR rows.
-  void copy_matrix(const SparseMatrix& A) {
-    const int n = static_cast<int>(A.rows());
-    prec_.reset();
-    mat_.reset();
-    map_ = std::make_unique<Epetra_Map>(n, 0, *comm_);
-    std::vector<int> counts(static_cast<size_t>(n));
-    for (int c = 0; c < n; ++c)
-      counts[static_cast<size_t>(c)] = A.outerIndexPtr()[c + 1] - A.outerIndexPtr()[c];
-    mat_ = std::make_unique<Epetra_CrsMatrix>(Copy, *map_, counts.data(), true);
-    for (int c = 0; c < n; ++c) {
-      const int k = A.outerIndexPtr()[c];
-      mat_->InsertGlobalValues(c, counts[static_cast<size_t>(c)], A.valuePtr() + k,
-                               const_cast<int*>(A.innerIndexPtr() + k));
-    }
-    mat_->FillComplete();
-  }
-
   void build_hierarchy() {
     const int dim = near_null_space(pos_, null_);
     Teuchos::ParameterList list;
@@ -187,10 +220,9 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
   int iterations_ = 0;
   std::unique_ptr<Epetra_MpiComm> comm_;
   std::unique_ptr<Epetra_Map> map_;
-  std::unique_ptr<Epetra_CrsMatrix> mat_;
+  std::unique_ptr<SymmetricEigenRows> mat_;
   std::unique_ptr<ML_Epetra::MultiLevelPreconditioner> prec_;
   std::vector<double> null_;
-  SparseMatrix A_;
 };
 
 }  // namespace
