@@ -193,10 +193,10 @@ Eigen::MatrixX3d free_dof_positions(const mesh::Problem& p) {
 
 /// Symmetrized Newton: GMRES on the exact tangent preconditioned by one ML V-cycle of its
 /// symmetric part at the first iterate (the hierarchy is kept: it changes little near rest).
-mss::StaticOptions amg_options(const mesh::Problem& p, int restart = 50, bool smoothed = true) {
+mss::StaticOptions amg_options(const mesh::Problem& p, int restart = 50) {
   mss::StaticOptions so;
   so.linear = mss::LinearSolver::external;
-  so.external = make_ml_amg_vcycle(free_dof_positions(p), smoothed);
+  so.external = make_ml_amg_vcycle(free_dof_positions(p));
   so.gmres_restart = restart;
   so.gmres_forcing_start = 1e-2;
   so.gmres_max_iterations = 3000;
@@ -286,22 +286,18 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
                          static_cast<double>(sysconf(_SC_PAGE_SIZE)) / (1 << 20);
   // Peak memory per DOF of the last AMG size, measured. It grows linearly with the DOFs (the
   // assembled tangent has 81 nonzeros per row: each corrective element couples its 8 corners),
-  // so the next size's need is extrapolated from it: smoothed aggregation while it fits in 85 %
-  // of the RAM, then plain aggregation (measured at 0.71 of the smoothed hierarchy's total at
-  // 46^3 bricks, 1821 vs 2559 MiB), else the size is refused rather than swapped or killed.
+  // so the next size's need is extrapolated from it; a size that would not fit in 85 % of the
+  // RAM is refused (and the estimate recorded) rather than swapped or killed.
   double mib_per_dof = 0;
-  constexpr double kPlainOverSmoothed = 0.71;
   bool ran_1e6 = false;
   for (int N : sizes) {
     if (static_cast<long long>(N) * N * N > o.max_scaling_bricks) continue;
     const double dofs = 3.0 * (N + 1) * (N + 1) * (N + 1);
-    const double estimate = mib_per_dof * dofs;
-    const bool smoothed = estimate <= 0.85 * ram_mib;
-    if (!smoothed && kPlainOverSmoothed * estimate > 0.85 * ram_mib) {
+    if (mib_per_dof * dofs > 0.85 * ram_mib) {
       const std::string b = "scaling_" + std::to_string(N * N * N) + "_bricks";
       std::printf("  %s: not run, estimated peak %.0f MiB > 85%% of %.0f MiB RAM\n", b.c_str(),
-                  kPlainOverSmoothed * estimate, ram_mib);
-      rep.add(b, "estimated_peak_rss_not_run", kPlainOverSmoothed * estimate, "MiB");
+                  mib_per_dof * dofs, ram_mib);
+      rep.add(b, "estimated_peak_rss_not_run", mib_per_dof * dofs, "MiB");
       continue;
     }
     reset_peak();
@@ -316,7 +312,7 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
     p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {1.0, 0, 0})});
     const bool direct = N <= 22;
-    const mss::StaticOptions so = direct ? mss::StaticOptions{} : amg_options(p, 60, smoothed);
+    const mss::StaticOptions so = direct ? mss::StaticOptions{} : amg_options(p, 60);
     const mss::StaticResult r = mss::solve_static(p, {}, so);
     const double t = since(t0);
     const double mem = peak_mib();
@@ -329,10 +325,7 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     rep.add(b, "newton_iterations", its, "");
     rep.add(b, "factorizations", r.factorizations, "");
     // GMRES iterations plus the external solver's inner iterations (one per V-cycle).
-    if (!direct) {
-      rep.add(b, "gmres_plus_vcycles", r.linear_iterations, "");
-      rep.add(b, "smoothed_aggregation", smoothed ? 1 : 0, "");
-    }
+    if (!direct) rep.add(b, "gmres_plus_vcycles", r.linear_iterations, "");
     rep.add(b, "peak_rss", mem, "MiB");
     rep.add(b, "peak_rss_increase", mem - rss0, "MiB");  // this solve's own memory
     std::printf("  solver: %s\n", r.linear_solver.c_str());
@@ -340,7 +333,7 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
       rep.add("scaling_1e6_bricks", "seconds", t, "s");
       ran_1e6 = true;
     }
-    if (!direct && smoothed) mib_per_dof = (mem - rss0) / (3.0 * p.mesh.num_nodes());
+    if (!direct) mib_per_dof = (mem - rss0) / (3.0 * p.mesh.num_nodes());
     lx.push_back(std::log(static_cast<double>(nb)));
     ly.push_back(std::log(t));
   }

@@ -131,8 +131,8 @@ class SymmetricEigenRows final : public Epetra_BasicRowMatrix {
 class MlAmgCg final : public mss::ExternalLinearSolver {
  public:
   /// maxit = 0: solve() is one V-cycle (a fixed linear preconditioner for the outer GMRES).
-  MlAmgCg(const Eigen::MatrixX3d& pos, double rtol, int maxit, bool smoothed)
-      : pos_(pos), rtol_(rtol), maxit_(maxit), smoothed_(smoothed) {
+  MlAmgCg(const Eigen::MatrixX3d& pos, double rtol, int maxit)
+      : pos_(pos), rtol_(rtol), maxit_(maxit) {
     int init = 0;
     MPI_Initialized(&init);
     if (!init) MPI_Init(nullptr, nullptr);
@@ -206,17 +206,12 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     list.set("smoother: type", "Chebyshev");
     list.set("smoother: sweeps", 2);
     list.set("coarse: max size", 2000);
-    // Plain aggregation (tentative prolongator, no Jacobi smoothing): about a third of the
-    // hierarchy's memory (the smoothed prolongator, its transpose and A P are each about the
-    // size of A), for more Krylov iterations.
-    if (!smoothed_) list.set("aggregation: damping factor", 0.0);
     prec_ = std::make_unique<ML_Epetra::MultiLevelPreconditioner>(*mat_, list, true);
   }
 
   Eigen::MatrixX3d pos_;
   double rtol_;
   int maxit_;
-  bool smoothed_;
   int iterations_ = 0;
   std::unique_ptr<Epetra_MpiComm> comm_;
   std::unique_ptr<Epetra_Map> map_;
@@ -230,12 +225,12 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_cg(const Eigen::MatrixX3d& free_positions,
                                                           double rtol, int max_iterations) {
   if (max_iterations < 1) throw InputError("make_ml_amg_cg: max_iterations must be >= 1");
-  return std::make_shared<MlAmgCg>(free_positions, rtol, max_iterations, true);
+  return std::make_shared<MlAmgCg>(free_positions, rtol, max_iterations);
 }
 
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_vcycle(
-    const Eigen::MatrixX3d& free_positions, bool smoothed_prolongator) {
-  return std::make_shared<MlAmgCg>(free_positions, 0.0, 0, smoothed_prolongator);
+    const Eigen::MatrixX3d& free_positions) {
+  return std::make_shared<MlAmgCg>(free_positions, 0.0, 0);
 }
 
 }  // namespace mssfem::experiments

@@ -32,9 +32,7 @@ std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_cg(const Eigen::MatrixX3d
                                                           int max_iterations = 2000);
 /// The same ML hierarchy applied as one V-cycle per solve() (a fixed preconditioner for the
 /// GMRES of the symmetrized Newton iteration; last_iterations() counts V-cycles).
-/// smoothed_prolongator = false: plain aggregation, about a third of the hierarchy's memory for
-/// more iterations (what lets 1e6 bricks fit in 24 GiB).
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_vcycle(
-    const Eigen::MatrixX3d& free_positions, bool smoothed_prolongator = true);
+    const Eigen::MatrixX3d& free_positions);
 
 }  // namespace mssfem::experiments
