@@ -82,7 +82,6 @@ class SymmetricEigenRows final : public Epetra_BasicRowMatrix {
       : Epetra_BasicRowMatrix(comm), A_(std::move(A)) {
     SetMaps(map, map);
   }
-  const SparseMatrix& matrix() const { return A_; }
   RowMajorView rows() const {
     return RowMajorView(A_.rows(), A_.cols(), A_.nonZeros(), A_.outerIndexPtr(), A_.innerIndexPtr(),
                         A_.valuePtr());

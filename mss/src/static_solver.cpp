@@ -46,12 +46,11 @@ double safe_norm(ForceModel& model, const ReducedSystem& rs, const Eigen::Vector
   return std::numeric_limits<double>::infinity();
 }
 
-/// Right-preconditioned restarted GMRES (A in rows: Eigen runs a row-major sparse times dense
-/// product on all OpenMP threads, a column-major one on one): A x = b to |b - A x| <= tol |b|;
-/// returns iterations
-/// (-1 if not converged in maxit). flexible: keeps the preconditioned vectors (M may change
-/// between calls); otherwise x is updated by M applied once to the Krylov combination, which
-/// halves the memory (restart + 1 vectors).
+/// Right-preconditioned restarted GMRES: A x = b to |b - A x| <= tol |b|; returns iterations
+/// (-1 if not converged in maxit). A is in rows: Eigen runs a row-major sparse times dense
+/// product on all OpenMP threads, a column-major one on one. flexible: keeps the preconditioned
+/// vectors (M may change between calls); otherwise x is updated by M applied once to the Krylov
+/// combination, which halves the memory (restart + 1 vectors).
 template <class Prec>
 int gmres(const RowMajorMatrix& Ar, const Eigen::VectorXd& b, Prec&& M, double tol, int maxit,
           int restart, bool flexible, Eigen::VectorXd& x) {
@@ -260,9 +259,9 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         // Inexact Newton: GMRES on the exact reduced tangent, preconditioned by the CHOLMOD
         // factor of its symmetric part (or the caller's solver on it; flexible GMRES keeps the
         // preconditioned vectors), refactored when GMRES needs many iterations.
-        // At most two matrices of the free DOFs coexist with the preconditioner's own copy (the
-        // tangent and its reduced rows, then those rows and their symmetric part, freed once
-        // the preconditioner has copied it): at 1e6 bricks each is 3 GB.
+        // At most two matrices of the free DOFs coexist besides the preconditioner (the tangent
+        // and its reduced rows, then those rows and their symmetric part, which is handed to
+        // the preconditioner): at 1e6 bricks each is 3 GB.
         RowMajorMatrix Ar;
         {
           const SparseMatrix K = model.tangent(x);

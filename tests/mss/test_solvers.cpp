@@ -115,6 +115,19 @@ TEST(ReducedSystem, RowReductionAndSymmetricPartAreExact) {
   EXPECT_EQ((symmetric_part(U) - SparseMatrix(0.5 * (U + Ut))).norm(), 0.0);
 }
 
+// Eisenstat-Walker tolerances change only how accurately each Newton step is solved, not the
+// equilibrium: both runs stop at |r| <= 1e-10 |load|, so they agree as the solvers above do.
+TEST(StaticSolver, EisenstatWalkerForcingReachesTheSameEquilibrium) {
+  const mesh::Problem p = cantilever(8, 2, 2, 20.0);  // unsymmetric `deformation` tangent
+  StaticOptions so;
+  so.linear = LinearSolver::symmetrized;
+  const StaticResult fixed = solve_static(p, {}, so);
+  so.gmres_forcing_start = 1e-2;
+  const StaticResult forced = solve_static(p, {}, so);
+  EXPECT_EQ(forced.linear_solver, "cholmod-symmetrized");
+  EXPECT_LT(rel_diff(forced.displacements, fixed.displacements), 1e-8);
+}
+
 TEST(StaticSolver, LargeDeflectionWithLoadStepsIsPathIndependent) {
   // Tip load giving a deflection ~25 % of the length: geometrically nonlinear.
   const mesh::Problem p = cantilever(4, 2, 2, 60.0);

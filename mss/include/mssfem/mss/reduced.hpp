@@ -65,8 +65,9 @@ class ExternalLinearSolver {
  public:
   virtual ~ExternalLinearSolver() = default;
   virtual void factor(const SparseMatrix& A) = 0;
-  /// factor() of a matrix the caller no longer needs: an implementation that copies A into its
-  /// own format may free it before building its preconditioner (one matrix less at the peak).
+  /// factor() of a matrix the caller no longer needs: an implementation may adopt A, or free
+  /// it once copied into its own format, before building its preconditioner (one matrix less
+  /// at the peak).
   virtual void factor_owned(SparseMatrix&& A) { factor(A); }
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b) = 0;
   virtual std::string name() const = 0;
