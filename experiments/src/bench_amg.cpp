@@ -6,6 +6,7 @@
 #include <Epetra_Vector.h>
 #include <ml_MultiLevelPreconditioner.h>
 #include <mpi.h>
+#include <omp.h>
 
 #include <Teuchos_ParameterList.hpp>
 #include <algorithm>
@@ -21,7 +22,6 @@ namespace mssfem::experiments {
 namespace {
 
 using mss::SparseMatrix;
-using RowMajorView = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>>;
 
 /// Near-null space of the M2 spring grid for smoothed aggregation, column-major #DOF x dim in
 /// `null`; returns dim. The six rigid-body modes, plus, when the nodes lie on a lattice (a
@@ -73,58 +73,102 @@ int near_null_space(const Eigen::MatrixX3d& pos, std::vector<double>& null) {
   return dim;
 }
 
-/// A symmetric Eigen matrix seen by ML as an Epetra_RowMatrix, without a copy: its CSC columns
-/// are its CSR rows. Multiply() is Eigen's row-major product on all OpenMP threads, so ML's
-/// smoothers use both cores (Epetra's own CRS product is serial in this build).
-class SymmetricEigenRows final : public Epetra_BasicRowMatrix {
+/// A compressed, structurally symmetric matrix A in rows, seen by ML as the Epetra_RowMatrix
+/// of its symmetric part (A + A^T) / 2 (of A itself when `average` is false: A symmetric),
+/// without storing that part: each entry averages A(i, j) with A(j, i), found in row j. The
+/// caller may overwrite A's values between solves (same pattern). Multiply() reads A once for
+/// A x and A^T x (the transpose product scattered into one buffer per thread) on all OpenMP
+/// threads (Epetra's own CRS product is serial in this build).
+class SymmetricPartRows final : public Epetra_BasicRowMatrix {
  public:
-  SymmetricEigenRows(const Epetra_Comm& comm, const Epetra_Map& map, SparseMatrix A)
-      : Epetra_BasicRowMatrix(comm), A_(std::move(A)) {
+  SymmetricPartRows(const Epetra_Comm& comm, const Epetra_Map& map,
+                    std::shared_ptr<const mss::RowMajorMatrix> A, bool average)
+      : Epetra_BasicRowMatrix(comm), A_(std::move(A)), average_(average) {
     SetMaps(map, map);
   }
-  RowMajorView rows() const {
-    return RowMajorView(A_.rows(), A_.cols(), A_.nonZeros(), A_.outerIndexPtr(), A_.innerIndexPtr(),
-                        A_.valuePtr());
-  }
   int ExtractMyRowCopy(int row, int length, int& num, double* values, int* indices) const override {
-    const int b = A_.outerIndexPtr()[row], e = A_.outerIndexPtr()[row + 1];
-    num = e - b;
+    const int* o = A_->outerIndexPtr();
+    const int* in = A_->innerIndexPtr();
+    const double* v = A_->valuePtr();
+    num = o[row + 1] - o[row];
     if (num > length) return -1;
-    std::copy(A_.valuePtr() + b, A_.valuePtr() + e, values);
-    std::copy(A_.innerIndexPtr() + b, A_.innerIndexPtr() + e, indices);
-    return 0;
-  }
-  int ExtractMyEntryView(int k, double*& value, int& row, int& col) override {
-    value = const_cast<double*>(A_.valuePtr()) + k;
-    return entry(k, row, col);
-  }
-  int ExtractMyEntryView(int k, const double*& value, int& row, int& col) const override {
-    value = A_.valuePtr() + k;
-    return entry(k, row, col);
-  }
-  int NumMyRowEntries(int row, int& num) const override {
-    num = A_.outerIndexPtr()[row + 1] - A_.outerIndexPtr()[row];
-    return 0;
-  }
-  int Multiply(bool /*transpose: A is symmetric*/, const Epetra_MultiVector& X,
-               Epetra_MultiVector& Y) const override {
-    const Eigen::Index n = A_.rows();
-    const RowMajorView R = rows();
-    for (int j = 0; j < X.NumVectors(); ++j) {
-      Eigen::Map<Eigen::VectorXd> y(Y[j], n);
-      y.noalias() = R * Eigen::Map<const Eigen::VectorXd>(X[j], n);
+    for (int k = o[row], t = 0; k < o[row + 1]; ++k, ++t) {
+      const int j = in[k];
+      indices[t] = j;
+      values[t] = average_ && j != row ? 0.5 * (v[k] + v[transposed(row, j)]) : v[k];
     }
     return 0;
   }
-
- private:
-  int entry(int k, int& row, int& col) const {
-    const int* o = A_.outerIndexPtr();
-    row = static_cast<int>(std::upper_bound(o, o + A_.outerSize() + 1, k) - o) - 1;
-    col = A_.innerIndexPtr()[k];
+  // No stored entry holds a symmetric-part value (only LeftScale/RightScale use these).
+  int ExtractMyEntryView(int, double*&, int&, int&) override { return -1; }
+  int ExtractMyEntryView(int, const double*&, int&, int&) const override { return -1; }
+  int NumMyRowEntries(int row, int& num) const override {
+    num = A_->outerIndexPtr()[row + 1] - A_->outerIndexPtr()[row];
     return 0;
   }
-  SparseMatrix A_;
+  int ExtractDiagonalCopy(Epetra_Vector& d) const override {
+    const int* o = A_->outerIndexPtr();
+    const int* in = A_->innerIndexPtr();
+    for (int i = 0; i < static_cast<int>(A_->rows()); ++i) {
+      const int* f = std::lower_bound(in + o[i], in + o[i + 1], i);
+      d[i] = f != in + o[i + 1] && *f == i ? A_->valuePtr()[f - in] : 0.0;
+    }
+    return 0;
+  }
+  int Multiply(bool /*transpose: the operator is symmetric*/, const Epetra_MultiVector& X,
+               Epetra_MultiVector& Y) const override {
+    for (int j = 0; j < X.NumVectors(); ++j) apply(X[j], Y[j]);
+    return 0;
+  }
+  /// y = (A + A^T) x / 2 (y = A x if not averaging).
+  void apply(const double* x, double* y) const {
+    const int n = static_cast<int>(A_->rows());
+    if (!average_) {
+      Eigen::Map<Eigen::VectorXd>(y, n).noalias() = *A_ * Eigen::Map<const Eigen::VectorXd>(x, n);
+      return;
+    }
+    const int* o = A_->outerIndexPtr();
+    const int* in = A_->innerIndexPtr();
+    const double* v = A_->valuePtr();
+    const int nt = omp_get_max_threads();
+    scratch_.resize(static_cast<size_t>(nt) * static_cast<size_t>(n));
+    int team = 1;
+#pragma omp parallel num_threads(nt)
+    {
+#pragma omp single
+      team = omp_get_num_threads();
+      double* z = scratch_.data() + static_cast<size_t>(omp_get_thread_num()) * n;
+      std::fill(z, z + n, 0.0);
+#pragma omp barrier
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) {
+        double s = 0;
+        const double xi = x[i];
+        for (int k = o[i]; k < o[i + 1]; ++k) {
+          s += v[k] * x[in[k]];
+          z[in[k]] += v[k] * xi;  // (A^T x)_j
+        }
+        y[i] = s;
+      }
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) {
+        double s = y[i];
+        for (int t = 0; t < team; ++t) s += scratch_[static_cast<size_t>(t) * n + i];
+        y[i] = 0.5 * s;
+      }
+    }
+  }
+
+ private:
+  /// Position of A(j, i) in row j (it exists: A is structurally symmetric).
+  int transposed(int i, int j) const {
+    const int* o = A_->outerIndexPtr();
+    const int* in = A_->innerIndexPtr();
+    return static_cast<int>(std::lower_bound(in + o[j], in + o[j + 1], i) - in);
+  }
+  std::shared_ptr<const mss::RowMajorMatrix> A_;
+  bool average_;
+  mutable std::vector<double> scratch_;  // #threads x #rows partial A^T x
 };
 
 class MlAmgCg final : public mss::ExternalLinearSolver {
@@ -137,22 +181,25 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     if (!init) MPI_Init(nullptr, nullptr);
     comm_ = std::make_unique<Epetra_MpiComm>(MPI_COMM_SELF);
   }
-  ~MlAmgCg() override {
-    prec_.reset();
-    mat_.reset();
-  }
+  ~MlAmgCg() override { release(); }
   std::string name() const override { return maxit_ == 0 ? "ml-amg" : "ml-amg-cg"; }
   int last_iterations() const override { return iterations_; }
   bool is_linear() const override { return maxit_ == 0; }
 
-  void factor(const SparseMatrix& A) override { factor_owned(SparseMatrix(A)); }
-  /// A is symmetric (the quasi-Newton matrix); ML works on it in place.
-  void factor_owned(SparseMatrix&& A) override {
-    prec_.reset();
-    mat_.reset();
-    map_ = std::make_unique<Epetra_Map>(static_cast<int>(A.rows()), 0, *comm_);
-    mat_ = std::make_unique<SymmetricEigenRows>(*comm_, *map_, std::move(A));
-    build_hierarchy();
+  /// A symmetric: ML reads a row-major copy.
+  void factor(const SparseMatrix& A) override {
+    release();
+    auto rows = std::make_shared<mss::RowMajorMatrix>();
+    {
+      mss::RowMajorMatrix T(A);
+      rows->swap(T);
+    }
+    build(std::move(rows), false);
+  }
+  /// ML reads (A + A^T) / 2 from A itself (no copy), with A's current values.
+  void factor_symmetric_part(std::shared_ptr<const mss::RowMajorMatrix> A) override {
+    release();
+    build(std::move(A), true);
   }
 
   Eigen::VectorXd solve(const Eigen::VectorXd& b) override {
@@ -168,7 +215,6 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
       iterations_ = 1;
       return x;
     }
-    const RowMajorView Ar = mat_->rows();
     Eigen::VectorXd r = b, z(n), p(n), q(n);
     const double bn = b.norm();
     iterations_ = 0;
@@ -177,7 +223,7 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     p = z;
     double rz = r.dot(z);
     for (int it = 1; it <= maxit_; ++it) {
-      q.noalias() = Ar * p;
+      mat_->apply(p.data(), q.data());
       const double alpha = rz / p.dot(q);
       x += alpha * p;
       r -= alpha * q;
@@ -192,6 +238,18 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
   }
 
  private:
+  void release() {
+    prec_.reset();
+    mat_.reset();
+  }
+  void build(std::shared_ptr<const mss::RowMajorMatrix> A, bool average) {
+    if (A->rows() != pos_.rows())
+      throw InputError("ML-AMG: matrix has " + std::to_string(A->rows()) + " rows, expected " +
+                       std::to_string(pos_.rows()) + " (one per free DOF)");
+    map_ = std::make_unique<Epetra_Map>(static_cast<int>(A->rows()), 0, *comm_);
+    mat_ = std::make_unique<SymmetricPartRows>(*comm_, *map_, std::move(A), average);
+    build_hierarchy();
+  }
   void build_hierarchy() {
     const int dim = near_null_space(pos_, null_);
     Teuchos::ParameterList list;
@@ -214,7 +272,7 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
   int iterations_ = 0;
   std::unique_ptr<Epetra_MpiComm> comm_;
   std::unique_ptr<Epetra_Map> map_;
-  std::unique_ptr<SymmetricEigenRows> mat_;
+  std::unique_ptr<SymmetricPartRows> mat_;
   std::unique_ptr<ML_Epetra::MultiLevelPreconditioner> prec_;
   std::vector<double> null_;
 };

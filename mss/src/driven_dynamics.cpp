@@ -35,7 +35,8 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
   std::vector<int> fixed = motion.dofs;
   for (size_t i = 0; i < fixed.size(); ++i) {
     if (fixed[i] < 0 || fixed[i] >= n)
-      throw InputError("simulate_driven: prescribed dof " + std::to_string(fixed[i]) + " out of range");
+      throw InputError("simulate_driven: prescribed dof " + std::to_string(fixed[i]) +
+                       " out of range");
     if (i > 0 && fixed[i] <= fixed[i - 1])
       throw InputError("simulate_driven: prescribed dofs must be sorted and unique");
   }
@@ -97,7 +98,8 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
   // Round-off floor of the residual: forces of size k_max * L * eps on every free DOF.
   double kmax = 0;
   for (int d = 0; d < n; ++d) kmax = std::max(kmax, std::abs(K0.coeff(d, d)));
-  const double extent = (unflatten(X).colwise().maxCoeff() - unflatten(X).colwise().minCoeff()).norm();
+  const double extent =
+      (unflatten(X).colwise().maxCoeff() - unflatten(X).colwise().minCoeff()).norm();
   const double r_floor = 64 * std::numeric_limits<double>::epsilon() * kmax * extent *
                          std::sqrt(static_cast<double>(std::max(1, rs.num_free())));
   const bool damped = opt.alpha > 0 || opt.beta > 0;

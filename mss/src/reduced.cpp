@@ -86,8 +86,13 @@ bool average_pairs_in_place(SparseMatrix& S) {
 
 }  // namespace
 
+// Eigen 3.4's SparseMatrix has no move constructor or move assignment: a returned matrix is
+// copied unless the return is elided. The functions below that return a matrix return one
+// named object on every path (NRVO), and hand matrices on with swap(), never std::move.
+
 SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
   const int nf = num_free();
+  SparseMatrix A(nf, nf);
   if (!K.isCompressed() || K.rows() != n_ || K.cols() != n_) {
     std::vector<Eigen::Triplet<double>> t;
     t.reserve(static_cast<size_t>(K.nonZeros()));
@@ -99,7 +104,6 @@ SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
         if (fr >= 0) t.emplace_back(fr, fc, it.value());
       }
     }
-    SparseMatrix A(nf, nf);
     A.setFromTriplets(t.begin(), t.end());
     return A;
   }
@@ -129,7 +133,6 @@ SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
     ff_cache_ = std::move(c);
   }
   const FFCache& c = *ff_cache_;
-  SparseMatrix A(nf, nf);
   A.makeCompressed();
   A.resizeNonZeros(static_cast<Eigen::Index>(c.inner.size()));
   std::copy(c.outer.begin(), c.outer.end(), A.outerIndexPtr());
@@ -143,33 +146,49 @@ SparseMatrix ReducedSystem::extract_ff(const SparseMatrix& K) const {
 }
 
 SparseMatrix symmetric_part(const SparseMatrix& A) {
-  if (A.isCompressed() && A.rows() == A.cols()) {
-    SparseMatrix S = A;
-    if (average_pairs_in_place(S)) return S;
+  SparseMatrix S = A;
+  if (!S.isCompressed() || S.rows() != S.cols() || !average_pairs_in_place(S)) {
+    const SparseMatrix At = A.transpose();
+    SparseMatrix T = A + At;
+    T *= 0.5;
+    S.swap(T);
   }
-  const SparseMatrix At = A.transpose();
-  SparseMatrix S = A + At;
-  S *= 0.5;
   return S;
 }
 
 SparseMatrix symmetric_part(const RowMajorMatrix& A) {
   // A's rows read as columns are A^T, whose symmetric part is A's.
   SparseMatrix S(A.cols(), A.rows());
+  bool done = false;
   if (A.isCompressed() && A.rows() == A.cols()) {
     S.makeCompressed();
     S.resizeNonZeros(A.nonZeros());
     std::copy(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1, S.outerIndexPtr());
     std::copy(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros(), S.innerIndexPtr());
     std::copy(A.valuePtr(), A.valuePtr() + A.nonZeros(), S.valuePtr());
-    if (average_pairs_in_place(S)) return S;
+    done = average_pairs_in_place(S);
   }
-  return symmetric_part(SparseMatrix(A));
+  if (!done) {
+    SparseMatrix T = symmetric_part(SparseMatrix(A));
+    S.swap(T);
+  }
+  return S;
 }
 
 RowMajorMatrix ReducedSystem::extract_ff_rows(const SparseMatrix& K) const {
-  if (!K.isCompressed() || K.rows() != n_ || K.cols() != n_) return RowMajorMatrix(extract_ff(K));
+  RowMajorMatrix A;
+  extract_ff_rows_into(K, A);
+  return A;
+}
+
+bool ReducedSystem::extract_ff_rows_into(const SparseMatrix& K, RowMajorMatrix& A) const {
   const int nf = num_free();
+  const auto fallback = [&] {
+    RowMajorMatrix T(extract_ff(K));
+    A.swap(T);
+    return false;
+  };
+  if (!K.isCompressed() || K.rows() != n_ || K.cols() != n_) return fallback();
   const int* ko = K.outerIndexPtr();
   const int* ki = K.innerIndexPtr();
   const long long nnz = K.nonZeros();
@@ -205,15 +224,22 @@ RowMajorMatrix ReducedSystem::extract_ff_rows(const SparseMatrix& K) const {
     ff_row_cache_ = std::move(c);
   }
   const FFRowCache& c = *ff_row_cache_;
-  if (!c.symmetric_pattern) return RowMajorMatrix(extract_ff(K));
-  RowMajorMatrix A(nf, nf);
-  A.makeCompressed();
-  A.resizeNonZeros(static_cast<Eigen::Index>(c.outer.back()));
-  std::copy(c.outer.begin(), c.outer.end(), A.outerIndexPtr());
+  if (!c.symmetric_pattern) return fallback();
+  const bool kept = A.rows() == nf && A.cols() == nf && A.isCompressed() &&
+                    A.nonZeros() == c.outer.back() &&
+                    std::equal(c.outer.begin(), c.outer.end(), A.outerIndexPtr());
+  if (!kept) {
+    RowMajorMatrix T(nf, nf);
+    A.swap(T);
+    A.makeCompressed();
+    A.resizeNonZeros(static_cast<Eigen::Index>(c.outer.back()));
+    std::copy(c.outer.begin(), c.outer.end(), A.outerIndexPtr());
+  }
   int* ai = A.innerIndexPtr();
   double* av = A.valuePtr();
   const double* kv = K.valuePtr();
-#pragma omp parallel for schedule(dynamic, 1024) if (nf > 30000)
+  bool same = kept;
+#pragma omp parallel for schedule(dynamic, 1024) if (nf > 30000) reduction(&& : same)
   for (int i = 0; i < nf; ++i) {
     const int row = free_[static_cast<size_t>(i)];
     int t = c.outer[static_cast<size_t>(i)];
@@ -223,11 +249,12 @@ RowMajorMatrix ReducedSystem::extract_ff_rows(const SparseMatrix& K) const {
       // K(row, j) is in column j (found again each time: a cached slot map would be 1 GB at
       // 1e6 bricks, the search costs ~1 s there).
       const int j = ki[k];
+      same = same && ai[t] == fj;
       ai[t] = fj;
       av[t++] = kv[std::lower_bound(ki + ko[j], ki + ko[j + 1], row) - ki];
     }
   }
-  return A;
+  return same;
 }
 
 SparseMatrix ReducedSystem::extract_fd(const SparseMatrix& K) const {

@@ -26,7 +26,6 @@ LinearSolver parse_linear_solver(const std::string& name) {
 }
 
 namespace {
-
 std::string where(int step, int steps, int it) {
   std::ostringstream os;
   os << "load step " << step << "/" << steps << ", iteration " << it;
@@ -185,6 +184,8 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         opt.linear == LinearSolver::external ? LinearSolver::external : LinearSolver::symmetrized,
         opt, false);
   bool have_qfactor = false, refactored = false, used_exact = false;
+  std::shared_ptr<RowMajorMatrix> rows;  // reduced tangent rows of the quasi-Newton iterations
+  bool external_reads_rows = false;      // opt.external was factored from `rows` (shared)
   double kmax = 0;  // largest |K_ij| of the last assembled tangent (round-off floor)
   const auto abs_max = [](const SparseMatrix& K) {
     double m = 0;
@@ -212,6 +213,7 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
       if (quasi) {
         qlin->factor(symmetric_part(rs.extract_ff(K)), where(s, steps, it));
         have_qfactor = true;
+        external_reads_rows = false;
         dx = qlin->solve(b, where(s, steps, it));
       } else {
         lin->factor(rs.extract_ff(K), where(s, steps, it));
@@ -259,21 +261,26 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         // Inexact Newton: GMRES on the exact reduced tangent, preconditioned by the CHOLMOD
         // factor of its symmetric part (or the caller's solver on it; flexible GMRES keeps the
         // preconditioned vectors), refactored when GMRES needs many iterations.
-        // At most two matrices of the free DOFs coexist besides the preconditioner (the tangent
-        // and its reduced rows, then those rows and their symmetric part, which is handed to
-        // the preconditioner): at 1e6 bricks each is 3 GB.
-        RowMajorMatrix Ar;
+        // The reduced tangent's rows are kept across iterations and overwritten in place (its
+        // pattern is fixed); an external solver reads their symmetric part through the shared
+        // pointer instead of a copy. At most two matrices of the free DOFs coexist besides the
+        // preconditioner (the tangent and these rows): at 1e6 bricks each is 3 GB.
+        if (!rows) rows = std::make_shared<RowMajorMatrix>();
+        bool pattern_kept;
         {
           const SparseMatrix K = model.tangent(x);
           kmax = abs_max(K);
-          Ar = rs.extract_ff_rows(K);
+          pattern_kept = rs.extract_ff_rows_into(K, *rows);
         }
+        const RowMajorMatrix& Ar = *rows;
         try {
-          if (!have_qfactor || refactored) {
-            if (ext)
-              opt.external->factor_owned(symmetric_part(Ar));
-            else
+          if (!have_qfactor || refactored || (external_reads_rows && !pattern_kept)) {
+            if (ext) {
+              opt.external->factor_symmetric_part(rows);
+              external_reads_rows = true;
+            } else {
               qlin->factor(symmetric_part(Ar), where(s, steps, it));
+            }
             have_qfactor = true;
             count_factor();
           }

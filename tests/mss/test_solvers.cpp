@@ -115,6 +115,32 @@ TEST(ReducedSystem, RowReductionAndSymmetricPartAreExact) {
   EXPECT_EQ((symmetric_part(U) - SparseMatrix(0.5 * (U + Ut))).norm(), 0.0);
 }
 
+// The in-place reduction overwrites only values when the pattern is the cached one (the static
+// solver shares these rows with its preconditioner), and rebuilds otherwise.
+TEST(ReducedSystem, InPlaceRowReductionKeepsThePatternAndTakesTheNewValues) {
+  const mesh::HexMesh m = block(3, 2, 2, Eigen::Vector3d::Ones());
+  auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
+  std::vector<int> fixed;
+  for (int n = 0; n < m.num_nodes(); ++n)
+    if (m.nodes(n, 0) == 0.0)
+      for (int c = 0; c < 3; ++c) fixed.push_back(3 * n + c);
+  const ReducedSystem rs(model->num_dofs(), fixed);
+  Eigen::VectorXd x = model->rest_positions();
+  RowMajorMatrix A;
+  EXPECT_FALSE(rs.extract_ff_rows_into(model->tangent(x), A));  // empty: built
+  const int* inner_before = A.innerIndexPtr();
+  const double* storage = A.valuePtr();
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.03 * std::cos(0.9 * static_cast<double>(i));
+  const SparseMatrix K = model->tangent(x);
+  EXPECT_TRUE(rs.extract_ff_rows_into(K, A));
+  EXPECT_EQ(A.innerIndexPtr(), inner_before);  // same arrays, no reallocation
+  EXPECT_EQ(A.valuePtr(), storage);
+  EXPECT_EQ((SparseMatrix(A) - rs.extract_ff(K)).norm(), 0.0);
+  RowMajorMatrix wrong(4, 4);  // another shape: replaced
+  EXPECT_FALSE(rs.extract_ff_rows_into(K, wrong));
+  EXPECT_EQ((SparseMatrix(wrong) - rs.extract_ff(K)).norm(), 0.0);
+}
+
 // Eisenstat-Walker tolerances change only how accurately each Newton step is solved, not the
 // equilibrium: both runs stop at |r| <= 1e-10 |load|, so they agree as the solvers above do.
 TEST(StaticSolver, EisenstatWalkerForcingReachesTheSameEquilibrium) {

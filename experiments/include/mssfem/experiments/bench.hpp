@@ -16,7 +16,7 @@ struct BenchOptions {
   bool quick = false;             ///< smaller meshes (smoke test, < 1 minute)
   std::vector<std::string> only;  ///< sections: explicit, static, scaling, dynamics (all if empty)
   /// Largest scaling cube. Sizes whose peak memory (extrapolated from the last one) would
-  /// exceed 85 % of RAM are skipped with the estimate recorded.
+  /// exceed 90 % of RAM are skipped with the estimate recorded.
   int max_scaling_bricks = 1000000;
 };
 

@@ -32,6 +32,10 @@ class ReducedSystem {
   /// structurally symmetric, as every tangent here is; otherwise the row-major copy of
   /// extract_ff(K). Cached like extract_ff.
   RowMajorMatrix extract_ff_rows(const SparseMatrix& K) const;
+  /// extract_ff_rows(K) into A: when A already has the reduced pattern of K's (cached)
+  /// pattern, only its values are overwritten (no second matrix) and true is returned;
+  /// otherwise A is replaced and false is returned.
+  bool extract_ff_rows_into(const SparseMatrix& K, RowMajorMatrix& A) const;
   SparseMatrix extract_fd(const SparseMatrix& K) const;  ///< K[free, fixed]
 
  private:
@@ -64,11 +68,16 @@ SparseMatrix symmetric_part(const RowMajorMatrix& A);
 class ExternalLinearSolver {
  public:
   virtual ~ExternalLinearSolver() = default;
-  virtual void factor(const SparseMatrix& A) = 0;
-  /// factor() of a matrix the caller no longer needs: an implementation may adopt A, or free
-  /// it once copied into its own format, before building its preconditioner (one matrix less
-  /// at the peak).
-  virtual void factor_owned(SparseMatrix&& A) { factor(A); }
+  virtual void factor(const SparseMatrix& A) = 0;  ///< A symmetric
+  /// factor() of (A + A^T) / 2 for a compressed, structurally symmetric A that the caller
+  /// keeps. An implementation may keep the pointer and read A's symmetric part on the fly
+  /// instead of storing it (one matrix less at the peak); the caller may then overwrite A's
+  /// values in place (same pattern) between solves, and solve() uses the new values where it
+  /// reads A (e.g. a multigrid fine-level smoother) and the factored ones elsewhere. Default:
+  /// factor(symmetric_part(*A)).
+  virtual void factor_symmetric_part(std::shared_ptr<const RowMajorMatrix> A) {
+    factor(symmetric_part(*A));
+  }
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b) = 0;
   virtual std::string name() const = 0;
   virtual int last_iterations() const { return 0; }
