@@ -286,9 +286,9 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
                          static_cast<double>(sysconf(_SC_PAGE_SIZE)) / (1 << 20);
   // Peak memory per DOF of the last AMG size, measured. It grows linearly with the DOFs (the
   // assembled tangent has 81 nonzeros per row: each corrective element couples its 8 corners),
-  // so the next size's need is extrapolated from it; a size that would not fit in 90 % of the
-  // RAM is refused (and the estimate recorded) rather than swapped or killed. (The estimate
-  // from 64^3 is conservative: 20.5 GB for 1e6 bricks, which measured 19.0 GB.)
+  // so the next size's need is extrapolated from it; a size that would not fit in 85 % of the
+  // RAM is refused (and the estimate recorded) rather than swapped or killed. (From 64^3 the
+  // estimate for 1e6 bricks is 18.5 GB; that solve measured 18.8 GB: 2 % more.)
   // GMRES restart 100: the last Newton steps at 1e6 bricks need 90 to 130 iterations, and a
   // restart at 60 stalls them; the Krylov basis (2.5 GB there) reuses the memory the AMG setup
   // freed.
@@ -297,9 +297,9 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
   for (int N : sizes) {
     if (static_cast<long long>(N) * N * N > o.max_scaling_bricks) continue;
     const double dofs = 3.0 * (N + 1) * (N + 1) * (N + 1);
-    if (mib_per_dof * dofs > 0.9 * ram_mib) {
+    if (mib_per_dof * dofs > 0.85 * ram_mib) {
       const std::string b = "scaling_" + std::to_string(N * N * N) + "_bricks";
-      std::printf("  %s: not run, estimated peak %.0f MiB > 90%% of %.0f MiB RAM\n", b.c_str(),
+      std::printf("  %s: not run, estimated peak %.0f MiB > 85%% of %.0f MiB RAM\n", b.c_str(),
                   mib_per_dof * dofs, ram_mib);
       rep.add(b, "estimated_peak_rss_not_run", mib_per_dof * dofs, "MiB");
       continue;

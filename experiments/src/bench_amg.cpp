@@ -174,8 +174,8 @@ class SymmetricPartRows final : public Epetra_BasicRowMatrix {
 class MlAmgCg final : public mss::ExternalLinearSolver {
  public:
   /// maxit = 0: solve() is one V-cycle (a fixed linear preconditioner for the outer GMRES).
-  MlAmgCg(const Eigen::MatrixX3d& pos, double rtol, int maxit)
-      : pos_(pos), rtol_(rtol), maxit_(maxit) {
+  MlAmgCg(const Eigen::MatrixX3d& pos, double rtol, int maxit, long long lean_nonzeros)
+      : pos_(pos), rtol_(rtol), maxit_(maxit), lean_nonzeros_(lean_nonzeros) {
     int init = 0;
     MPI_Initialized(&init);
     if (!init) MPI_Init(nullptr, nullptr);
@@ -196,8 +196,13 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     }
     build(std::move(rows), false);
   }
-  /// ML reads (A + A^T) / 2 from A itself (no copy), with A's current values.
+  /// From lean_nonzeros on, ML reads (A + A^T) / 2 from A itself (no copy), with A's current
+  /// values; below, from a stored copy of it (plain products and rows, no transpose lookups).
   void factor_symmetric_part(std::shared_ptr<const mss::RowMajorMatrix> A) override {
+    if (A->nonZeros() < lean_nonzeros_) {
+      factor(mss::symmetric_part(*A));
+      return;
+    }
     release();
     build(std::move(A), true);
   }
@@ -269,6 +274,7 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
   Eigen::MatrixX3d pos_;
   double rtol_;
   int maxit_;
+  long long lean_nonzeros_;
   int iterations_ = 0;
   std::unique_ptr<Epetra_MpiComm> comm_;
   std::unique_ptr<Epetra_Map> map_;
@@ -280,14 +286,15 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
 }  // namespace
 
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_cg(const Eigen::MatrixX3d& free_positions,
-                                                          double rtol, int max_iterations) {
+                                                          double rtol, int max_iterations,
+                                                          long long lean_nonzeros) {
   if (max_iterations < 1) throw InputError("make_ml_amg_cg: max_iterations must be >= 1");
-  return std::make_shared<MlAmgCg>(free_positions, rtol, max_iterations);
+  return std::make_shared<MlAmgCg>(free_positions, rtol, max_iterations, lean_nonzeros);
 }
 
 std::shared_ptr<mss::ExternalLinearSolver> make_ml_amg_vcycle(
-    const Eigen::MatrixX3d& free_positions) {
-  return std::make_shared<MlAmgCg>(free_positions, 0.0, 0);
+    const Eigen::MatrixX3d& free_positions, long long lean_nonzeros) {
+  return std::make_shared<MlAmgCg>(free_positions, 0.0, 0, lean_nonzeros);
 }
 
 }  // namespace mssfem::experiments

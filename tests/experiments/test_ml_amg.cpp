@@ -52,7 +52,7 @@ TEST(MlAmg, CgSolvesTheSymmetricPartOfSharedRowsWithTheirCurrentValues) {
   const mss::SparseMatrix A = *rows;
   ASSERT_GT((A - mss::SparseMatrix(A.transpose())).norm(), 1e-6 * A.norm());  // unsymmetric
   const double rtol = 1e-10;
-  auto amg = experiments::make_ml_amg_cg(c.free_positions, rtol, 500);
+  auto amg = experiments::make_ml_amg_cg(c.free_positions, rtol, 500, /*lean_nonzeros=*/0);
   amg->factor_symmetric_part(rows);
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(rows->rows(), -1.0, 2.0);
   // CG stops at |b - S x| <= rtol |b| in its recurrence; the true residual agrees to round-off.
@@ -66,6 +66,11 @@ TEST(MlAmg, CgSolvesTheSymmetricPartOfSharedRowsWithTheirCurrentValues) {
   copy->factor(mss::symmetric_part(A));
   EXPECT_LT((copy->solve(b) - x).norm(), 1e-9 * x.norm());
   EXPECT_EQ(copy->last_iterations(), its);
+  // Below the default lean_nonzeros (a small matrix), factor_symmetric_part stores that copy.
+  auto small = experiments::make_ml_amg_cg(c.free_positions, rtol, 500);
+  ASSERT_LT(rows->nonZeros(), experiments::kMlLeanNonzeros);
+  small->factor_symmetric_part(rows);
+  EXPECT_LT((small->solve(b) - x).norm(), 1e-9 * x.norm());
   // Overwritten in place (another deformation): the solve uses the new symmetric part.
   ASSERT_TRUE(c.rs->extract_ff_rows_into(c.model->tangent(deformed(*c.model, 0.08, 0.7)), *rows));
   const mss::SparseMatrix S2 = mss::symmetric_part(*rows);
