@@ -26,6 +26,7 @@ LinearSolver parse_linear_solver(const std::string& name) {
 }
 
 namespace {
+
 std::string where(int step, int steps, int it) {
   std::ostringstream os;
   os << "load step " << step << "/" << steps << ", iteration " << it;
