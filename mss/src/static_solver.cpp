@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "mssfem/mesh/error.hpp"
@@ -204,6 +205,13 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
     int it = 0, stagnant = 0;
     double r_first = -1;
     double eta = opt.gmres_forcing_start;  // Eisenstat-Walker forcing term of the last solve
+    // The watched point of a non-monotone first step (see the line search).
+    struct Watch {
+      Eigen::VectorXd x, dx;
+      double rn, rt;
+    };
+    std::optional<Watch> watch;
+    int newton_steps = 0;  // line searches done in this load step
     // Predictor with the prescribed-displacement increment: K_ff dx_f = r_f - K_fD du_D.
     const Eigen::VectorXd dD = (lambda - lambda_prev) * uD;
     if (dD.size() > 0 && dD.cwiseAbs().maxCoeff() > 0) {
@@ -234,7 +242,7 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         throw SolverError("solve_static: " + where(s, steps, it) + ": " + e.what());
       }
       const Eigen::VectorXd r = rs.gather(R);
-      const double rn = r.norm();
+      double rn = r.norm();
       if (!std::isfinite(rn)) {
         throw SolverError("solve_static: " + where(s, steps, it) +
                           ": the residual is NaN or Inf (diverged)");
@@ -332,21 +340,51 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         throw SolverError("solve_static: " + where(s, steps, it) +
                           ": the Newton step is NaN or Inf (singular tangent)");
       }
-      // Backtracking line search on |r|.
+      // Backtracking line search on |r| with a watchdog (Chamberlain, Powell, Lemarechal and
+      // Pedersen, Math. Prog. Study 16, 1982; Nocedal and Wright, section 15.6). The first full
+      // step of a load step is taken even if it fails the decrease test, when |r| grows at most
+      // watchdog_growth times: under a small load the quadratic (geometric) spring terms make
+      // the step from rest raise |r| although it lands next to the equilibrium. The next full
+      // step must then bring |r| below the watched point's; otherwise the iteration returns
+      // there and backtracks along the watched direction (one tangent and solve lost).
       double alpha = 1, best = std::numeric_limits<double>::infinity(), best_alpha = 0;
       std::string why;
       bool ok = false;
-      for (int k = 0; k <= opt.line_search_max; ++k, alpha *= 0.5) {
-        const double rt = safe_norm(model, rs, x + alpha * dx, f, &why);
-        if (rt < best) {
-          best = rt;
-          best_alpha = alpha;
-        }
-        if (rt <= (1 - 1e-4 * alpha) * rn) {
+      int k = 0;
+      {
+        const double rt = safe_norm(model, rs, x + dx, f, &why);
+        const double r_ref = watch ? watch->rn : rn;
+        if (rt <= (1 - 1e-4) * r_ref) {
           ok = true;
-          break;
+          watch.reset();
+        } else if (watch) {
+          x = watch->x;  // back to the watched point, backtracking along its direction
+          dx = watch->dx;
+          rn = watch->rn;
+          best = watch->rt;
+          best_alpha = 1;
+          watch.reset();
+        } else if (opt.watchdog_growth > 1 && newton_steps == 0 && std::isfinite(rt) &&
+                   rt <= opt.watchdog_growth * rn) {
+          watch = Watch{x, dx, rn, rt};
+          ok = true;
+        } else if (rt < best) {
+          best = rt;
+          best_alpha = 1;
         }
       }
+      if (!ok)
+        for (k = 1, alpha = 0.5; k <= opt.line_search_max; ++k, alpha *= 0.5) {
+          const double rt = safe_norm(model, rs, x + alpha * dx, f, &why);
+          if (rt < best) {
+            best = rt;
+            best_alpha = alpha;
+          }
+          if (rt <= (1 - 1e-4 * alpha) * rn) {
+            ok = true;
+            break;
+          }
+        }
       if (!ok) {
         // At the round-off floor of the force evaluation (k (l - L0) cancels to ~eps k |x|),
         // no decrease is possible: accept as converged.
@@ -377,6 +415,7 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         stagnant = 0;
       }
       x += alpha * dx;
+      ++newton_steps;
     }
     res.iterations.push_back(it);
     res.residuals.push_back(std::move(hist));

@@ -169,6 +169,40 @@ TEST(StaticSolver, LargeDeflectionWithLoadStepsIsPathIndependent) {
   EXPECT_LT(rel_diff(a.displacements, b.displacements), 1e-8);
 }
 
+// The watchdog lets the first full step raise |r| (the geometric terms of a 40 N tip load: the
+// step from rest lands near the equilibrium with 5.7 times the residual); backtracking instead
+// creeps along it. Both stop at |r| <= 1e-10 |load|, so the equilibria agree to 1e-8.
+TEST(StaticSolver, WatchdogTakesARisingFirstStepAndReachesTheSameEquilibrium) {
+  const mesh::Problem p = cantilever(4, 2, 2, 40.0);
+  StaticOptions so;
+  const StaticResult watched = solve_static(p, {}, so);
+  so.watchdog_growth = 1;
+  const StaticResult plain = solve_static(p, {}, so);
+  ASSERT_GE(watched.residuals[0].size(), 2u);
+  EXPECT_GT(watched.residuals[0][1], 2 * watched.residuals[0][0]);  // the rising step was taken
+  for (size_t i = 1; i < plain.residuals[0].size(); ++i)
+    EXPECT_LT(plain.residuals[0][i], plain.residuals[0][i - 1]);  // monotone without it
+  EXPECT_LT(watched.iterations[0], plain.iterations[0]);
+  EXPECT_LT(rel_diff(watched.displacements, plain.displacements), 1e-8);
+}
+
+// A watched step the next full step cannot repair (200 N: |r| grows 26 times) is undone: the
+// iteration backtracks from the watched point as plain backtracking does, one solve later.
+TEST(StaticSolver, FailedWatchdogStepIsUndoneAndBacktracked) {
+  const mesh::Problem p = cantilever(4, 2, 2, 200.0);
+  StaticOptions so;
+  so.watchdog_growth = 1e3;
+  const StaticResult watched = solve_static(p, {}, so);
+  so.watchdog_growth = 1;
+  const StaticResult plain = solve_static(p, {}, so);
+  const std::vector<double>& h = watched.residuals[0];
+  ASSERT_GE(h.size(), 3u);
+  EXPECT_GT(h[1], 10 * h[0]);                             // taken,
+  EXPECT_NEAR(h[2], plain.residuals[0][1], 1e-9 * h[0]);  // then undone: plain's second iterate
+  EXPECT_EQ(watched.iterations[0], plain.iterations[0] + 1);
+  EXPECT_LT(rel_diff(watched.displacements, plain.displacements), 1e-8);
+}
+
 TEST(StaticSolver, PrescribedDisplacementIsRampedAndHeld) {
   mesh::Problem p = cantilever(2, 1, 2, 0.0);
   p.tractions.clear();

@@ -49,7 +49,11 @@ struct StaticOptions {
   /// pseudo-inverse run up to this many free DOFs; above it a singular tangent is only caught by
   /// the factorization (exact zero pivot) or by the linear-residual check of each solve.
   int max_dense_dofs = 1200;
-  int line_search_max = 12;        ///< halvings
+  int line_search_max = 12;  ///< halvings
+  /// Watchdog: the first full Newton step of a load step is taken without the decrease test if
+  /// it raises |r| at most this factor; the next full step must pass the test against the point
+  /// before it (else the iteration goes back there and backtracks). <= 1: plain backtracking.
+  double watchdog_growth = 10;
   double divergence_factor = 1e6;  ///< |r| above this times the step's reference: diverged
   int max_stagnant = 4;            ///< consecutive line-search failures: stagnation
   /// `automatic` uses the symmetrized quasi-Newton iteration for unsymmetric tangents from this
