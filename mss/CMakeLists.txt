@@ -2,6 +2,7 @@ add_library(mssfem_mss
   src/springs.cpp
   src/corrective.cpp
   src/force_model.cpp
+  src/lattice_springs.cpp
   src/modes.cpp
   src/reduced.cpp
   src/static_solver.cpp
@@ -12,3 +13,5 @@ target_include_directories(mssfem_mss PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(mssfem_mss
   PUBLIC mssfem::mesh Eigen3::Eigen mssfem::suitesparse OpenMP::OpenMP_CXX
   PRIVATE mssfem::options)
+# The lattice sweep's square roots vectorise only without errno (never read in this project).
+set_source_files_properties(src/lattice_springs.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

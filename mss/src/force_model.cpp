@@ -12,6 +12,7 @@
 #include <mutex>
 #include <string>
 
+#include "lattice_springs.hpp"
 #include "mssfem/mesh/error.hpp"
 
 namespace mssfem::mss {
@@ -301,6 +302,10 @@ void MassSpringModel::symplectic_euler_step(Eigen::VectorXd& x, Eigen::VectorXd&
     }
     return;
   }
+  if (const LatticeSprings* L = lattice()) {
+    lattice_symplectic_euler(*L, xp, vp, dt, mp, fe);
+    return;
+  }
   // Fused: once node i's force is complete no later spring of this thread reads x_i, so it is
   // updated in place (the sweep defers the nodes other threads still read).
   spring_sweep(xp, xp, [=](int i, double ax, double ay, double az, double* xo) {
@@ -313,7 +318,13 @@ void MassSpringModel::symplectic_euler_step(Eigen::VectorXd& x, Eigen::VectorXd&
   });
 }
 
+const LatticeSprings* MassSpringModel::lattice() const {
+  std::call_once(lattice_once_, [this] { lattice_ = lattice_springs(rest_, springs_); });
+  return lattice_.get();
+}
+
 double MassSpringModel::fused_step_bytes() const {
+  if (const LatticeSprings* L = lattice()) return lattice_step_bytes(*L);
   // springs: q (4) + k (8) + L0 (8); nodes: CSR pointer (4), x and v read + written (96),
   // minv and f_ext read (48).
   return 20.0 * static_cast<double>(up_q_.size()) + 148.0 * num_nodes();

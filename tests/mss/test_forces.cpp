@@ -1,5 +1,6 @@
 // Forces, energy and tangent: rigid-motion invariance, finite-difference checks (including the
-// corrective part), spring merging, Van Gelder tetrahedra and deterministic parallel forces.
+// corrective part), spring merging, Van Gelder tetrahedra, deterministic parallel forces and
+// the fused explicit step.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -181,6 +182,56 @@ TEST(Forces, ParallelForcesAreBitwiseDeterministic) {
   const Eigen::VectorXd f2 = model->forces(x);
   omp_set_num_threads(saved);
   EXPECT_EQ((f1 - f2).cwiseAbs().maxCoeff(), 0.0);
+}
+
+/// n steps of symplectic Euler done as forces(x), then v += dt minv (f + f_ext), x += dt v.
+void reference_steps(const MassSpringModel& model, Eigen::VectorXd& x, Eigen::VectorXd& v,
+                     double dt, const Eigen::VectorXd& minv, const Eigen::VectorXd& fe, int n) {
+  for (int s = 0; s < n; ++s) {
+    v += dt * minv.cwiseProduct(model.forces(x) + fe);
+    x += dt * v;
+  }
+}
+
+// The fused springs-only step (the direction-major lattice sweep on a full box, the CSR sweep
+// on an L-shape) against forces-then-update over three steps: they differ only in the order of
+// each node's force sum, so to round-off (1e-12 of the change); 1 and 2 threads bitwise equal.
+TEST(SymplecticEuler, FusedStepMatchesForcesThenUpdate) {
+  const mesh::Material mat{1000.0, 0.3, 1.0};
+  const mesh::HexMesh box = block(19, 19, 39, Eigen::Vector3d(0.01, 0.01, 0.01));  // 16000 nodes
+  const mesh::HexMesh ell = mesh::build_hex_mesh(mesh::l_shape_grid(
+      Eigen::Vector3d::Zero(), Eigen::Vector3d(0.4, 0.4, 0.4), 0.2, 0.2, {20, 20, 20}));
+  ModelOptions springs_only;
+  springs_only.rule = CorrectiveRule::none;
+  for (const mesh::HexMesh* m : {&box, &ell}) {
+    auto model = make_model(*m, mat, springs_only);
+    const int n = model->num_nodes();
+    const bool lattice = m == &box;
+    // The lattice layout: 7 directions of k (8 B) + 144 B of node arrays per node.
+    EXPECT_EQ(model->fused_step_bytes() == 200.0 * n, lattice);
+    const Eigen::VectorXd x0 = perturbed(model->rest_positions(), 5e-4, 11);
+    const Eigen::VectorXd v0 = perturbed(Eigen::VectorXd::Zero(3 * n), 0.1, 12);
+    const Eigen::VectorXd fe = perturbed(Eigen::VectorXd::Zero(3 * n), 1e-3, 13);
+    Eigen::VectorXd minv = (perturbed(Eigen::VectorXd::Zero(3 * n), 1.0, 14).array() + 2.0);
+    for (int d = 0; d < 3 * n; d += 7) minv(d) = 0;  // fixed DOFs
+    const double dt = 1e-4;
+    Eigen::VectorXd xr = x0, vr = v0;
+    reference_steps(*model, xr, vr, dt, minv, fe, 3);
+    const int saved = omp_get_max_threads();
+    Eigen::VectorXd xs[2], vs[2];
+    for (int t = 1; t <= 2; ++t) {
+      omp_set_num_threads(t);
+      xs[t - 1] = x0;
+      vs[t - 1] = v0;
+      for (int s = 0; s < 3; ++s) model->symplectic_euler_step(xs[t - 1], vs[t - 1], dt, minv, fe);
+    }
+    omp_set_num_threads(saved);
+    EXPECT_LT((vs[0] - vr).cwiseAbs().maxCoeff(), 1e-12 * (vr - v0).cwiseAbs().maxCoeff());
+    EXPECT_LT((xs[0] - xr).cwiseAbs().maxCoeff(), 1e-12 * (xr - x0).cwiseAbs().maxCoeff());
+    EXPECT_EQ((xs[0] - xs[1]).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((vs[0] - vs[1]).cwiseAbs().maxCoeff(), 0.0);
+    for (int d = 0; d < 3 * n; d += 7) EXPECT_EQ(vs[0](d), v0(d));  // minv = 0: v kept
+  }
 }
 
 }  // namespace

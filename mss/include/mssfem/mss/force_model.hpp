@@ -53,6 +53,8 @@ class ForceModel {
   virtual bool planar() const { return false; }
 };
 
+struct LatticeSprings;  // mss/src/lattice_springs.hpp
+
 /// Springs plus optional corrective elements: the concrete model behind every factory.
 class MassSpringModel final : public ForceModel {
  public:
@@ -92,6 +94,9 @@ class MassSpringModel final : public ForceModel {
  private:
   struct Pattern;
   const Pattern& pattern(bool with_corrective) const;  ///< built once, on first use
+  /// Direction-major springs of a full box lattice (lattice_springs.hpp), or null; built on the
+  /// first fused step.
+  const LatticeSprings* lattice() const;
   SparseMatrix assemble(const Eigen::VectorXd& x, bool with_corrective) const;
   void check(const Eigen::VectorXd& x) const;
 
@@ -112,6 +117,8 @@ class MassSpringModel final : public ForceModel {
   std::vector<int> co_ptr_, co_idx_;
   mutable std::mutex pattern_mutex_;
   mutable std::unique_ptr<Pattern> pattern_[2];  // [0] springs only, [1] with corrective
+  mutable std::once_flag lattice_once_;
+  mutable std::unique_ptr<LatticeSprings> lattice_;
 };
 
 enum class ModelKind { baudet, vangelder };

@@ -1,0 +1,276 @@
+// Direction-major spring layout of a box lattice and its fused explicit step (issue 6, item 1).
+#include "lattice_springs.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+
+namespace mssfem::mss {
+
+std::unique_ptr<LatticeSprings> lattice_springs(const Eigen::VectorXd& rest,
+                                                const SpringSet& springs) {
+  const Eigen::Index n = rest.size() / 3;
+  if (n < 2 || springs.num_springs() == 0) return nullptr;
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> X(rest.data(),
+                                                                                      n, 3);
+  const Eigen::Vector3d lo = X.colwise().minCoeff().transpose();
+  const Eigen::Vector3d hi = X.colwise().maxCoeff().transpose();
+  // Lattice spacing per axis: the grid-order neighbours i + 1, i + ni, i + ni nj.
+  std::array<long long, 3> dim{1, 1, 1};
+  Eigen::Vector3d h = Eigen::Vector3d::Ones();
+  long long stride = 1;
+  for (int a = 0; a < 3; ++a) {
+    const double extent = hi(a) - lo(a);
+    if (extent > 0) {
+      if (stride >= n) return nullptr;
+      h(a) = X(stride, a) - X(0, a);
+      if (!(h(a) > 0)) return nullptr;
+      dim[static_cast<size_t>(a)] = std::llround(extent / h(a)) + 1;
+    }
+    stride *= dim[static_cast<size_t>(a)];
+  }
+  if (stride != n || n > (1LL << 30)) return nullptr;
+  const long long ni = dim[0], nj = dim[1];
+  const auto index = [&](Eigen::Index p, std::array<long long, 3>& ijk) {
+    for (int a = 0; a < 3; ++a) {
+      const double q = (X(p, a) - lo(a)) / h(a);
+      ijk[static_cast<size_t>(a)] = std::llround(q);
+      if (std::abs(q - static_cast<double>(ijk[static_cast<size_t>(a)])) > 1e-9) return false;
+    }
+    return ijk[0] + ni * (ijk[1] + nj * ijk[2]) == p;
+  };
+  std::array<long long, 3> ijk{};
+  for (Eigen::Index p = 0; p < n; ++p)
+    if (!index(p, ijk)) return nullptr;  // not a full lattice in grid order
+
+  auto L = std::make_unique<LatticeSprings>();
+  L->n = static_cast<int>(n);
+  std::map<long long, int> dir_of;  // upper - lower node -> direction
+  std::vector<std::pair<int, int>> slot(static_cast<size_t>(springs.num_springs()));
+  for (int s = 0; s < springs.num_springs(); ++s) {
+    const int p = std::min(springs.nodes(s, 0), springs.nodes(s, 1));
+    const int q = std::max(springs.nodes(s, 0), springs.nodes(s, 1));
+    std::array<long long, 3> a{}, b{};
+    index(p, a);
+    index(q, b);
+    for (int c = 0; c < 3; ++c)
+      if (std::abs(b[static_cast<size_t>(c)] - a[static_cast<size_t>(c)]) > 1) return nullptr;
+    const long long o = q - p;
+    auto it = dir_of.find(o);
+    if (it == dir_of.end()) {
+      if (L->dirs == LatticeSprings::kMaxDirections) return nullptr;
+      it = dir_of.emplace(o, L->dirs).first;
+      L->off[static_cast<size_t>(L->dirs)] = static_cast<int>(o);
+      L->L0[static_cast<size_t>(L->dirs)] = springs.rest_length(s);
+      ++L->dirs;
+    }
+    const double L0 = L->L0[static_cast<size_t>(it->second)];
+    if (std::abs(springs.rest_length(s) - L0) > 1e-12 * L0) return nullptr;
+    slot[static_cast<size_t>(s)] = {it->second, p};
+  }
+  if (static_cast<double>(L->dirs) * static_cast<double>(n) > 1.5 * springs.num_springs())
+    return nullptr;
+  L->k.assign(static_cast<size_t>(L->dirs) * static_cast<size_t>(n), 0.0);
+  for (int s = 0; s < springs.num_springs(); ++s) {
+    const auto [d, p] = slot[static_cast<size_t>(s)];
+    L->k[static_cast<size_t>(d) * static_cast<size_t>(n) + static_cast<size_t>(p)] += springs.k(s);
+  }
+  for (int d = 0; d < L->dirs; ++d) L->span = std::max(L->span, L->off[static_cast<size_t>(d)]);
+  return L;
+}
+
+double lattice_step_bytes(const LatticeSprings& L) {
+  return (8.0 * L.dirs + 144.0) * L.n;
+}
+
+namespace {
+
+constexpr int kBlock = 256;  // nodes per block; thread ranges and blocks start at multiples
+
+/// Per-thread state: force accumulators of a ring of R nodes (R >= span + 2 kBlock, a multiple
+/// of kBlock, so a block's slots are contiguous) and one block's spring forces.
+struct Scratch {
+  int R = 0;
+  std::vector<double> ax, ay, az;  // ring, N
+  std::vector<double> fx, fy, fz;  // kBlock, N: force on the lower node of each spring
+};
+
+// acc[ring(q0 + i)] += sign F[i], i in [0, m): contiguous runs split where the ring wraps.
+__attribute__((always_inline)) inline void ring_add(std::vector<double>& acc, int R, long long q0,
+                                                    int m, const double* __restrict F,
+                                                    double sign) {
+  int s = static_cast<int>(q0 % R);
+  int done = 0;
+  while (done < m) {
+    const int run = std::min(m - done, R - s);
+    double* __restrict a = acc.data() + s;
+    const double* __restrict f = F + done;
+#pragma omp simd
+    for (int i = 0; i < run; ++i) a[i] += sign * f[i];
+    done += run;
+    s = 0;
+  }
+}
+
+/// Springs of lower nodes [p0, p1) of direction-major `L`; their forces go to the nodes in
+/// [lo, hi) only (both ends). Per direction: the block's forces c d (c = k (l - L0) / l,
+/// d = x_q - x_p, model.md section 1), added to p and subtracted from q = p + off.
+__attribute__((always_inline)) inline void block_forces(const LatticeSprings& L, const double* x,
+                                                        int p0, int p1, int lo, int hi,
+                                                        Scratch& S) {
+  const int n = L.n;
+  for (int d = 0; d < L.dirs; ++d) {
+    const int o = L.off[static_cast<size_t>(d)];
+    const double L0 = L.L0[static_cast<size_t>(d)];
+    const double* __restrict k = L.k.data() + static_cast<size_t>(d) * n;
+    const int m = std::max(0, std::min(p1, n - o) - p0);  // upper node inside the lattice
+    double* __restrict fx = S.fx.data();
+    double* __restrict fy = S.fy.data();
+    double* __restrict fz = S.fz.data();
+    const double* __restrict xp = x + 3 * static_cast<size_t>(p0);
+    const double* __restrict xq = x + 3 * (static_cast<size_t>(p0) + o);
+    const double* __restrict kp = k + p0;
+#pragma omp simd
+    for (int i = 0; i < m; ++i) {
+      const double ex = xq[3 * i] - xp[3 * i], ey = xq[3 * i + 1] - xp[3 * i + 1],
+                   ez = xq[3 * i + 2] - xp[3 * i + 2];
+      const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
+      const double c = l > 0 ? kp[i] * (l - L0) / l : 0.0;
+      fx[i] = c * ex;
+      fy[i] = c * ey;
+      fz[i] = c * ez;
+    }
+    // + on the lower nodes p in [lo, hi), - on the upper nodes p + o in [lo, hi).
+    const int a0 = std::max(p0, lo), a1 = std::min(p0 + m, hi);
+    if (a1 > a0) {
+      ring_add(S.ax, S.R, a0, a1 - a0, fx + (a0 - p0), 1.0);
+      ring_add(S.ay, S.R, a0, a1 - a0, fy + (a0 - p0), 1.0);
+      ring_add(S.az, S.R, a0, a1 - a0, fz + (a0 - p0), 1.0);
+    }
+    const int b0 = std::max(p0, lo - o), b1 = std::min(p0 + m, hi - o);
+    if (b1 > b0) {
+      ring_add(S.ax, S.R, static_cast<long long>(b0) + o, b1 - b0, fx + (b0 - p0), -1.0);
+      ring_add(S.ay, S.R, static_cast<long long>(b0) + o, b1 - b0, fy + (b0 - p0), -1.0);
+      ring_add(S.az, S.R, static_cast<long long>(b0) + o, b1 - b0, fz + (b0 - p0), -1.0);
+    }
+  }
+}
+
+/// Nodes [p0, p1) are complete: v += dt minv (f + f_ext), x += dt v, into xo (x itself or the
+/// deferred copy), and their ring slots are cleared.
+__attribute__((always_inline)) inline void block_update(int p0, int p1, const double* x, double* xo,
+                                                        double* v, double dt, const double* minv,
+                                                        const double* fe, Scratch& S) {
+  const int s0 = p0 % S.R, m = p1 - p0;
+  double* __restrict ax = S.ax.data() + s0;
+  double* __restrict ay = S.ay.data() + s0;
+  double* __restrict az = S.az.data() + s0;
+  const size_t b = 3 * static_cast<size_t>(p0);
+  double* __restrict vv = v + b;
+  const double* __restrict xx = x + b;
+  const double* __restrict mi = minv + b;
+  const double* __restrict fx = fe + b;
+#pragma omp simd
+  for (int i = 0; i < m; ++i) {
+    const double f[3] = {ax[i], ay[i], az[i]};
+    for (int r = 0; r < 3; ++r) {
+      const double vn = vv[3 * i + r] + dt * mi[3 * i + r] * (f[r] + fx[3 * i + r]);
+      vv[3 * i + r] = vn;
+      xo[3 * i + r] = xx[3 * i + r] + dt * vn;
+    }
+    ax[i] = ay[i] = az[i] = 0;
+  }
+}
+
+/// Thread `t` of `nt`: nodes [a, b) (multiples of kBlock). First the springs of lower nodes in
+/// the blocks before a that reach [a, b) (the halo, with the old positions), then, after a
+/// barrier, its own blocks in order, each completed node updated at once; positions of
+/// [a, a + span), which the previous thread still reads, are written after a final barrier.
+/// Every node's force sums the same blocks in the same order for any thread count.
+__attribute__((always_inline)) inline void sweep_body(const LatticeSprings& L, double* x, double* v,
+                                                      double dt, const double* minv,
+                                                      const double* fe, int a, int b) {
+  Scratch S;
+  S.R = ((L.span + 2 * kBlock + kBlock - 1) / kBlock) * kBlock;
+  S.ax.assign(static_cast<size_t>(S.R), 0.0);
+  S.ay.assign(static_cast<size_t>(S.R), 0.0);
+  S.az.assign(static_cast<size_t>(S.R), 0.0);
+  S.fx.resize(kBlock);
+  S.fy.resize(kBlock);
+  S.fz.resize(kBlock);
+  const int defer_end = std::min(b, a + L.span);
+  std::vector<double> defer(3 * static_cast<size_t>(std::max(0, defer_end - a)));
+  if (a < b)
+    for (int p0 = std::max(0, (a - L.span) / kBlock * kBlock); p0 < a; p0 += kBlock)
+      block_forces(L, x, p0, std::min(p0 + kBlock, a), a, b, S);
+#pragma omp barrier
+  for (int p0 = a; p0 < b; p0 += kBlock) {
+    const int p1 = std::min(p0 + kBlock, b);
+    block_forces(L, x, p0, p1, a, b, S);
+    // Nodes of [p0, p1) below defer_end go to the deferred copy (split at most once).
+    const int c = std::clamp(defer_end, p0, p1);
+    if (c > p0)
+      block_update(p0, c, x, defer.data() + 3 * static_cast<size_t>(p0 - a), v, dt, minv, fe, S);
+    if (p1 > c) block_update(c, p1, x, x + 3 * static_cast<size_t>(c), v, dt, minv, fe, S);
+  }
+#pragma omp barrier
+  std::copy(defer.begin(), defer.end(), x + 3 * static_cast<size_t>(a));
+}
+
+using SweepFn = void (*)(const LatticeSprings&, double*, double*, double, const double*,
+                         const double*, int, int);
+
+__attribute__((target("avx512f,avx512dq,avx512vl,prefer-vector-width=512"))) void sweep_avx512(
+    const LatticeSprings& L, double* x, double* v, double dt, const double* minv, const double* fe,
+    int a, int b) {
+  sweep_body(L, x, v, dt, minv, fe, a, b);
+}
+
+__attribute__((target("avx2,fma"))) void sweep_avx2(const LatticeSprings& L, double* x, double* v,
+                                                    double dt, const double* minv, const double* fe,
+                                                    int a, int b) {
+  sweep_body(L, x, v, dt, minv, fe, a, b);
+}
+
+void sweep_generic(const LatticeSprings& L, double* x, double* v, double dt, const double* minv,
+                   const double* fe, int a, int b) {
+  sweep_body(L, x, v, dt, minv, fe, a, b);
+}
+
+SweepFn sweep_kernel() {
+  static const SweepFn fn = [] {
+    __builtin_cpu_init();
+    const char* env = std::getenv("MSSFEM_NO_AVX2");
+    if (env && *env == '1') return &sweep_generic;
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+        __builtin_cpu_supports("avx512vl"))
+      return &sweep_avx512;
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return &sweep_avx2;
+    return &sweep_generic;
+  }();
+  return fn;
+}
+
+}  // namespace
+
+void lattice_symplectic_euler(const LatticeSprings& L, double* x, double* v, double dt,
+                              const double* minv, const double* f_ext) {
+  const SweepFn kernel = sweep_kernel();
+  const int blocks = (L.n + kBlock - 1) / kBlock;
+  // Threads only when each holds several planes of work (the halo is one plane).
+  const int threads =
+      std::max(1, std::min(omp_get_max_threads(), blocks * kBlock / (4 * L.span + 1)));
+#pragma omp parallel num_threads(threads)
+  {
+    const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+    const int a = std::min(L.n, static_cast<int>(static_cast<long long>(blocks) * t / nt) * kBlock);
+    const int b =
+        std::min(L.n, static_cast<int>(static_cast<long long>(blocks) * (t + 1) / nt) * kBlock);
+    kernel(L, x, v, dt, minv, f_ext, a, b);
+  }
+}
+
+}  // namespace mssfem::mss
