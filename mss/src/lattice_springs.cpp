@@ -1,6 +1,7 @@
 // Direction-major spring layout of a box lattice and its fused explicit step (issue 6, item 1).
 #include "lattice_springs.hpp"
 
+#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -115,9 +116,63 @@ __attribute__((always_inline)) inline void ring_add(std::vector<double>& acc, in
   }
 }
 
+/// 8 interleaved (x, y, z) triples from p, as three vectors of x, y and z.
+__attribute__((target("avx512f,avx512dq,avx512vl"), always_inline)) inline void split3_avx512(
+    const double* p, __m512d& X, __m512d& Y, __m512d& Z) {
+  const __m512i ix1 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0);
+  const __m512i ix2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13);
+  const __m512i iy1 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0);
+  const __m512i iy2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14);
+  const __m512i iz1 = _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0);
+  const __m512i iz2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15);
+  const __m512d a = _mm512_loadu_pd(p), b = _mm512_loadu_pd(p + 8), c = _mm512_loadu_pd(p + 16);
+  X = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, ix1, b), ix2, c);
+  Y = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, iy1, b), iy2, c);
+  Z = _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, iz1, b), iz2, c);
+}
+
+/// The force loop of block_forces with AVX-512 intrinsics, 8 springs per step: positions
+/// de-interleaved by two-source permutes, 1/l by the 14-bit estimate and two Newton steps
+/// (relative error ~1e-16, as sqrt and a division), c = k (1 - L0 / l); the tail as below.
+__attribute__((target("avx512f,avx512dq,avx512vl"))) inline void spring_forces_avx512(
+    int m, const double* __restrict xp, const double* __restrict xq, const double* __restrict kp,
+    double L0, double* __restrict fx, double* __restrict fy, double* __restrict fz) {
+  __m512d px, py, pz, qx, qy, qz;
+  const __m512d l0 = _mm512_set1_pd(L0), half = _mm512_set1_pd(0.5),
+                three_halves = _mm512_set1_pd(1.5), zero = _mm512_setzero_pd();
+  int i = 0;
+  for (; i + 8 <= m; i += 8) {
+    split3_avx512(xp + 3 * i, px, py, pz);
+    split3_avx512(xq + 3 * i, qx, qy, qz);
+    const __m512d ex = _mm512_sub_pd(qx, px), ey = _mm512_sub_pd(qy, py),
+                  ez = _mm512_sub_pd(qz, pz);
+    const __m512d l2 = _mm512_fmadd_pd(ex, ex, _mm512_fmadd_pd(ey, ey, _mm512_mul_pd(ez, ez)));
+    const __m512d h = _mm512_mul_pd(half, l2);
+    __m512d r = _mm512_maskz_rsqrt14_pd(0xFF, l2);
+    r = _mm512_mul_pd(r, _mm512_fnmadd_pd(_mm512_mul_pd(h, r), r, three_halves));
+    r = _mm512_mul_pd(r, _mm512_fnmadd_pd(_mm512_mul_pd(h, r), r, three_halves));
+    const __m512d k = _mm512_loadu_pd(kp + i);
+    const __m512d c = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(l2, zero, _CMP_GT_OQ),
+                                          _mm512_fnmadd_pd(k, _mm512_mul_pd(l0, r), k));
+    _mm512_storeu_pd(fx + i, _mm512_mul_pd(c, ex));
+    _mm512_storeu_pd(fy + i, _mm512_mul_pd(c, ey));
+    _mm512_storeu_pd(fz + i, _mm512_mul_pd(c, ez));
+  }
+  for (; i < m; ++i) {
+    const double ex = xq[3 * i] - xp[3 * i], ey = xq[3 * i + 1] - xp[3 * i + 1],
+                 ez = xq[3 * i + 2] - xp[3 * i + 2];
+    const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
+    const double c = l > 0 ? kp[i] * (l - L0) / l : 0.0;
+    fx[i] = c * ex;
+    fy[i] = c * ey;
+    fz[i] = c * ez;
+  }
+}
+
 /// Springs of lower nodes [p0, p1) of direction-major `L`; their forces go to the nodes in
 /// [lo, hi) only (both ends). Per direction: the block's forces c d (c = k (l - L0) / l,
 /// d = x_q - x_p, model.md section 1), added to p and subtracted from q = p + off.
+template <bool kAvx512>
 __attribute__((always_inline)) inline void block_forces(const LatticeSprings& L, const double* x,
                                                         int p0, int p1, int lo, int hi,
                                                         Scratch& S) {
@@ -133,15 +188,19 @@ __attribute__((always_inline)) inline void block_forces(const LatticeSprings& L,
     const double* __restrict xp = x + 3 * static_cast<size_t>(p0);
     const double* __restrict xq = x + 3 * (static_cast<size_t>(p0) + o);
     const double* __restrict kp = k + p0;
+    if constexpr (kAvx512) {
+      spring_forces_avx512(m, xp, xq, kp, L0, fx, fy, fz);
+    } else {
 #pragma omp simd
-    for (int i = 0; i < m; ++i) {
-      const double ex = xq[3 * i] - xp[3 * i], ey = xq[3 * i + 1] - xp[3 * i + 1],
-                   ez = xq[3 * i + 2] - xp[3 * i + 2];
-      const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
-      const double c = l > 0 ? kp[i] * (l - L0) / l : 0.0;
-      fx[i] = c * ex;
-      fy[i] = c * ey;
-      fz[i] = c * ez;
+      for (int i = 0; i < m; ++i) {
+        const double ex = xq[3 * i] - xp[3 * i], ey = xq[3 * i + 1] - xp[3 * i + 1],
+                     ez = xq[3 * i + 2] - xp[3 * i + 2];
+        const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
+        const double c = l > 0 ? kp[i] * (l - L0) / l : 0.0;
+        fx[i] = c * ex;
+        fy[i] = c * ey;
+        fz[i] = c * ez;
+      }
     }
     // + on the lower nodes p in [lo, hi), - on the upper nodes p + o in [lo, hi).
     const int a0 = std::max(p0, lo), a1 = std::min(p0 + m, hi);
@@ -190,6 +249,7 @@ __attribute__((always_inline)) inline void block_update(int p0, int p1, const do
 /// barrier, its own blocks in order, each completed node updated at once; positions of
 /// [a, a + span), which the previous thread still reads, are written after a final barrier.
 /// Every node's force sums the same blocks in the same order for any thread count.
+template <bool kAvx512>
 __attribute__((always_inline)) inline void sweep_body(const LatticeSprings& L, double* x, double* v,
                                                       double dt, const double* minv,
                                                       const double* fe, int a, int b) {
@@ -205,11 +265,11 @@ __attribute__((always_inline)) inline void sweep_body(const LatticeSprings& L, d
   std::vector<double> defer(3 * static_cast<size_t>(std::max(0, defer_end - a)));
   if (a < b)
     for (int p0 = std::max(0, (a - L.span) / kBlock * kBlock); p0 < a; p0 += kBlock)
-      block_forces(L, x, p0, std::min(p0 + kBlock, a), a, b, S);
+      block_forces<kAvx512>(L, x, p0, std::min(p0 + kBlock, a), a, b, S);
 #pragma omp barrier
   for (int p0 = a; p0 < b; p0 += kBlock) {
     const int p1 = std::min(p0 + kBlock, b);
-    block_forces(L, x, p0, p1, a, b, S);
+    block_forces<kAvx512>(L, x, p0, p1, a, b, S);
     // Nodes of [p0, p1) below defer_end go to the deferred copy (split at most once).
     const int c = std::clamp(defer_end, p0, p1);
     if (c > p0)
@@ -226,18 +286,18 @@ using SweepFn = void (*)(const LatticeSprings&, double*, double*, double, const 
 __attribute__((target("avx512f,avx512dq,avx512vl,prefer-vector-width=512"))) void sweep_avx512(
     const LatticeSprings& L, double* x, double* v, double dt, const double* minv, const double* fe,
     int a, int b) {
-  sweep_body(L, x, v, dt, minv, fe, a, b);
+  sweep_body<true>(L, x, v, dt, minv, fe, a, b);
 }
 
 __attribute__((target("avx2,fma"))) void sweep_avx2(const LatticeSprings& L, double* x, double* v,
                                                     double dt, const double* minv, const double* fe,
                                                     int a, int b) {
-  sweep_body(L, x, v, dt, minv, fe, a, b);
+  sweep_body<false>(L, x, v, dt, minv, fe, a, b);
 }
 
 void sweep_generic(const LatticeSprings& L, double* x, double* v, double dt, const double* minv,
                    const double* fe, int a, int b) {
-  sweep_body(L, x, v, dt, minv, fe, a, b);
+  sweep_body<false>(L, x, v, dt, minv, fe, a, b);
 }
 
 SweepFn sweep_kernel() {
