@@ -213,6 +213,7 @@ double time_mss_static(const mesh::Problem& p, bool amg, mss::StaticResult* out)
 }
 
 void bench_static(const BenchOptions& o, Report& rep) {
+  constexpr int kRepeats = 3;
   CommonOptions co;
   struct Case {
     std::string name, res, coarse;
@@ -232,7 +233,8 @@ void bench_static(const BenchOptions& o, Report& rep) {
       if (amg && std::getenv("MSSFEM_BENCH_NO_AMG")) continue;  // development shortcut
       mss::StaticResult ra;
       time_mss_static(p, amg, &ra);  // warm-up (page faults, OpenBLAS threads)
-      const double t = time_mss_static(p, amg, &ra);
+      double t = 1e300;              // best of kRepeats: this VM's timings vary by +-20 %
+      for (int k = 0; k < kRepeats; ++k) t = std::min(t, time_mss_static(p, amg, &ra));
       int its = 0;
       for (int i : ra.iterations) its += i;
       const std::string tag = amg ? "mss_amg_" : "mss_direct_";
@@ -254,8 +256,16 @@ void bench_static(const BenchOptions& o, Report& rep) {
     fo.degree = 1;
     const Eigen::MatrixX3d pts = p.mesh.nodes.topRows(1);
     fem_reference::solve_fem(p, fo, pts);  // warm-up
-    const fem_reference::FemSolution q1 = fem_reference::solve_fem(p, fo, pts);
-    const double t_q1 = q1.setup_s + q1.assemble_s + q1.solve_s;
+    fem_reference::FemSolution q1;
+    double t_q1 = 1e300;  // best of kRepeats, as the MSS
+    for (int k = 0; k < kRepeats; ++k) {
+      fem_reference::FemSolution q = fem_reference::solve_fem(p, fo, pts);
+      const double t = q.setup_s + q.assemble_s + q.solve_s;
+      if (t < t_q1) {
+        t_q1 = t;
+        q1 = std::move(q);
+      }
+    }
     rep.add(b, "q1_seconds", t_q1, "s");
     rep.add(b, "q1_dofs", static_cast<double>(q1.dofs), "");
     std::printf("  Q1 solver: %s (%d iterations)\n", q1.solver.c_str(), q1.iterations);
