@@ -116,6 +116,24 @@ __attribute__((always_inline)) inline void ring_add(std::vector<double>& acc, in
   }
 }
 
+/// Springs i in [i0, m) of one direction: F_i = c (x_q - x_p), c = k (l - L0) / l (model.md
+/// section 1), into the block's fx, fy, fz; vectorised by the compiler for the caller's target.
+__attribute__((always_inline)) inline void spring_forces_simd(
+    int i0, int m, const double* __restrict xp, const double* __restrict xq,
+    const double* __restrict kp, double L0, double* __restrict fx, double* __restrict fy,
+    double* __restrict fz) {
+#pragma omp simd
+  for (int i = i0; i < m; ++i) {
+    const double ex = xq[3 * i] - xp[3 * i], ey = xq[3 * i + 1] - xp[3 * i + 1],
+                 ez = xq[3 * i + 2] - xp[3 * i + 2];
+    const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
+    const double c = l > 0 ? kp[i] * (l - L0) / l : 0.0;
+    fx[i] = c * ex;
+    fy[i] = c * ey;
+    fz[i] = c * ez;
+  }
+}
+
 /// 8 interleaved (x, y, z) triples from p, as three vectors of x, y and z.
 __attribute__((target("avx512f,avx512dq,avx512vl"), always_inline)) inline void split3_avx512(
     const double* p, __m512d& X, __m512d& Y, __m512d& Z) {
@@ -133,7 +151,8 @@ __attribute__((target("avx512f,avx512dq,avx512vl"), always_inline)) inline void 
 
 /// The force loop of block_forces with AVX-512 intrinsics, 8 springs per step: positions
 /// de-interleaved by two-source permutes, 1/l by the 14-bit estimate and two Newton steps
-/// (relative error ~1e-16, as sqrt and a division), c = k (1 - L0 / l); the tail as below.
+/// (relative error ~1e-16, as sqrt and a division), c = k (1 - L0 / l); the tail by
+/// spring_forces_simd.
 __attribute__((target("avx512f,avx512dq,avx512vl"))) inline void spring_forces_avx512(
     int m, const double* __restrict xp, const double* __restrict xq, const double* __restrict kp,
     double L0, double* __restrict fx, double* __restrict fy, double* __restrict fz) {
@@ -158,15 +177,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) inline void spring_forces_a
     _mm512_storeu_pd(fy + i, _mm512_mul_pd(c, ey));
     _mm512_storeu_pd(fz + i, _mm512_mul_pd(c, ez));
   }
-  for (; i < m; ++i) {
-    const double ex = xq[3 * i] - xp[3 * i], ey = xq[3 * i + 1] - xp[3 * i + 1],
-                 ez = xq[3 * i + 2] - xp[3 * i + 2];
-    const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
-    const double c = l > 0 ? kp[i] * (l - L0) / l : 0.0;
-    fx[i] = c * ex;
-    fy[i] = c * ey;
-    fz[i] = c * ez;
-  }
+  spring_forces_simd(i, m, xp, xq, kp, L0, fx, fy, fz);
 }
 
 /// Springs of lower nodes [p0, p1) of direction-major `L`; their forces go to the nodes in
@@ -191,16 +202,7 @@ __attribute__((always_inline)) inline void block_forces(const LatticeSprings& L,
     if constexpr (kAvx512) {
       spring_forces_avx512(m, xp, xq, kp, L0, fx, fy, fz);
     } else {
-#pragma omp simd
-      for (int i = 0; i < m; ++i) {
-        const double ex = xq[3 * i] - xp[3 * i], ey = xq[3 * i + 1] - xp[3 * i + 1],
-                     ez = xq[3 * i + 2] - xp[3 * i + 2];
-        const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
-        const double c = l > 0 ? kp[i] * (l - L0) / l : 0.0;
-        fx[i] = c * ex;
-        fy[i] = c * ey;
-        fz[i] = c * ez;
-      }
+      spring_forces_simd(0, m, xp, xq, kp, L0, fx, fy, fz);
     }
     // + on the lower nodes p in [lo, hi), - on the upper nodes p + o in [lo, hi).
     const int a0 = std::max(p0, lo), a1 = std::min(p0 + m, hi);
