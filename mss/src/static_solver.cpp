@@ -350,7 +350,6 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
       double alpha = 1, best = std::numeric_limits<double>::infinity(), best_alpha = 0;
       std::string why;
       bool ok = false;
-      int k = 0;
       {
         const double rt = safe_norm(model, rs, x + dx, f, &why);
         const double r_ref = watch ? watch->rn : rn;
@@ -374,7 +373,8 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         }
       }
       if (!ok)
-        for (k = 1, alpha = 0.5; k <= opt.line_search_max; ++k, alpha *= 0.5) {
+        for (int k = 1; k <= opt.line_search_max; ++k) {
+          alpha *= 0.5;
           const double rt = safe_norm(model, rs, x + alpha * dx, f, &why);
           if (rt < best) {
             best = rt;

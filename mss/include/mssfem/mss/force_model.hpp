@@ -84,8 +84,10 @@ class MassSpringModel final : public ForceModel {
   /// One symplectic Euler step, in place: v += dt minv (forces(x) + f_ext), then x += dt v.
   /// minv is per DOF (0 at fixed DOFs, which then keep x and v). Without corrective forces the
   /// spring force pass and the update are fused in one sweep over the nodes (each node's x, v
-  /// read and written once); with them, forces(x) is evaluated first. Bitwise deterministic and
-  /// independent of the thread count.
+  /// read and written once); with them, forces(x) is evaluated first. On a full box lattice the
+  /// sweep uses a direction-major layout (lattice_springs.hpp), otherwise the CSR one; each sums
+  /// a node's forces in its own fixed order, so the step can differ from forces(x) in the last
+  /// bits. Bitwise deterministic and independent of the thread count.
   void symplectic_euler_step(Eigen::VectorXd& x, Eigen::VectorXd& v, double dt,
                              const Eigen::VectorXd& minv, const Eigen::VectorXd& f_ext) const;
   /// Bytes the fused springs-only step reads and writes per call (arrays touched once each).
