@@ -3,6 +3,8 @@ add_library(mssfem_mss
   src/corrective.cpp
   src/force_model.cpp
   src/lattice_springs.cpp
+  src/lattice_soa.cpp
+  src/explicit_stepper.cpp
   src/modes.cpp
   src/reduced.cpp
   src/static_solver.cpp
@@ -14,4 +16,4 @@ target_link_libraries(mssfem_mss
   PUBLIC mssfem::mesh Eigen3::Eigen mssfem::suitesparse OpenMP::OpenMP_CXX
   PRIVATE mssfem::options)
 # The lattice sweep's square roots vectorise only without errno (never read in this project).
-set_source_files_properties(src/lattice_springs.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(src/lattice_springs.cpp src/lattice_soa.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -24,6 +24,7 @@
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/mss/dynamics.hpp"
+#include "mssfem/mss/explicit_stepper.hpp"
 #include "mssfem/mss/force_model.hpp"
 #include "mssfem/mss/static_solver.hpp"
 
@@ -136,7 +137,6 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
     const std::string tag = rule == mss::CorrectiveRule::none ? "" : "_deformation";
     if (rule == mss::CorrectiveRule::none) {
       rep.add(b, "springs", S, "");
-      rep.add(b, "bytes_per_spring", model->fused_step_bytes() / S, "B");
     }
     const Eigen::VectorXd X = model->rest_positions();
     Eigen::VectorXd minv(X.size());
@@ -144,26 +144,42 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
     const Eigen::VectorXd fext = Eigen::VectorXd::Zero(X.size());
     const double h = 1.0 / N, kmax = model->springs().k.maxCoeff();
     const double dt = 0.05 * std::sqrt(model->masses().minCoeff() / kmax);
+    Eigen::VectorXd x0 = X;
+    for (Eigen::Index i = 0; i < x0.size(); ++i) x0(i) += 0.01 * h * std::sin(0.37 * i);
+    const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(X.size());
+    const int steps = rule == mss::CorrectiveRule::none ? (o.quick ? 20 : 40) : (o.quick ? 4 : 8);
     for (int threads = 1; threads <= max_threads; ++threads) {
       omp_set_num_threads(threads);
-      Eigen::VectorXd x = X, v = Eigen::VectorXd::Zero(X.size());
-      for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += 0.01 * h * std::sin(0.37 * i);
-      model->symplectic_euler_step(x, v, dt, minv, fext);  // warm-up
-      const int steps = rule == mss::CorrectiveRule::none ? (o.quick ? 20 : 40) : (o.quick ? 4 : 8);
+      // The stepper (structure of arrays on this lattice without corrective forces); the best of
+      // 3 rounds after a warm-up step.
+      mss::ExplicitStepper stepper(*model, x0, v0, minv, fext);
+      stepper.step(dt);
       double best = 1e30;
       for (int r = 0; r < 3; ++r) {
         const auto t0 = Clock::now();
-        for (int s = 0; s < steps; ++s) model->symplectic_euler_step(x, v, dt, minv, fext);
+        stepper.step(dt, steps);
         best = std::min(best, since(t0) / steps);
       }
-      if (!x.allFinite()) throw SolverError("bench: explicit step produced NaN");
+      if (!stepper.positions().allFinite()) throw SolverError("bench: explicit step produced NaN");
       const std::string th = "_" + std::to_string(threads) + "t";
       rep.add(b, "seconds_per_step" + tag + th, best, "s");
       rep.add(b, "bricks_per_second" + tag + th, m.num_bricks() / best, "1/s");
       rep.add(b, "springs_per_second" + tag + th, S / best, "1/s");
       if (rule == mss::CorrectiveRule::none) {
+        // The one-step call on flat 3N state (MassSpringModel::symplectic_euler_step), for
+        // comparison.
+        Eigen::VectorXd x = x0, v = v0;
+        model->symplectic_euler_step(x, v, dt, minv, fext);
+        double flat = 1e30;
+        for (int r = 0; r < 3; ++r) {
+          const auto t0 = Clock::now();
+          for (int s = 0; s < steps; ++s) model->symplectic_euler_step(x, v, dt, minv, fext);
+          flat = std::min(flat, since(t0) / steps);
+        }
+        rep.add(b, "seconds_per_step_flat_state" + th, flat, "s");
+        if (threads == 1) rep.add(b, "bytes_per_spring", stepper.step_bytes() / S, "B");
         const double bw = stream_triad(threads);
-        const double achieved = model->fused_step_bytes() / best;
+        const double achieved = stepper.step_bytes() / best;
         rep.add(b, "stream_triad" + th, bw / 1e9, "GB/s");
         rep.add(b, "achieved_bandwidth" + th, achieved / 1e9, "GB/s");
         rep.add(b, "bandwidth_fraction" + th, achieved / bw, "");

@@ -8,6 +8,8 @@
 #include <random>
 
 #include "mss_test_util.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mss/explicit_stepper.hpp"
 
 namespace mssfem::mss {
 namespace {
@@ -232,6 +234,71 @@ TEST(SymplecticEuler, FusedStepMatchesForcesThenUpdate) {
     EXPECT_EQ((vs[0] - vs[1]).cwiseAbs().maxCoeff(), 0.0);
     for (int d = 0; d < 3 * n; d += 7) EXPECT_EQ(vs[0](d), v0(d));  // minv = 0: v kept
   }
+}
+
+// The stepper's structure-of-arrays lattice path (a box of 14,079 nodes, not a multiple of the
+// 8-node chunk) and its flat fallbacks (an L-shape; the box with corrective forces) against
+// forces-then-update over three steps: equal to round-off (1e-12 of the change, the order of
+// each node's sum); 1 and 2 threads bitwise equal; fixed DOFs keep v.
+TEST(ExplicitStepper, MatchesForcesThenUpdateOnEveryLayout) {
+  const mesh::Material mat{1000.0, 0.3, 1.0};
+  const mesh::HexMesh box = block(18, 18, 38, Eigen::Vector3d(0.01, 0.01, 0.01));
+  const mesh::HexMesh ell = mesh::build_hex_mesh(mesh::l_shape_grid(
+      Eigen::Vector3d::Zero(), Eigen::Vector3d(0.4, 0.4, 0.4), 0.2, 0.2, {12, 12, 12}));
+  ModelOptions springs_only;
+  springs_only.rule = CorrectiveRule::none;
+  struct Run {
+    const mesh::HexMesh* mesh;
+    ModelOptions opt;
+    bool soa;
+  };
+  for (const Run& run : {Run{&box, springs_only, true}, Run{&ell, springs_only, false},
+                         Run{&box, ModelOptions{}, false}}) {
+    auto model = make_model(*run.mesh, mat, run.opt);
+    const int n = model->num_nodes();
+    const Eigen::VectorXd x0 = perturbed(model->rest_positions(), 5e-4, 21);
+    Eigen::VectorXd v0 = perturbed(Eigen::VectorXd::Zero(3 * n), 0.1, 22);
+    const Eigen::VectorXd fe = perturbed(Eigen::VectorXd::Zero(3 * n), 1e-3, 23);
+    Eigen::VectorXd minv = (perturbed(Eigen::VectorXd::Zero(3 * n), 1.0, 24).array() + 2.0);
+    for (int d = 0; d < 3 * n; d += 5) minv(d) = v0(d) = 0;  // fixed DOFs, at rest
+    const double dt = 1e-4;
+    Eigen::VectorXd xr = x0, vr = v0;
+    reference_steps(*model, xr, vr, dt, minv, fe, 3);
+    const int saved = omp_get_max_threads();
+    Eigen::VectorXd xs[2], vs[2];
+    for (int t = 1; t <= 2; ++t) {
+      omp_set_num_threads(t);
+      ExplicitStepper stepper(*model, x0, v0, minv, fe);
+      EXPECT_EQ(stepper.structure_of_arrays(), run.soa);
+      stepper.step(dt, 2);
+      stepper.step(dt);
+      xs[t - 1] = stepper.positions();
+      vs[t - 1] = stepper.velocities();
+    }
+    omp_set_num_threads(saved);
+    EXPECT_LT((vs[0] - vr).cwiseAbs().maxCoeff(), 1e-12 * (vr - v0).cwiseAbs().maxCoeff());
+    EXPECT_LT((xs[0] - xr).cwiseAbs().maxCoeff(), 1e-12 * (xr - x0).cwiseAbs().maxCoeff());
+    EXPECT_EQ((xs[0] - xs[1]).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((vs[0] - vs[1]).cwiseAbs().maxCoeff(), 0.0);
+    for (int d = 0; d < 3 * n; d += 5) {
+      EXPECT_EQ(vs[0](d), v0(d));
+      EXPECT_EQ(xs[0](d), x0(d));
+    }
+  }
+}
+
+TEST(ExplicitStepper, RefusesBadSizesMassesAndTimeSteps) {
+  auto model =
+      make_model(block(2, 2, 2, Eigen::Vector3d::Ones()), mesh::Material{1000.0, 0.3, 1.0});
+  const Eigen::VectorXd x = model->rest_positions(), z = Eigen::VectorXd::Zero(x.size());
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(x.size());
+  EXPECT_THROW(ExplicitStepper(*model, x, z.head(3), one, z), InputError);
+  Eigen::VectorXd bad = one;
+  bad(4) = -1;
+  EXPECT_THROW(ExplicitStepper(*model, x, z, bad, z), InputError);
+  ExplicitStepper s(*model, x, z, one, z);
+  EXPECT_THROW(s.step(0.0), InputError);
+  EXPECT_THROW(s.step(std::nan("")), InputError);
 }
 
 }  // namespace

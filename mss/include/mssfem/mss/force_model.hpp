@@ -94,6 +94,7 @@ class MassSpringModel final : public ForceModel {
   double fused_step_bytes() const;
 
  private:
+  friend class ExplicitStepper;
   struct Pattern;
   const Pattern& pattern(bool with_corrective) const;  ///< built once, on first use
   /// Direction-major springs of a full box lattice (lattice_springs.hpp), or null; built on the

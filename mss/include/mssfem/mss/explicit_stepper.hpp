@@ -1,0 +1,46 @@
+#pragma once
+// Many symplectic Euler steps with the state kept inside (issue 6, item 1): the fast path of
+// long explicit runs. On a springs-only model over a full box lattice (every `box_grid` of equal
+// bricks) x and v are held as structure of arrays, one array per axis, and the stiffnesses
+// blocked 8 nodes by direction, so the force pass reads only contiguous vector runs; any other
+// model steps flat 3N state through MassSpringModel::symplectic_euler_step.
+#include <Eigen/Core>
+#include <memory>
+
+#include "mssfem/mss/force_model.hpp"
+
+namespace mssfem::mss {
+
+struct LatticeSoA;  // mss/src/lattice_soa.hpp
+
+class ExplicitStepper {
+ public:
+  /// x, v: initial state, flat 3N (m, m/s); minv per DOF, 1/kg (0 at fixed DOFs, which then keep
+  /// x and v); f_ext per DOF, N. The model must outlive the stepper. Throws InputError when a
+  /// size is not 3N or minv is negative or not finite.
+  ExplicitStepper(const MassSpringModel& model, const Eigen::VectorXd& x, const Eigen::VectorXd& v,
+                  const Eigen::VectorXd& minv, const Eigen::VectorXd& f_ext);
+  ~ExplicitStepper();
+  ExplicitStepper(const ExplicitStepper&) = delete;
+  ExplicitStepper& operator=(const ExplicitStepper&) = delete;
+
+  /// `steps` steps of v += dt minv (forces(x) + f_ext), x += dt v. Without corrective forces on
+  /// a lattice, each node's force is summed in a fixed order (bitwise independent of the thread
+  /// count) that may differ from forces(x) in the last bits. Throws InputError for dt <= 0.
+  void step(double dt, int steps = 1);
+  Eigen::VectorXd positions() const;   ///< flat 3N, m
+  Eigen::VectorXd velocities() const;  ///< flat 3N, m/s
+  /// True when the state is held as structure of arrays (the lattice path).
+  bool structure_of_arrays() const { return soa_ != nullptr; }
+  /// Bytes one step reads and writes (arrays touched once each): the lattice path's k per slot
+  /// (8) and x, v, minv, f_ext (144 per node), else MassSpringModel::fused_step_bytes.
+  double step_bytes() const;
+
+ private:
+  const MassSpringModel& model_;
+  std::unique_ptr<LatticeSoA> soa_;
+  Eigen::VectorXd buf_;                   // lattice: x, y, z, vx, vy, vz, minv (3), f_ext (3)
+  Eigen::VectorXd x_, v_, minv_, f_ext_;  // otherwise: flat 3N
+};
+
+}  // namespace mssfem::mss
