@@ -152,6 +152,8 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
       omp_set_num_threads(threads);
       // The stepper (structure of arrays on this lattice without corrective forces); the best of
       // 3 rounds after a warm-up step.
+      // STREAM before and after the step (the larger is the bound: this VM's bandwidth drifts).
+      const double bw0 = rule == mss::CorrectiveRule::none ? stream_triad(threads) : 0.0;
       mss::ExplicitStepper stepper(*model, x0, v0, minv, fext);
       stepper.step(dt);
       double best = 1e30;
@@ -178,7 +180,7 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
         }
         rep.add(b, "seconds_per_step_flat_state" + th, flat, "s");
         if (threads == 1) rep.add(b, "bytes_per_spring", stepper.step_bytes() / S, "B");
-        const double bw = stream_triad(threads);
+        const double bw = std::max(bw0, stream_triad(threads));
         const double achieved = stepper.step_bytes() / best;
         rep.add(b, "stream_triad" + th, bw / 1e9, "GB/s");
         rep.add(b, "achieved_bandwidth" + th, achieved / 1e9, "GB/s");

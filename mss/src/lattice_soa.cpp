@@ -81,6 +81,11 @@ struct Avx512 {
       _mm512_mask_storeu_pd(ring + s - R, hi,
                             _mm512_sub_pd(_mm512_maskz_loadu_pd(hi, ring + s - R), f));
   }
+  /// [prev[7], cur[0], ..., cur[6]]: the forces of the +1 springs on their upper nodes.
+  MSSFEM_AVX512 static V shift1(V prev, V cur) {
+    return _mm512_castsi512_pd(
+        _mm512_maskz_alignr_epi64(0xFF, _mm512_castpd_si512(cur), _mm512_castpd_si512(prev), 7));
+  }
   MSSFEM_AVX512 static void prefetch(const double* p) {
     _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
   }
@@ -124,12 +129,15 @@ struct Lanes {
   static V coefficient(const V& l2, const V& k, double L0) {
     MSSFEM_LANES(l2.a[i] > 0 ? k.a[i] - k.a[i] * (L0 / std::sqrt(l2.a[i])) : 0.0);
   }
-#undef MSSFEM_LANES
   static void ring_sub(double* ring, int R, int s, const V& f, unsigned mask) {
     for (int i = 0; i < 8; ++i)
       if (mask >> i & 1u) ring[s + i < R ? s + i : s + i - R] -= f.a[i];
   }
+  static V shift1(const V& prev, const V& cur) {
+    MSSFEM_LANES(i == 0 ? prev.a[7] : cur.a[i - 1]);
+  }
   static void prefetch(const double*) {}
+#undef MSSFEM_LANES
 };
 
 /// Per-thread ring of force accumulators (R nodes per axis: the span of one chunk's springs).
@@ -140,11 +148,15 @@ struct Ring {
 
 /// Springs of the 8 lower nodes p..p+7 (ring slot sp = p mod R): the force on the upper node of
 /// each is subtracted in the ring; the sum over directions of the forces on the lower nodes is
-/// returned in F (model.md section 1: F = c (x_q - x_p), c = k (l - L0) / l). In the halo
-/// (kHalo) only upper nodes >= a are accumulated and F is not formed.
+/// returned in F (model.md section 1: F = c (x_q - x_p), c = k (l - L0) / l). The springs of
+/// direction d1 (offset 1, if any) bypass the ring: their forces are returned in F1, and the
+/// caller adds them to the upper nodes shifted by one lane (a store and a reload overlapping it
+/// would stall store forwarding). In the halo (kHalo) only upper nodes >= a are accumulated and
+/// F is not formed.
 template <class O, bool kHalo>
 __attribute__((always_inline)) inline void chunk(const LatticeSoA& L, const SoAState& st, int p,
-                                                 int sp, Ring& ring, int a, typename O::V* F) {
+                                                 int sp, Ring& ring, int a, int d1,
+                                                 typename O::V* F, typename O::V* F1) {
   using V = typename O::V;
   const double *X = st.x[0], *Y = st.x[1], *Z = st.x[2];
   const V px = O::load(X + p), py = O::load(Y + p), pz = O::load(Z + p);
@@ -155,7 +167,7 @@ __attribute__((always_inline)) inline void chunk(const LatticeSoA& L, const SoAS
   for (int d = 0; d < L.dirs; ++d) {
     const int o = L.off[static_cast<size_t>(d)];
     unsigned mask = 0xFF;
-    if (kHalo && p + o < a) {
+    if (kHalo && p + o < a && d != d1) {
       if (a - p - o >= 8) continue;
       mask = (0xFFu << (a - p - o)) & 0xFFu;
     }
@@ -168,6 +180,12 @@ __attribute__((always_inline)) inline void chunk(const LatticeSoA& L, const SoAS
       ax = O::add(ax, fx);
       ay = O::add(ay, fy);
       az = O::add(az, fz);
+    }
+    if (d == d1) {
+      F1[0] = fx;
+      F1[1] = fy;
+      F1[2] = fz;
+      continue;
     }
     int s = sp + o;
     if (s >= ring.R) s -= ring.R;
@@ -197,17 +215,22 @@ __attribute__((always_inline)) inline void sweep_body(const LatticeSoA& L, const
   const int defer_end = std::min(b, a + (L.span + 7) / 8 * 8);
   std::vector<double> defer[3];
   for (auto& r : defer) r.resize(static_cast<size_t>(std::max(0, defer_end - a)));
-  V F[3];
+  int d1 = -1;
+  for (int d = 0; d < L.dirs; ++d)
+    if (L.off[static_cast<size_t>(d)] == 1) d1 = d;
+  V F[3], F1[3] = {O::zero(), O::zero(), O::zero()}, prev1[3];
   if (a < b)
     for (int p = std::max(0, (a - L.span) / 8 * 8); p < a; p += 8)
-      chunk<O, true>(L, st, p, p % ring.R, ring, a, F);
+      chunk<O, true>(L, st, p, p % ring.R, ring, a, d1, F, F1);
+  for (int r = 0; r < 3; ++r) prev1[r] = F1[r];  // lane 7: the spring a - 1 -> a
 #pragma omp barrier
   const V vdt = O::set1(dt);
   for (int p = a, sp = a % ring.R; p < b; p += 8, sp = sp + 8 == ring.R ? 0 : sp + 8) {
-    chunk<O, false>(L, st, p, sp, ring, a, F);
+    chunk<O, false>(L, st, p, sp, ring, a, d1, F, F1);
     for (int r = 0; r < 3; ++r) {
       double* acc = ring.a[r].data() + sp;
-      const V f = O::add(F[r], O::load(acc));
+      const V f = O::sub(O::add(F[r], O::load(acc)), O::shift1(prev1[r], F1[r]));
+      prev1[r] = F1[r];
       O::store(acc, O::zero());
       const V v = O::fma(O::mul(vdt, O::load(st.minv[r] + p)), O::add(f, O::load(st.f_ext[r] + p)),
                          O::load(st.v[r] + p));
