@@ -295,6 +295,12 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     list.set("smoother: type", "Chebyshev");
     list.set("smoother: sweeps", 2);
     list.set("coarse: max size", 2000);
+    // A lone V-cycle (GMRES's preconditioner, which need not be symmetric) restricts with the
+    // tentative prolongator's transpose: the coarse operators P_tent^T A P cost far less to form
+    // than P^T A P. Shear beam 16x16x48: setup 0.74 to 0.57 s, 66 to 72 iterations plus
+    // V-cycles, total 9 % less; 2.6e5-brick cube: 64 to 52 s, peak 5.3 to 4.5 GB. CG keeps the
+    // symmetric P^T A P.
+    if (maxit_ == 0) list.set("aggregation: use tentative restriction", true);
     prec_ = std::make_unique<ML_Epetra::MultiLevelPreconditioner>(S, list, true);
   }
 
