@@ -220,7 +220,7 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
       }
       mat_ = std::make_unique<SymmetricPartRows>(*comm_, *map_, std::move(rows), false);
     }
-    build_hierarchy(*crs_);
+    build_hierarchy(*crs_, maxit_ == 0 && A.nonZeros() < lean_nonzeros_);
   }
   /// From lean_nonzeros on, ML reads (A + A^T) / 2 from A itself (no copy), with A's current
   /// values; below, from a stored copy of it (plain products and rows, no transpose lookups).
@@ -282,7 +282,7 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     mat_ = std::make_unique<SymmetricPartRows>(*comm_, *map_, std::move(A), average);
     build_hierarchy(*mat_);
   }
-  void build_hierarchy(const Epetra_RowMatrix& S) {
+  void build_hierarchy(const Epetra_RowMatrix& S, bool tentative_restriction = false) {
     const int dim = near_null_space(pos_, null_);
     Teuchos::ParameterList list;
     ML_Epetra::SetDefaults("SA", list);
@@ -295,12 +295,13 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     list.set("smoother: type", "Chebyshev");
     list.set("smoother: sweeps", 2);
     list.set("coarse: max size", 2000);
-    // A lone V-cycle (GMRES's preconditioner, which need not be symmetric) restricts with the
-    // tentative prolongator's transpose: the coarse operators P_tent^T A P cost far less to form
-    // than P^T A P. Shear beam 16x16x48: setup 0.74 to 0.57 s, 66 to 72 iterations plus
-    // V-cycles, total 9 % less; 2.6e5-brick cube: 64 to 52 s, peak 5.3 to 4.5 GB. CG keeps the
-    // symmetric P^T A P.
-    if (maxit_ == 0) list.set("aggregation: use tentative restriction", true);
+    // Below lean_nonzeros a lone V-cycle (GMRES's preconditioner, which need not be symmetric)
+    // restricts with the tentative prolongator's transpose: the coarse operators P_tent^T A P
+    // cost far less to form than P^T A P. Shear beam 16x16x48: setup 0.74 to 0.57 s, 66 to 72
+    // iterations plus V-cycles, total 9 % less. Not above: at 1e6 bricks (3.1M DOFs, 4 levels)
+    // the non-Galerkin coarse operators took 1,054 iterations instead of 477, 707 s instead of
+    // 439 s. CG keeps the symmetric P^T A P.
+    if (tentative_restriction) list.set("aggregation: use tentative restriction", true);
     prec_ = std::make_unique<ML_Epetra::MultiLevelPreconditioner>(S, list, true);
   }
 
