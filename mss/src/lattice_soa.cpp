@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 namespace mssfem::mss {
 
@@ -260,36 +259,15 @@ void sweep_generic(const LatticeSoA& L, const SoAState& st, double dt, int a, in
 }
 
 SweepFn sweep_kernel() {
-  static const SweepFn fn = [] {
-    __builtin_cpu_init();
-    const char* env = std::getenv("MSSFEM_NO_AVX2");
-    if (env && *env == '1') return &sweep_generic;
-    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-        __builtin_cpu_supports("avx512vl"))
-      return &sweep_avx512;
-    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return &sweep_avx2;
-    return &sweep_generic;
-  }();
-  return fn;
+  return for_simd_level<SweepFn>(&sweep_avx512, &sweep_avx2, &sweep_generic);
 }
 
 }  // namespace
 
 void lattice_soa_symplectic_euler(const LatticeSoA& L, const SoAState& s, double dt) {
   const SweepFn kernel = sweep_kernel();
-  const int n8 = (L.n + 7) / 8 * 8;
-  const int blocks = (n8 + kBlock - 1) / kBlock;
-  // Threads only when each holds several planes of work (the halo is one plane).
-  const int threads =
-      std::max(1, std::min(omp_get_max_threads(), blocks * kBlock / (4 * L.span + 1)));
-#pragma omp parallel num_threads(threads)
-  {
-    const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-    const int a = std::min(n8, static_cast<int>(static_cast<long long>(blocks) * t / nt) * kBlock);
-    const int b =
-        std::min(n8, static_cast<int>(static_cast<long long>(blocks) * (t + 1) / nt) * kBlock);
-    kernel(L, s, dt, a, b);
-  }
+  for_thread_ranges((L.n + 7) / 8 * 8, L.span, kBlock,
+                    [&](int a, int b) { kernel(L, s, dt, a, b); });
 }
 
 }  // namespace mssfem::mss

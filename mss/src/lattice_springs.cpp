@@ -303,36 +303,30 @@ void sweep_generic(const LatticeSprings& L, double* x, double* v, double dt, con
 }
 
 SweepFn sweep_kernel() {
-  static const SweepFn fn = [] {
-    __builtin_cpu_init();
-    const char* env = std::getenv("MSSFEM_NO_AVX2");
-    if (env && *env == '1') return &sweep_generic;
-    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-        __builtin_cpu_supports("avx512vl"))
-      return &sweep_avx512;
-    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return &sweep_avx2;
-    return &sweep_generic;
-  }();
-  return fn;
+  return for_simd_level<SweepFn>(&sweep_avx512, &sweep_avx2, &sweep_generic);
 }
 
 }  // namespace
 
+SimdLevel simd_level() {
+  static const SimdLevel level = [] {
+    __builtin_cpu_init();
+    const char* env = std::getenv("MSSFEM_NO_AVX2");
+    if (env && *env == '1') return SimdLevel::generic;
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+        __builtin_cpu_supports("avx512vl"))
+      return SimdLevel::avx512;
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return SimdLevel::avx2;
+    return SimdLevel::generic;
+  }();
+  return level;
+}
+
 void lattice_symplectic_euler(const LatticeSprings& L, double* x, double* v, double dt,
                               const double* minv, const double* f_ext) {
   const SweepFn kernel = sweep_kernel();
-  const int blocks = (L.n + kBlock - 1) / kBlock;
-  // Threads only when each holds several planes of work (the halo is one plane).
-  const int threads =
-      std::max(1, std::min(omp_get_max_threads(), blocks * kBlock / (4 * L.span + 1)));
-#pragma omp parallel num_threads(threads)
-  {
-    const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-    const int a = std::min(L.n, static_cast<int>(static_cast<long long>(blocks) * t / nt) * kBlock);
-    const int b =
-        std::min(L.n, static_cast<int>(static_cast<long long>(blocks) * (t + 1) / nt) * kBlock);
-    kernel(L, x, v, dt, minv, f_ext, a, b);
-  }
+  for_thread_ranges(L.n, L.span, kBlock,
+                    [&](int a, int b) { kernel(L, x, v, dt, minv, f_ext, a, b); });
 }
 
 }  // namespace mssfem::mss

@@ -195,9 +195,42 @@ void reference_steps(const MassSpringModel& model, Eigen::VectorXd& x, Eigen::Ve
   }
 }
 
+/// Three explicit steps by `steps(x, v, dt, minv, f_ext)` (in place) from a random state under
+/// random loads, every fifth DOF fixed (minv = 0) and at rest, against forces-then-update: equal
+/// to round-off (1e-12 of the change: only each node's summation order differs), 1 and 2 threads
+/// bitwise equal, the fixed DOFs keep x and v.
+template <class Steps>
+void expect_three_steps_match(const MassSpringModel& model, unsigned seed, Steps&& steps) {
+  const int n = model.num_nodes();
+  const Eigen::VectorXd x0 = perturbed(model.rest_positions(), 5e-4, seed);
+  Eigen::VectorXd v0 = perturbed(Eigen::VectorXd::Zero(3 * n), 0.1, seed + 1);
+  const Eigen::VectorXd fe = perturbed(Eigen::VectorXd::Zero(3 * n), 1e-3, seed + 2);
+  Eigen::VectorXd minv = (perturbed(Eigen::VectorXd::Zero(3 * n), 1.0, seed + 3).array() + 2.0);
+  for (int d = 0; d < 3 * n; d += 5) minv(d) = v0(d) = 0;
+  const double dt = 1e-4;
+  Eigen::VectorXd xr = x0, vr = v0;
+  reference_steps(model, xr, vr, dt, minv, fe, 3);
+  const int saved = omp_get_max_threads();
+  Eigen::VectorXd xs[2], vs[2];
+  for (int t = 1; t <= 2; ++t) {
+    omp_set_num_threads(t);
+    xs[t - 1] = x0;
+    vs[t - 1] = v0;
+    steps(xs[t - 1], vs[t - 1], dt, minv, fe);
+  }
+  omp_set_num_threads(saved);
+  EXPECT_LT((vs[0] - vr).cwiseAbs().maxCoeff(), 1e-12 * (vr - v0).cwiseAbs().maxCoeff());
+  EXPECT_LT((xs[0] - xr).cwiseAbs().maxCoeff(), 1e-12 * (xr - x0).cwiseAbs().maxCoeff());
+  EXPECT_EQ((xs[0] - xs[1]).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((vs[0] - vs[1]).cwiseAbs().maxCoeff(), 0.0);
+  for (int d = 0; d < 3 * n; d += 5) {
+    EXPECT_EQ(vs[0](d), v0(d));
+    EXPECT_EQ(xs[0](d), x0(d));
+  }
+}
+
 // The fused springs-only step (the direction-major lattice sweep on a full box, the CSR sweep
-// on an L-shape) against forces-then-update over three steps: they differ only in the order of
-// each node's force sum, so to round-off (1e-12 of the change); 1 and 2 threads bitwise equal.
+// on an L-shape) against forces-then-update.
 TEST(SymplecticEuler, FusedStepMatchesForcesThenUpdate) {
   const mesh::Material mat{1000.0, 0.3, 1.0};
   const mesh::HexMesh box = block(19, 19, 39, Eigen::Vector3d(0.01, 0.01, 0.01));  // 16000 nodes
@@ -207,39 +240,20 @@ TEST(SymplecticEuler, FusedStepMatchesForcesThenUpdate) {
   springs_only.rule = CorrectiveRule::none;
   for (const mesh::HexMesh* m : {&box, &ell}) {
     auto model = make_model(*m, mat, springs_only);
-    const int n = model->num_nodes();
-    const bool lattice = m == &box;
     // The lattice layout: 7 directions of k (8 B) + 144 B of node arrays per node.
-    EXPECT_EQ(model->fused_step_bytes() == 200.0 * n, lattice);
-    const Eigen::VectorXd x0 = perturbed(model->rest_positions(), 5e-4, 11);
-    const Eigen::VectorXd v0 = perturbed(Eigen::VectorXd::Zero(3 * n), 0.1, 12);
-    const Eigen::VectorXd fe = perturbed(Eigen::VectorXd::Zero(3 * n), 1e-3, 13);
-    Eigen::VectorXd minv = (perturbed(Eigen::VectorXd::Zero(3 * n), 1.0, 14).array() + 2.0);
-    for (int d = 0; d < 3 * n; d += 7) minv(d) = 0;  // fixed DOFs
-    const double dt = 1e-4;
-    Eigen::VectorXd xr = x0, vr = v0;
-    reference_steps(*model, xr, vr, dt, minv, fe, 3);
-    const int saved = omp_get_max_threads();
-    Eigen::VectorXd xs[2], vs[2];
-    for (int t = 1; t <= 2; ++t) {
-      omp_set_num_threads(t);
-      xs[t - 1] = x0;
-      vs[t - 1] = v0;
-      for (int s = 0; s < 3; ++s) model->symplectic_euler_step(xs[t - 1], vs[t - 1], dt, minv, fe);
-    }
-    omp_set_num_threads(saved);
-    EXPECT_LT((vs[0] - vr).cwiseAbs().maxCoeff(), 1e-12 * (vr - v0).cwiseAbs().maxCoeff());
-    EXPECT_LT((xs[0] - xr).cwiseAbs().maxCoeff(), 1e-12 * (xr - x0).cwiseAbs().maxCoeff());
-    EXPECT_EQ((xs[0] - xs[1]).cwiseAbs().maxCoeff(), 0.0);
-    EXPECT_EQ((vs[0] - vs[1]).cwiseAbs().maxCoeff(), 0.0);
-    for (int d = 0; d < 3 * n; d += 7) EXPECT_EQ(vs[0](d), v0(d));  // minv = 0: v kept
+    EXPECT_EQ(model->fused_step_bytes() == 200.0 * model->num_nodes(), m == &box);
+    expect_three_steps_match(*model, 11,
+                             [&](Eigen::VectorXd& x, Eigen::VectorXd& v, double dt,
+                                 const Eigen::VectorXd& minv, const Eigen::VectorXd& fe) {
+                               for (int s = 0; s < 3; ++s)
+                                 model->symplectic_euler_step(x, v, dt, minv, fe);
+                             });
   }
 }
 
 // The stepper's structure-of-arrays lattice path (a box of 14,079 nodes, not a multiple of the
 // 8-node chunk) and its flat fallbacks (an L-shape; the box with corrective forces) against
-// forces-then-update over three steps: equal to round-off (1e-12 of the change, the order of
-// each node's sum); 1 and 2 threads bitwise equal; fixed DOFs keep v.
+// forces-then-update.
 TEST(ExplicitStepper, MatchesForcesThenUpdateOnEveryLayout) {
   const mesh::Material mat{1000.0, 0.3, 1.0};
   const mesh::HexMesh box = block(18, 18, 38, Eigen::Vector3d(0.01, 0.01, 0.01));
@@ -255,35 +269,16 @@ TEST(ExplicitStepper, MatchesForcesThenUpdateOnEveryLayout) {
   for (const Run& run : {Run{&box, springs_only, true}, Run{&ell, springs_only, false},
                          Run{&box, ModelOptions{}, false}}) {
     auto model = make_model(*run.mesh, mat, run.opt);
-    const int n = model->num_nodes();
-    const Eigen::VectorXd x0 = perturbed(model->rest_positions(), 5e-4, 21);
-    Eigen::VectorXd v0 = perturbed(Eigen::VectorXd::Zero(3 * n), 0.1, 22);
-    const Eigen::VectorXd fe = perturbed(Eigen::VectorXd::Zero(3 * n), 1e-3, 23);
-    Eigen::VectorXd minv = (perturbed(Eigen::VectorXd::Zero(3 * n), 1.0, 24).array() + 2.0);
-    for (int d = 0; d < 3 * n; d += 5) minv(d) = v0(d) = 0;  // fixed DOFs, at rest
-    const double dt = 1e-4;
-    Eigen::VectorXd xr = x0, vr = v0;
-    reference_steps(*model, xr, vr, dt, minv, fe, 3);
-    const int saved = omp_get_max_threads();
-    Eigen::VectorXd xs[2], vs[2];
-    for (int t = 1; t <= 2; ++t) {
-      omp_set_num_threads(t);
-      ExplicitStepper stepper(*model, x0, v0, minv, fe);
-      EXPECT_EQ(stepper.structure_of_arrays(), run.soa);
-      stepper.step(dt, 2);
-      stepper.step(dt);
-      xs[t - 1] = stepper.positions();
-      vs[t - 1] = stepper.velocities();
-    }
-    omp_set_num_threads(saved);
-    EXPECT_LT((vs[0] - vr).cwiseAbs().maxCoeff(), 1e-12 * (vr - v0).cwiseAbs().maxCoeff());
-    EXPECT_LT((xs[0] - xr).cwiseAbs().maxCoeff(), 1e-12 * (xr - x0).cwiseAbs().maxCoeff());
-    EXPECT_EQ((xs[0] - xs[1]).cwiseAbs().maxCoeff(), 0.0);
-    EXPECT_EQ((vs[0] - vs[1]).cwiseAbs().maxCoeff(), 0.0);
-    for (int d = 0; d < 3 * n; d += 5) {
-      EXPECT_EQ(vs[0](d), v0(d));
-      EXPECT_EQ(xs[0](d), x0(d));
-    }
+    expect_three_steps_match(*model, 21,
+                             [&](Eigen::VectorXd& x, Eigen::VectorXd& v, double dt,
+                                 const Eigen::VectorXd& minv, const Eigen::VectorXd& fe) {
+                               ExplicitStepper stepper(*model, x, v, minv, fe);
+                               EXPECT_EQ(stepper.structure_of_arrays(), run.soa);
+                               stepper.step(dt, 2);
+                               stepper.step(dt);
+                               x = stepper.positions();
+                               v = stepper.velocities();
+                             });
   }
 }
 
