@@ -150,9 +150,9 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
     const int steps = rule == mss::CorrectiveRule::none ? (o.quick ? 20 : 40) : (o.quick ? 4 : 8);
     for (int threads = 1; threads <= max_threads; ++threads) {
       omp_set_num_threads(threads);
-      // The stepper (structure of arrays on this lattice without corrective forces); the best of
-      // 3 rounds after a warm-up step.
-      // STREAM before and after the step (the larger is the bound: this VM's bandwidth drifts).
+      // The stepper (structure of arrays on this lattice without corrective forces), the best of
+      // 3 rounds after a warm-up step; STREAM before and after it (the larger is the bound: this
+      // VM's bandwidth drifts).
       const double bw0 = rule == mss::CorrectiveRule::none ? stream_triad(threads) : 0.0;
       mss::ExplicitStepper stepper(*model, x0, v0, minv, fext);
       stepper.step(dt);

@@ -17,7 +17,7 @@ class ExplicitStepper {
  public:
   /// x, v: initial state, flat 3N (m, m/s); minv per DOF, 1/kg (0 at fixed DOFs, which then keep
   /// x and v); f_ext per DOF, N. The model must outlive the stepper. Throws InputError when a
-  /// size is not 3N or minv is negative or not finite.
+  /// size is not 3N, x, v or f_ext is not finite, or minv is negative or not finite.
   ExplicitStepper(const MassSpringModel& model, const Eigen::VectorXd& x, const Eigen::VectorXd& v,
                   const Eigen::VectorXd& minv, const Eigen::VectorXd& f_ext);
   ~ExplicitStepper();
