@@ -2,6 +2,7 @@ add_library(mssfem_mss
   src/springs.cpp
   src/corrective.cpp
   src/force_model.cpp
+  src/tangent_assembly.cpp
   src/lattice_springs.cpp
   src/lattice_soa.cpp
   src/explicit_stepper.cpp

@@ -2,6 +2,7 @@
 // an n^3 brick grid. Usage: mss_bench_forces [n=40] [repeats=20]. Prints springs/s.
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -28,14 +29,18 @@ int main(int argc, char** argv) {
     const auto t1 = std::chrono::steady_clock::now();
     auto K = model->tangent(x);  // first call builds the pattern
     const auto t1b = std::chrono::steady_clock::now();
-    K = model->tangent(x);
-    const auto t2 = std::chrono::steady_clock::now();
+    double tk = 1e30;  // best of `reps` refills of K (tangent_into: no allocation)
+    for (int r = 0; r < reps; ++r) {
+      const auto a = std::chrono::steady_clock::now();
+      model->tangent_into(x, K);
+      tk =
+          std::min(tk, std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    }
     const double tf = std::chrono::duration<double>(t1 - t0).count() / reps;
-    const double tk = std::chrono::duration<double>(t2 - t1b).count();
     const double tp = std::chrono::duration<double>(t1b - t1).count();
     std::printf(
         "rule %-11s bricks %d springs %d threads %d: forces %.4f s (%.3g springs/s), "
-        "tangent %.3f s (first, with pattern %.3f s; %lld nonzeros), |f| %.6e\n",
+        "tangent %.4f s (best refill; first, with pattern, %.3f s; %lld nonzeros), |f| %.6e\n",
         mss::to_string(rule).c_str(), m.num_bricks(), model->springs().num_springs(),
         omp_get_max_threads(), tf, model->springs().num_springs() / tf, tk, tp,
         static_cast<long long>(K.nonZeros()), f.norm());

@@ -220,13 +220,19 @@ Eigen::Matrix<double, 24, 24> element_corrective_jacobian(const CorrectiveSet& s
         H[j][m] +=
             fj(j) * (Eigen::Matrix3d::Identity() - k.d.col(j) * k.d.col(j).transpose()) / k.len(j);
     }
-  for (int a = 0; a < nc; ++a)
+  // Block (a, b) = w sum_j sum_m s_aj s_bm H_jm, summed over j first: R_am = w sum_j s_aj H_jm.
+  for (int a = 0; a < nc; ++a) {
+    Eigen::Matrix3d R[3];
+    for (int m = 0; m < dim; ++m) {
+      R[m] = w * sgn(a, 0) * H[0][m];
+      for (int j = 1; j < dim; ++j) R[m] += w * sgn(a, j) * H[j][m];
+    }
     for (int b = 0; b < nc; ++b) {
-      Eigen::Matrix3d blk = Eigen::Matrix3d::Zero();
-      for (int j = 0; j < dim; ++j)
-        for (int m = 0; m < dim; ++m) blk += sgn(a, j) * sgn(b, m) * w * H[j][m];
+      Eigen::Matrix3d blk = sgn(b, 0) * R[0];
+      for (int m = 1; m < dim; ++m) blk += sgn(b, m) * R[m];
       Jac.block<3, 3>(3 * a, 3 * b) = blk;
     }
+  }
   return Jac;
 }
 

@@ -14,6 +14,7 @@
 
 #include "lattice_springs.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "tangent_pattern.hpp"
 
 namespace mssfem::mss {
 
@@ -363,176 +364,18 @@ Eigen::VectorXd MassSpringModel::energy_gradient(const Eigen::VectorXd& x) const
 
 MassSpringModel::~MassSpringModel() = default;
 
-/// The block pattern of the tangent (3 x 3 blocks per coupled node pair, all diagonal blocks),
-/// without values (allocated per assemble()), and per spring / element node pair where its
-/// block sits: rows 3a..3a+2 of a block are consecutive in each of its three columns.
-struct MassSpringModel::Pattern {
-  Eigen::Index size = 0;
-  std::vector<int> outer, inner;  // compressed columns
-  // Block (a, b) of node pair (p_a, p_b), column c, starts at outer[3 p_b + c] + 3 pos: pos is
-  // p_a's rank among the nodes coupled to p_b (16-bit: 2 bytes instead of 24 per block).
-  std::vector<std::uint16_t> spring_pos;  // S x (2 x 2 blocks)
-  std::vector<std::uint16_t> elem_pos;    // E x (nc x nc blocks)
-};
-
-const MassSpringModel::Pattern& MassSpringModel::pattern(bool with_corrective) const {
-  std::lock_guard<std::mutex> lock(pattern_mutex_);
-  auto& slot = pattern_[with_corrective ? 1 : 0];
-  if (slot) return *slot;
-  const int n = num_nodes(), S = springs_.num_springs();
-  const bool corr = with_corrective && corrective_;
-  std::vector<std::vector<int>> rows(static_cast<size_t>(n));  // column node -> row nodes
-  for (int i = 0; i < n; ++i) rows[static_cast<size_t>(i)].push_back(i);
-  for (int s = 0; s < S; ++s) {
-    const int p = springs_.nodes(s, 0), q = springs_.nodes(s, 1);
-    rows[static_cast<size_t>(p)].push_back(q);
-    rows[static_cast<size_t>(q)].push_back(p);
-  }
-  const int ne = corr ? corrective_->num_elements() : 0, nc = corr ? corrective_->num_corners() : 0;
-  for (int e = 0; e < ne; ++e)
-    for (int a = 0; a < nc; ++a)
-      for (int b = 0; b < nc; ++b)
-        rows[static_cast<size_t>(corrective_->corners(e, b))].push_back(corrective_->corners(e, a));
-#pragma omp parallel for schedule(dynamic, 4096)
-  for (int i = 0; i < n; ++i) {
-    auto& r = rows[static_cast<size_t>(i)];
-    std::sort(r.begin(), r.end());
-    r.erase(std::unique(r.begin(), r.end()), r.end());
-  }
-  auto pat = std::make_unique<Pattern>();
-  std::vector<long long> colstart(static_cast<size_t>(3 * n) + 1, 0);
-  for (int b = 0; b < n; ++b)
-    for (int c = 0; c < 3; ++c)
-      colstart[static_cast<size_t>(3 * b + c) + 1] =
-          colstart[static_cast<size_t>(3 * b + c)] +
-          3 * static_cast<long long>(rows[static_cast<size_t>(b)].size());
-  const long long nnz = colstart.back();
-  if (nnz > std::numeric_limits<int>::max()) {
-    throw InputError("MassSpringModel: the tangent would have " + std::to_string(nnz) +
-                     " nonzeros, above the 32-bit sparse index limit " +
-                     std::to_string(std::numeric_limits<int>::max()) + "; use a coarser mesh");
-  }
-  pat->size = 3 * static_cast<Eigen::Index>(n);
-  pat->outer.resize(static_cast<size_t>(3 * n) + 1);
-  pat->inner.resize(static_cast<size_t>(nnz));
-  for (int j = 0; j <= 3 * n; ++j)
-    pat->outer[static_cast<size_t>(j)] = static_cast<int>(colstart[static_cast<size_t>(j)]);
-#pragma omp parallel for schedule(dynamic, 4096)
-  for (int b = 0; b < n; ++b)
-    for (int c = 0; c < 3; ++c) {
-      long long k = colstart[static_cast<size_t>(3 * b + c)];
-      for (int a : rows[static_cast<size_t>(b)])
-        for (int r = 0; r < 3; ++r) pat->inner[static_cast<size_t>(k++)] = 3 * a + r;
-    }
-  const auto block_pos = [&](int a, int b) {
-    const auto& r = rows[static_cast<size_t>(b)];
-    return static_cast<std::uint16_t>(std::lower_bound(r.begin(), r.end(), a) - r.begin());
-  };
-  for (const auto& r : rows)
-    if (r.size() > std::numeric_limits<std::uint16_t>::max())
-      throw InputError("MassSpringModel: a node is coupled to " + std::to_string(r.size()) +
-                       " nodes, above the 65535 this assembly supports");
-  pat->spring_pos.resize(static_cast<size_t>(S) * 4);
-#pragma omp parallel for schedule(static)
-  for (int s = 0; s < S; ++s) {
-    const int nd[2] = {springs_.nodes(s, 0), springs_.nodes(s, 1)};
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        pat->spring_pos[static_cast<size_t>(s) * 4 + static_cast<size_t>(2 * a + b)] =
-            block_pos(nd[a], nd[b]);
-  }
-  pat->elem_pos.resize(static_cast<size_t>(ne) * static_cast<size_t>(nc * nc));
-#pragma omp parallel for schedule(static)
-  for (int e = 0; e < ne; ++e)
-    for (int a = 0; a < nc; ++a)
-      for (int b = 0; b < nc; ++b)
-        pat->elem_pos[static_cast<size_t>(e) * static_cast<size_t>(nc * nc) +
-                      static_cast<size_t>(a * nc + b)] =
-            block_pos(corrective_->corners(e, a), corrective_->corners(e, b));
-  slot = std::move(pat);
-  return *slot;
-}
-
-SparseMatrix MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective) const {
-  check(x);
-  const int S = springs_.num_springs();
-  const Pattern& pat = pattern(with_corrective);
-  SparseMatrix K(pat.size, pat.size);  // final pattern, zero values
-  K.makeCompressed();
-  K.resizeNonZeros(static_cast<Eigen::Index>(pat.inner.size()));
-  std::copy(pat.outer.begin(), pat.outer.end(), K.outerIndexPtr());
-  std::copy(pat.inner.begin(), pat.inner.end(), K.innerIndexPtr());
-  double* val = K.valuePtr();
-  const int* outer = K.outerIndexPtr();
-  std::fill(val, val + K.nonZeros(), 0.0);
-  // Blocks are computed in parallel per chunk and scattered sequentially in a fixed order:
-  // deterministic sums, bounded buffers.
-  constexpr int kChunk = 8192;
-  std::vector<Eigen::Matrix3d> blocks(static_cast<size_t>(std::min(S, kChunk)));
-  for (int s0 = 0; s0 < S; s0 += kChunk) {
-    const int s1 = std::min(S, s0 + kChunk);
-#pragma omp parallel for schedule(static) if (s1 - s0 > kMinParallel)
-    for (int s = s0; s < s1; ++s) {
-      const Eigen::Vector3d d =
-          x.segment<3>(3 * springs_.nodes(s, 1)) - x.segment<3>(3 * springs_.nodes(s, 0));
-      const double l = d.norm();
-      Eigen::Matrix3d Ks = Eigen::Matrix3d::Zero();
-      if (l > 0) {
-        const Eigen::Vector3d e = d / l;
-        const Eigen::Matrix3d P = e * e.transpose();
-        // d2/dx2 of 1/2 k (l - L0)^2: k [e e^T + (1 - L0/l)(I - e e^T)]
-        Ks = springs_.k(s) *
-             (P + (1 - springs_.rest_length(s) / l) * (Eigen::Matrix3d::Identity() - P));
-      }
-      blocks[static_cast<size_t>(s - s0)] = Ks;
-    }
-    for (int s = s0; s < s1; ++s) {
-      const Eigen::Matrix3d& Ks = blocks[static_cast<size_t>(s - s0)];
-      const std::uint16_t* pos = &pat.spring_pos[static_cast<size_t>(s) * 4];
-      const int nd[2] = {springs_.nodes(s, 0), springs_.nodes(s, 1)};
-      for (int ab = 0; ab < 4; ++ab) {
-        const double sg = (ab == 0 || ab == 3) ? 1.0 : -1.0;  // K_pp = K_qq = Ks, K_pq = -Ks
-        const int col0 = 3 * nd[ab & 1];
-        for (int c = 0; c < 3; ++c) {
-          double* v = val + outer[col0 + c] + 3 * pos[ab];
-          for (int r = 0; r < 3; ++r) v[r] += sg * Ks(r, c);
-        }
-      }
-    }
-  }
-  if (with_corrective && corrective_) {
-    const CorrectiveSet& cs = *corrective_;
-    const int ne = cs.num_elements(), nc = cs.num_corners();
-    constexpr int kElemChunk = 1024;
-    std::vector<Eigen::Matrix<double, 24, 24>> jac(static_cast<size_t>(std::min(ne, kElemChunk)));
-    for (int e0 = 0; e0 < ne; e0 += kElemChunk) {
-      const int e1 = std::min(ne, e0 + kElemChunk);
-#pragma omp parallel for schedule(static) if (e1 - e0 > kMinParallel / 8)
-      for (int e = e0; e < e1; ++e)
-        jac[static_cast<size_t>(e - e0)] = element_corrective_jacobian(cs, e, x, load_scale_);
-      for (int e = e0; e < e1; ++e) {
-        const auto& J = jac[static_cast<size_t>(e - e0)];
-        const std::uint16_t* pos =
-            &pat.elem_pos[static_cast<size_t>(e) * static_cast<size_t>(nc * nc)];
-        for (int a = 0; a < nc; ++a)
-          for (int b = 0; b < nc; ++b) {
-            const int col0 = 3 * cs.corners(e, b);
-            for (int c = 0; c < 3; ++c) {
-              double* v = val + outer[col0 + c] + 3 * pos[a * nc + b];
-              for (int r = 0; r < 3; ++r) v[r] -= J(3 * a + r, 3 * b + c);  // K = -df/dx
-            }
-          }
-      }
-    }
-  }
+SparseMatrix MassSpringModel::tangent(const Eigen::VectorXd& x) const {
+  SparseMatrix K;
+  assemble(x, true, K);
   return K;
 }
-
-SparseMatrix MassSpringModel::tangent(const Eigen::VectorXd& x) const {
-  return assemble(x, true);
+void MassSpringModel::tangent_into(const Eigen::VectorXd& x, SparseMatrix& K) const {
+  assemble(x, true, K);
 }
 SparseMatrix MassSpringModel::energy_hessian(const Eigen::VectorXd& x) const {
-  return assemble(x, false);
+  SparseMatrix K;
+  assemble(x, false, K);
+  return K;
 }
 
 ModelKind parse_model_kind(const std::string& name) {

@@ -47,6 +47,9 @@ double safe_norm(ForceModel& model, const ReducedSystem& rs, const Eigen::Vector
   return std::numeric_limits<double>::infinity();
 }
 
+/// Tangents up to this many nonzeros (800 MB) stay allocated between quasi-Newton iterations.
+constexpr long long kKeptTangentNonzeros = 1LL << 26;
+
 /// Right-preconditioned restarted GMRES: A x = b to |b - A x| <= tol |b|; returns iterations
 /// (-1 if not converged in maxit). A is in rows: Eigen runs a row-major sparse times dense
 /// product on all OpenMP threads, a column-major one on one. flexible: keeps the preconditioned
@@ -188,6 +191,9 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
   bool have_qfactor = false, refactored = false, used_exact = false;
   std::shared_ptr<RowMajorMatrix> rows;  // reduced tangent rows of the quasi-Newton iterations
   bool external_reads_rows = false;      // opt.external was factored from `rows` (shared)
+  // The full tangent of the quasi-Newton iterations, refilled in place by tangent_into (one
+  // allocation); freed after each extraction above kKeptTangentNonzeros (1e6 bricks: 3 GB).
+  SparseMatrix tangent_buffer;
   double kmax = 0;  // largest |K_ij| of the last assembled tangent (round-off floor)
   const auto abs_max = [](const SparseMatrix& K) {
     double m = 0;
@@ -277,9 +283,10 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
         if (!rows) rows = std::make_shared<RowMajorMatrix>();
         bool pattern_kept;
         {
-          const SparseMatrix K = model.tangent(x);
-          kmax = abs_max(K);
-          pattern_kept = rs.extract_ff_rows_into(K, *rows);
+          model.tangent_into(x, tangent_buffer);
+          kmax = abs_max(tangent_buffer);
+          pattern_kept = rs.extract_ff_rows_into(tangent_buffer, *rows);
+          if (tangent_buffer.nonZeros() > kKeptTangentNonzeros) tangent_buffer = SparseMatrix();
         }
         const RowMajorMatrix& Ar = *rows;
         try {

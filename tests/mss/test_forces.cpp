@@ -1,6 +1,6 @@
 // Forces, energy and tangent: rigid-motion invariance, finite-difference checks (including the
 // corrective part), spring merging, Van Gelder tetrahedra, deterministic parallel forces and
-// the fused explicit step.
+// the fused explicit step, the parallel tangent assembly.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -184,6 +184,68 @@ TEST(Forces, ParallelForcesAreBitwiseDeterministic) {
   const Eigen::VectorXd f2 = model->forces(x);
   omp_set_num_threads(saved);
   EXPECT_EQ((f1 - f2).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// The coloured parallel scatter of the tangent: a mesh whose every colour is above the
+// parallel threshold (2048 items), assembled on 1 and 2 threads (bitwise equal: one block per
+// colour and entry), against a matrix-free product with each spring's and brick's block
+// (round-off), and refilled in place by tangent_into at another state.
+TEST(Forces, ParallelTangentMatchesBlockwiseProductOnAnyThreadCount) {
+  const auto m = block(34, 16, 32, Eigen::Vector3d(0.8, 1.0, 0.9));  // 17,408 bricks
+  auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
+  const Eigen::VectorXd x = perturbed(model->rest_positions(), 0.05, 3);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const SparseMatrix K1 = model->tangent(x);
+  omp_set_num_threads(2);
+  const SparseMatrix K2 = model->tangent(x);
+  omp_set_num_threads(saved);
+  ASSERT_EQ(K1.nonZeros(), K2.nonZeros());
+  EXPECT_TRUE(
+      std::equal(K1.innerIndexPtr(), K1.innerIndexPtr() + K1.nonZeros(), K2.innerIndexPtr()));
+  EXPECT_EQ((Eigen::Map<const Eigen::VectorXd>(K1.valuePtr(), K1.nonZeros()) -
+             Eigen::Map<const Eigen::VectorXd>(K2.valuePtr(), K2.nonZeros()))
+                .cwiseAbs()
+                .maxCoeff(),
+            0.0);
+  const Eigen::VectorXd v = perturbed(Eigen::VectorXd::Zero(x.size()), 1.0, 4);
+  Eigen::VectorXd ref = Eigen::VectorXd::Zero(x.size());
+  const SpringSet& s = model->springs();
+  for (int i = 0; i < s.num_springs(); ++i) {
+    const int p = s.nodes(i, 0), q = s.nodes(i, 1);
+    const Eigen::Vector3d d = x.segment<3>(3 * q) - x.segment<3>(3 * p);
+    const double l = d.norm();
+    const Eigen::Matrix3d P = d * d.transpose() / (l * l);
+    const Eigen::Matrix3d Ks =
+        s.k(i) * (P + (1 - s.rest_length(i) / l) * (Eigen::Matrix3d::Identity() - P));
+    const Eigen::Vector3d kv = Ks * (v.segment<3>(3 * p) - v.segment<3>(3 * q));
+    ref.segment<3>(3 * p) += kv;
+    ref.segment<3>(3 * q) -= kv;
+  }
+  const CorrectiveSet& cs = *model->corrective();
+  for (int e = 0; e < cs.num_elements(); ++e) {
+    Eigen::Matrix<double, 24, 1> ve;
+    for (int a = 0; a < 8; ++a) ve.segment<3>(3 * a) = v.segment<3>(3 * cs.corners(e, a));
+    const Eigen::Matrix<double, 24, 1> je = element_corrective_jacobian(cs, e, x, 1.0) * ve;
+    for (int a = 0; a < 8; ++a) ref.segment<3>(3 * cs.corners(e, a)) -= je.segment<3>(3 * a);
+  }
+  const Eigen::VectorXd Kv = K2 * v;
+  EXPECT_LT((Kv - ref).cwiseAbs().maxCoeff(), 1e-12 * ref.cwiseAbs().maxCoeff());
+  SparseMatrix K = K2;  // refilled at another state, and from an empty matrix
+  const Eigen::VectorXd y = perturbed(model->rest_positions(), 0.05, 9);
+  model->tangent_into(y, K);
+  SparseMatrix E;
+  model->tangent_into(y, E);
+  const SparseMatrix Ky = model->tangent(y);
+  for (const SparseMatrix* A : {&K, &E}) {
+    ASSERT_EQ(A->nonZeros(), Ky.nonZeros());
+    EXPECT_EQ((Eigen::Map<const Eigen::VectorXd>(A->valuePtr(), A->nonZeros()) -
+               Eigen::Map<const Eigen::VectorXd>(Ky.valuePtr(), Ky.nonZeros()))
+                  .cwiseAbs()
+                  .maxCoeff(),
+              0.0);
+  }
+  EXPECT_GT((K2 * v - Ky * v).norm(), 1e-6 * Kv.norm());  // the two states differ
 }
 
 /// n steps of symplectic Euler done as forces(x), then v += dt minv (f + f_ext), x += dt v.

@@ -43,6 +43,9 @@ class ForceModel {
   virtual double energy(const Eigen::VectorXd& x) const = 0;
   virtual Eigen::VectorXd forces(const Eigen::VectorXd& x) const = 0;
   virtual SparseMatrix tangent(const Eigen::VectorXd& x) const = 0;
+  /// tangent(x) into K, reusing K's storage when it already holds this model's tangent pattern
+  /// (a Newton loop assembling many tangents then allocates, and page-faults, only once).
+  virtual void tangent_into(const Eigen::VectorXd& x, SparseMatrix& K) const { K = tangent(x); }
   virtual Eigen::VectorXd energy_gradient(const Eigen::VectorXd& x) const = 0;
   virtual SparseMatrix energy_hessian(const Eigen::VectorXd& x) const = 0;
   /// True when tangent() is symmetric by construction (no corrective or the `trace` rule).
@@ -68,6 +71,7 @@ class MassSpringModel final : public ForceModel {
   double energy(const Eigen::VectorXd& x) const override;
   Eigen::VectorXd forces(const Eigen::VectorXd& x) const override;
   SparseMatrix tangent(const Eigen::VectorXd& x) const override;
+  void tangent_into(const Eigen::VectorXd& x, SparseMatrix& K) const override;
   Eigen::VectorXd energy_gradient(const Eigen::VectorXd& x) const override;
   SparseMatrix energy_hessian(const Eigen::VectorXd& x) const override;
   bool symmetric_tangent() const override;
@@ -100,7 +104,7 @@ class MassSpringModel final : public ForceModel {
   /// Direction-major springs of a full box lattice (lattice_springs.hpp), or null; built on the
   /// first fused step.
   const LatticeSprings* lattice() const;
-  SparseMatrix assemble(const Eigen::VectorXd& x, bool with_corrective) const;
+  void assemble(const Eigen::VectorXd& x, bool with_corrective, SparseMatrix& K) const;
   void check(const Eigen::VectorXd& x) const;
 
   Eigen::VectorXd rest_, masses_;
