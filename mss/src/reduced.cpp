@@ -43,18 +43,28 @@ Eigen::VectorXd ReducedSystem::scatter(const Eigen::VectorXd& vf) const {
 
 namespace {
 
+/// Nonzeros of K up to which extract_ff_rows_into keeps each reduced entry's position in K
+/// (8 bytes per entry with its column; 1e5 bricks: 40M entries, 320 MB; 1e6 bricks would need
+/// 3.4 GB, and find each entry by binary search instead, ~1 s per extraction there).
+constexpr long long kMaxRowSlots = 1LL << 26;
+
 /// 64-bit FNV-1a hash of a compressed sparse pattern (outer then inner indices).
 unsigned long long pattern_fingerprint(const SparseMatrix& K) {
-  unsigned long long h = 1469598103934665603ULL;
+  // FNV-1a over 8 interleaved lanes (independent multiply chains), then over the lanes.
+  unsigned long long h[8];
+  for (auto& v : h) v = 1469598103934665603ULL;
   const auto mix = [&h](const int* p, long long m) {
     for (long long i = 0; i < m; ++i) {
-      h ^= static_cast<unsigned int>(p[i]);
-      h *= 1099511628211ULL;
+      unsigned long long& v = h[i & 7];
+      v ^= static_cast<unsigned int>(p[i]);
+      v *= 1099511628211ULL;
     }
   };
   mix(K.outerIndexPtr(), K.outerSize() + 1);
   mix(K.innerIndexPtr(), K.nonZeros());
-  return h;
+  unsigned long long r = 1469598103934665603ULL;
+  for (unsigned long long v : h) r = (r ^ v) * 1099511628211ULL;
+  return r;
 }
 
 /// (S + S^T) / 2 in place for a structurally symmetric compressed S; false (S partly
@@ -194,61 +204,109 @@ bool ReducedSystem::extract_ff_rows_into(const SparseMatrix& K, RowMajorMatrix& 
   const long long nnz = K.nonZeros();
   const unsigned long long h = pattern_fingerprint(K);
   if (!ff_row_cache_ || ff_row_cache_->nnz != nnz || ff_row_cache_->fingerprint != h) {
-    // Row i of K[free, free] has the pattern of column i (structural symmetry); its value at
-    // column j sits in column j of K, row i.
     auto c = std::make_shared<FFRowCache>();
     c->nnz = nnz;
     c->fingerprint = h;
     c->outer.assign(static_cast<size_t>(nf) + 1, 0);
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < nf; ++i) {
-      const int col = free_[static_cast<size_t>(i)];
-      int cnt = 0;
-      for (int k = ko[col]; k < ko[col + 1]; ++k) cnt += map_[static_cast<size_t>(ki[k])] >= 0;
-      c->outer[static_cast<size_t>(i) + 1] = cnt;
-    }
-    for (int i = 0; i < nf; ++i)
-      c->outer[static_cast<size_t>(i) + 1] += c->outer[static_cast<size_t>(i)];
-    bool sym = true;
-#pragma omp parallel for schedule(dynamic, 1024) reduction(&& : sym)
-    for (int i = 0; i < nf; ++i) {
-      const int row = free_[static_cast<size_t>(i)];
-      for (int k = ko[row]; k < ko[row + 1]; ++k) {
-        const int j = ki[k];
-        if (map_[static_cast<size_t>(j)] < 0) continue;
-        const int* f = std::lower_bound(ki + ko[j], ki + ko[j + 1], row);
-        if (f == ki + ko[j + 1] || *f != row) sym = false;
+    if (nnz <= kMaxRowSlots) {
+      // K[free, free] transposed by counting (free columns in order, so each row's columns
+      // come out sorted), keeping each entry's position in K; then structural symmetry: row i
+      // must have the pattern of column i.
+      for (int j = 0; j < nf; ++j) {
+        const int col = free_[static_cast<size_t>(j)];
+        for (int k = ko[col]; k < ko[col + 1]; ++k) {
+          const int i = map_[static_cast<size_t>(ki[k])];
+          if (i >= 0) ++c->outer[static_cast<size_t>(i) + 1];
+        }
       }
+      for (int i = 0; i < nf; ++i)
+        c->outer[static_cast<size_t>(i) + 1] += c->outer[static_cast<size_t>(i)];
+      c->cols.resize(static_cast<size_t>(c->outer.back()));
+      c->src.resize(static_cast<size_t>(c->outer.back()));
+      std::vector<int> next(c->outer.begin(), c->outer.end() - 1);
+      for (int j = 0; j < nf; ++j) {
+        const int col = free_[static_cast<size_t>(j)];
+        for (int k = ko[col]; k < ko[col + 1]; ++k) {
+          const int i = map_[static_cast<size_t>(ki[k])];
+          if (i < 0) continue;
+          const size_t t = static_cast<size_t>(next[static_cast<size_t>(i)]++);
+          c->cols[t] = j;
+          c->src[t] = k;
+        }
+      }
+      bool sym = true;
+#pragma omp parallel for schedule(static) reduction(&& : sym)
+      for (int i = 0; i < nf; ++i) {
+        const int col = free_[static_cast<size_t>(i)];
+        int t = c->outer[static_cast<size_t>(i)];
+        const int end = c->outer[static_cast<size_t>(i) + 1];
+        for (int k = ko[col]; k < ko[col + 1] && sym; ++k) {
+          const int r = map_[static_cast<size_t>(ki[k])];
+          if (r < 0) continue;
+          sym = t < end && c->cols[static_cast<size_t>(t++)] == r;
+        }
+        sym = sym && t == end;
+      }
+      c->symmetric_pattern = sym;
+    } else {
+      // Row i of K[free, free] has the pattern of column i (structural symmetry); its value at
+      // column j sits in column j of K, row i (found by binary search on each extraction).
+#pragma omp parallel for schedule(static)
+      for (int i = 0; i < nf; ++i) {
+        const int col = free_[static_cast<size_t>(i)];
+        int cnt = 0;
+        for (int k = ko[col]; k < ko[col + 1]; ++k) cnt += map_[static_cast<size_t>(ki[k])] >= 0;
+        c->outer[static_cast<size_t>(i) + 1] = cnt;
+      }
+      for (int i = 0; i < nf; ++i)
+        c->outer[static_cast<size_t>(i) + 1] += c->outer[static_cast<size_t>(i)];
+      bool sym = true;
+#pragma omp parallel for schedule(dynamic, 1024) reduction(&& : sym)
+      for (int i = 0; i < nf; ++i) {
+        const int row = free_[static_cast<size_t>(i)];
+        for (int k = ko[row]; k < ko[row + 1]; ++k) {
+          const int j = ki[k];
+          if (map_[static_cast<size_t>(j)] < 0) continue;
+          const int* f = std::lower_bound(ki + ko[j], ki + ko[j + 1], row);
+          if (f == ki + ko[j + 1] || *f != row) sym = false;
+        }
+      }
+      c->symmetric_pattern = sym;
     }
-    c->symmetric_pattern = sym;
     ff_row_cache_ = std::move(c);
   }
   const FFRowCache& c = *ff_row_cache_;
   if (!c.symmetric_pattern) return fallback();
   const bool kept = A.rows() == nf && A.cols() == nf && A.isCompressed() &&
                     A.nonZeros() == c.outer.back() &&
-                    std::equal(c.outer.begin(), c.outer.end(), A.outerIndexPtr());
+                    std::equal(c.outer.begin(), c.outer.end(), A.outerIndexPtr()) &&
+                    (c.src.empty() || std::equal(c.cols.begin(), c.cols.end(), A.innerIndexPtr()));
   if (!kept) {
     RowMajorMatrix T(nf, nf);
     A.swap(T);
     A.makeCompressed();
     A.resizeNonZeros(static_cast<Eigen::Index>(c.outer.back()));
     std::copy(c.outer.begin(), c.outer.end(), A.outerIndexPtr());
+    std::copy(c.cols.begin(), c.cols.end(), A.innerIndexPtr());  // nothing above the cap
   }
   int* ai = A.innerIndexPtr();
   double* av = A.valuePtr();
   const double* kv = K.valuePtr();
+  const long long na = c.outer.back();
+  if (!c.src.empty()) {
+#pragma omp parallel for schedule(static) if (na > 200000)
+    for (long long t = 0; t < na; ++t) av[t] = kv[c.src[static_cast<size_t>(t)]];
+    return kept;
+  }
   bool same = kept;
-#pragma omp parallel for schedule(dynamic, 1024) if (nf > 30000) reduction(&& : same)
+#pragma omp parallel for schedule(dynamic, 1024) reduction(&& : same)
   for (int i = 0; i < nf; ++i) {
     const int row = free_[static_cast<size_t>(i)];
     int t = c.outer[static_cast<size_t>(i)];
     for (int k = ko[row]; k < ko[row + 1]; ++k) {
       const int fj = map_[static_cast<size_t>(ki[k])];
       if (fj < 0) continue;
-      // K(row, j) is in column j (found again each time: a cached slot map would be 1 GB at
-      // 1e6 bricks, the search costs ~1 s there).
-      const int j = ki[k];
+      const int j = ki[k];  // K(row, j) is in column j
       same = same && ai[t] == fj;
       ai[t] = fj;
       av[t++] = kv[std::lower_bound(ki + ko[j], ki + ko[j + 1], row) - ki];

@@ -52,6 +52,10 @@ class ReducedSystem {
     long long nnz = 0;
     unsigned long long fingerprint = 0;
     std::vector<int> outer;  // reduced row starts; the row's columns are K's column, filtered
+    std::vector<int> cols;   // reduced column of each entry (the rows' pattern)
+    // A.valuePtr()[t] = K.valuePtr()[src[t]]; empty above kMaxRowSlots entries, where each
+    // extraction finds K(row, j) again by binary search in column j instead.
+    std::vector<int> src;
     bool symmetric_pattern = true;
   };
   mutable std::shared_ptr<FFRowCache> ff_row_cache_;
