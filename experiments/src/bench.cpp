@@ -249,6 +249,7 @@ void bench_static(const BenchOptions& o, Report& rep) {
     double t_mss = 1e300;
     for (const bool amg : {false, true}) {
       if (amg && std::getenv("MSSFEM_BENCH_NO_AMG")) continue;  // development shortcut
+      if (!amg && std::getenv("MSSFEM_BENCH_NO_DIRECT")) continue;  // development shortcut
       mss::StaticResult ra;
       time_mss_static(p, amg, &ra);  // warm-up (page faults, OpenBLAS threads)
       double t = 1e300;              // best of kRepeats: this VM's timings vary by +-20 %

@@ -6,6 +6,9 @@
 #include <Epetra_MultiVector.h>
 #include <Epetra_Vector.h>
 #include <ml_MultiLevelPreconditioner.h>
+#include <ml_epetra_utils.h>
+#include <ml_operator.h>
+#include <ml_struct.h>
 #include <mpi.h>
 #include <omp.h>
 
@@ -72,6 +75,26 @@ int near_null_space(const Eigen::MatrixX3d& pos, std::vector<double>& null) {
     }
   }
   return dim;
+}
+
+/// ML's product with a finest-level Epetra_CrsMatrix (ML_Epetra_CrsMatrix_matvec, Epetra's
+/// serial CRS kernel: 10 % of the shear beam's samples, in every smoother sweep and residual of
+/// every V-cycle) on all OpenMP threads instead. Each row is summed in its stored order, so the
+/// product does not depend on the thread count.
+int crs_matvec_all_threads(ML_Operator* op, int in, double* p, int out, double* ap) {
+  const auto* A = static_cast<const Epetra_CrsMatrix*>(ML_Get_MyMatvecData(op));
+  int *ptr = nullptr, *ind = nullptr;
+  double* val = nullptr;
+  if (A->ExtractCrsDataPointers(ptr, ind, val) != 0)
+    return ML_Epetra_CrsMatrix_matvec(op, in, p, out, ap);
+  const int n = A->NumMyRows();
+#pragma omp parallel for schedule(static) if (ptr[n] > 100000)
+  for (int i = 0; i < n; ++i) {
+    double sum = 0;
+    for (int k = ptr[i]; k < ptr[i + 1]; ++k) sum += val[k] * p[ind[k]];
+    ap[i] = sum;
+  }
+  return 1;
 }
 
 /// A compressed, structurally symmetric matrix A in rows, seen by ML as the Epetra_RowMatrix
@@ -303,6 +326,14 @@ class MlAmgCg final : public mss::ExternalLinearSolver {
     // 439 s. CG keeps the symmetric P^T A P.
     if (tentative_restriction) list.set("aggregation: use tentative restriction", true);
     prec_ = std::make_unique<ML_Epetra::MultiLevelPreconditioner>(S, list, true);
+    // The finest level wraps `S` itself when it is our Epetra_CrsMatrix (ML's own matrices on
+    // the coarse levels): its product then runs on all threads.
+    ML* ml = const_cast<ML*>(prec_->GetML());
+    ML_Operator* fine = &ml->Amat[ml->LevelID[0]];
+    if (crs_ && static_cast<const Epetra_RowMatrix*>(crs_.get()) == &S &&
+        fine->matvec->func_ptr == ML_Epetra_CrsMatrix_matvec &&
+        ML_Get_MyMatvecData(fine) == static_cast<void*>(crs_.get()))
+      ML_Operator_Set_ApplyFunc(fine, crs_matvec_all_threads);
   }
 
   Eigen::MatrixX3d pos_;
