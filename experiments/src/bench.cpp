@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "mssfem/experiments/results.hpp"
@@ -95,32 +96,44 @@ std::string env_or(const char* name) {
 }
 
 // ---------------------------------------------------------------- 1. explicit step
-/// STREAM triad a = b + s c over 3 x 24M doubles, best of 5, bytes counted as 24 per element.
-double stream_triad(int threads) {
-  const size_t n = 24u << 20;
-  std::vector<double> a(n), b(n), c(n);
-  omp_set_num_threads(threads);
+/// STREAM triad a = b + s c over 3 x 24M doubles (576 MB, first touched on `threads`
+/// threads), bytes counted as 24 per element.
+class StreamTriad {
+ public:
+  explicit StreamTriad(int threads) : threads_(threads), a_(n_), b_(n_), c_(n_) {
+    omp_set_num_threads(threads_);
 #pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) {
-    a[i] = 0;
-    b[i] = 1.0 + 1e-9 * static_cast<double>(i);
-    c[i] = 2.0;
+    for (size_t i = 0; i < n_; ++i) {
+      a_[i] = 0;
+      b_[i] = 1.0 + 1e-9 * static_cast<double>(i);
+      c_[i] = 2.0;
+    }
   }
-  double best = 1e30;
-  for (int r = 0; r < 5; ++r) {
-    const auto t0 = Clock::now();
-    double* pa = a.data();
-    const double* pb = b.data();
-    const double* pc = c.data();
+  /// Bytes per second, the best of `passes`.
+  double best_of(int passes) {
+    omp_set_num_threads(threads_);
+    double best = 1e30;
+    for (int r = 0; r < passes; ++r) {
+      const auto t0 = Clock::now();
+      double* pa = a_.data();
+      const double* pb = b_.data();
+      const double* pc = c_.data();
 #pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; ++i) pa[i] = pb[i] + 3.0 * pc[i];
-    best = std::min(best, since(t0));
+      for (size_t i = 0; i < n_; ++i) pa[i] = pb[i] + 3.0 * pc[i];
+      best = std::min(best, since(t0));
+    }
+    if (a_[n_ / 2] < 0) std::printf("?");
+    return 24.0 * static_cast<double>(n_) / best;
   }
-  if (a[n / 2] < 0) std::printf("?");
-  return 24.0 * static_cast<double>(n) / best;
-}
+
+ private:
+  static constexpr size_t n_ = 24u << 20;
+  int threads_;
+  std::vector<double> a_, b_, c_;
+};
 
 void bench_explicit(const BenchOptions& o, Report& rep) {
+  constexpr int kRounds = 5;
   const int N = o.quick ? 32 : 64;
   std::printf("\n[1] explicit symplectic Euler step, %d^3-brick cube\n", N);
   const mesh::HexMesh m = mesh::build_hex_mesh(
@@ -150,24 +163,37 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
     const int steps = rule == mss::CorrectiveRule::none ? (o.quick ? 20 : 40) : (o.quick ? 4 : 8);
     for (int threads = 1; threads <= max_threads; ++threads) {
       omp_set_num_threads(threads);
-      // The stepper (structure of arrays on this lattice without corrective forces), the best of
-      // 3 rounds after a warm-up step; STREAM before and after it (the larger is the bound: this
-      // VM's bandwidth drifts).
-      const double bw0 = rule == mss::CorrectiveRule::none ? stream_triad(threads) : 0.0;
+      // The stepper (structure of arrays on this lattice without corrective forces) after a
+      // warm-up step. Springs only: kRounds rounds, each a STREAM triad (best of 3 passes) and
+      // then `steps` steps; the fraction is the best round's step against the best triad (the
+      // STREAM convention for both), and the per-round fractions' median is printed beside it.
+      // Interleaving puts both figures in the same phases of this VM, whose bandwidth drifts.
+      const bool springs_only = rule == mss::CorrectiveRule::none;
+      const int rounds = springs_only ? kRounds : 3;
+      std::optional<StreamTriad> triad;
+      if (springs_only) triad.emplace(threads);
+      omp_set_num_threads(threads);
       mss::ExplicitStepper stepper(*model, x0, v0, minv, fext);
       stepper.step(dt);
-      double best = 1e30;
-      for (int r = 0; r < 3; ++r) {
+      double best = 1e30, bw = 0;
+      std::vector<double> round_fraction;
+      for (int r = 0; r < rounds; ++r) {
+        const double bw_r = springs_only ? triad->best_of(3) : 0.0;
+        omp_set_num_threads(threads);
         const auto t0 = Clock::now();
         stepper.step(dt, steps);
-        best = std::min(best, since(t0) / steps);
+        const double t_r = since(t0) / steps;
+        best = std::min(best, t_r);
+        bw = std::max(bw, bw_r);
+        if (springs_only) round_fraction.push_back(stepper.step_bytes() / t_r / bw_r);
       }
+      triad.reset();
       if (!stepper.positions().allFinite()) throw SolverError("bench: explicit step produced NaN");
       const std::string th = "_" + std::to_string(threads) + "t";
       rep.add(b, "seconds_per_step" + tag + th, best, "s");
       rep.add(b, "bricks_per_second" + tag + th, m.num_bricks() / best, "1/s");
       rep.add(b, "springs_per_second" + tag + th, S / best, "1/s");
-      if (rule == mss::CorrectiveRule::none) {
+      if (springs_only) {
         // The one-step call on flat 3N state (MassSpringModel::symplectic_euler_step), for
         // comparison.
         Eigen::VectorXd x = x0, v = v0;
@@ -180,11 +206,13 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
         }
         rep.add(b, "seconds_per_step_flat_state" + th, flat, "s");
         if (threads == 1) rep.add(b, "bytes_per_spring", stepper.step_bytes() / S, "B");
-        const double bw = std::max(bw0, stream_triad(threads));
         const double achieved = stepper.step_bytes() / best;
         rep.add(b, "stream_triad" + th, bw / 1e9, "GB/s");
         rep.add(b, "achieved_bandwidth" + th, achieved / 1e9, "GB/s");
         rep.add(b, "bandwidth_fraction" + th, achieved / bw, "");
+        std::sort(round_fraction.begin(), round_fraction.end());
+        rep.add(b, "bandwidth_fraction_round_median" + th,
+                round_fraction[round_fraction.size() / 2], "");
         if (threads == max_threads) rep.add(b, "bandwidth_fraction", achieved / bw, "");
       }
     }
@@ -248,7 +276,7 @@ void bench_static(const BenchOptions& o, Report& rep) {
     mss::StaticResult r;
     double t_mss = 1e300;
     for (const bool amg : {false, true}) {
-      if (amg && std::getenv("MSSFEM_BENCH_NO_AMG")) continue;  // development shortcut
+      if (amg && std::getenv("MSSFEM_BENCH_NO_AMG")) continue;      // development shortcut
       if (!amg && std::getenv("MSSFEM_BENCH_NO_DIRECT")) continue;  // development shortcut
       mss::StaticResult ra;
       time_mss_static(p, amg, &ra);  // warm-up (page faults, OpenBLAS threads)
