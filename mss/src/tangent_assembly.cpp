@@ -1,11 +1,10 @@
 // Tangent and Hessian assembly of MassSpringModel: a block pattern built once, and blocks
-// scattered by colour (items of one colour share no node) on all OpenMP threads. Each entry
-// gets at most one block per colour, added in colour order: the sums do not depend on the
-// thread count.
+// scattered on all OpenMP threads by a fixed schedule (ScatterSchedule): the nodes are cut in
+// kSlabs ranges, and an item (spring, element) inside one range writes only that range's
+// columns. Each entry's blocks are added in one order for every thread count.
 #include <omp.h>
 
 #include <algorithm>
-#include <bit>
 #include <cstdint>
 #include <limits>
 #include <mutex>
@@ -19,49 +18,56 @@
 namespace mssfem::mss {
 namespace {
 
-// Colours with fewer items than this are scattered on one thread (forking costs more).
+// Phases with fewer items than this are scattered on one thread (forking costs more).
 constexpr int kMinParallelItems = 2048;
+constexpr int kSlabs = 16;  // fixed, so the order of the sums does not depend on the threads
 
+/// Groups of items whose writes are disjoint within a phase (items of one group in ascending
+/// order): phase 0, the items inside each node range s (group s); phase 1, those spanning ranges
+/// s and s + 1 for even s; phase 2, for odd s; phase 3, every other item (one group, spanning
+/// three or more ranges: only on meshes numbered without locality).
 template <class NodesOf>
-Colouring colour_items(int num_nodes, int num_items, int nodes_per_item, NodesOf&& node) {
-  Colouring c;
-  std::vector<std::uint64_t> used(static_cast<size_t>(num_nodes), 0);
-  std::vector<std::uint8_t> colour(static_cast<size_t>(num_items));
-  int ncol = 0;
+ScatterSchedule schedule_items(int num_nodes, int num_items, int nodes_per_item, NodesOf&& node) {
+  constexpr int P = kSlabs, even = P / 2, odd = (P - 1) / 2;
+  ScatterSchedule c;
+  c.phase_ptr = {0, P, P + even, P + even + odd, P + even + odd + 1};
+  const int groups = c.phase_ptr.back();
+  std::vector<int> group(static_cast<size_t>(num_items));
+  c.group_ptr.assign(static_cast<size_t>(groups) + 1, 0);
   for (int i = 0; i < num_items; ++i) {
-    std::uint64_t mask = 0;
-    for (int a = 0; a < nodes_per_item; ++a) mask |= used[static_cast<size_t>(node(i, a))];
-    if (mask == ~std::uint64_t{0}) {  // all 64 colours taken around this item
-      c.ptr = {0, num_items};
-      c.order.resize(static_cast<size_t>(num_items));
-      for (int j = 0; j < num_items; ++j) c.order[static_cast<size_t>(j)] = j;
-      c.parallel = false;
-      return c;
+    int lo = P, hi = -1;
+    for (int a = 0; a < nodes_per_item; ++a) {
+      const int sl = static_cast<int>(static_cast<long long>(node(i, a)) * P / num_nodes);
+      lo = std::min(lo, sl);
+      hi = std::max(hi, sl);
     }
-    const int k = std::countr_one(mask);
-    colour[static_cast<size_t>(i)] = static_cast<std::uint8_t>(k);
-    ncol = std::max(ncol, k + 1);
-    for (int a = 0; a < nodes_per_item; ++a)
-      used[static_cast<size_t>(node(i, a))] |= std::uint64_t{1} << k;
+    const int g = lo == hi      ? lo
+                  : hi > lo + 1 ? groups - 1
+                  : lo % 2 == 0 ? P + lo / 2
+                                : P + even + lo / 2;
+    group[static_cast<size_t>(i)] = g;
+    ++c.group_ptr[static_cast<size_t>(g) + 1];
   }
-  c.ptr.assign(static_cast<size_t>(ncol) + 1, 0);
-  for (int i = 0; i < num_items; ++i)
-    ++c.ptr[static_cast<size_t>(colour[static_cast<size_t>(i)]) + 1];
-  for (int k = 0; k < ncol; ++k) c.ptr[static_cast<size_t>(k) + 1] += c.ptr[static_cast<size_t>(k)];
+  for (int g = 0; g < groups; ++g)
+    c.group_ptr[static_cast<size_t>(g) + 1] += c.group_ptr[static_cast<size_t>(g)];
   c.order.resize(static_cast<size_t>(num_items));
-  std::vector<int> fill(c.ptr.begin(), c.ptr.end() - 1);
+  std::vector<int> next(c.group_ptr.begin(), c.group_ptr.end() - 1);
   for (int i = 0; i < num_items; ++i)
-    c.order[static_cast<size_t>(fill[colour[static_cast<size_t>(i)]]++)] = i;
+    c.order[static_cast<size_t>(next[static_cast<size_t>(group[static_cast<size_t>(i)])]++)] = i;
   return c;
 }
 
-/// Runs body(item) for every item, colour by colour, the items of a colour on all threads.
+/// Runs body(item) for every item, phase by phase, the groups of a phase on all threads.
 template <class Body>
-void for_each_by_colour(const Colouring& c, Body&& body) {
-  for (size_t k = 0; k + 1 < c.ptr.size(); ++k) {
-    const int i0 = c.ptr[k], i1 = c.ptr[k + 1];
-#pragma omp parallel for schedule(static) if (c.parallel && i1 - i0 >= kMinParallelItems)
-    for (int i = i0; i < i1; ++i) body(c.order[static_cast<size_t>(i)]);
+void for_each_scheduled(const ScatterSchedule& c, Body&& body) {
+  for (size_t ph = 0; ph + 1 < c.phase_ptr.size(); ++ph) {
+    const int g0 = c.phase_ptr[ph], g1 = c.phase_ptr[ph + 1];
+    const int items = c.group_ptr[static_cast<size_t>(g1)] - c.group_ptr[static_cast<size_t>(g0)];
+#pragma omp parallel for schedule(dynamic, 1) if (items >= kMinParallelItems)
+    for (int g = g0; g < g1; ++g)
+      for (int i = c.group_ptr[static_cast<size_t>(g)]; i < c.group_ptr[static_cast<size_t>(g) + 1];
+           ++i)
+        body(c.order[static_cast<size_t>(i)]);
   }
 }
 
@@ -141,10 +147,11 @@ const MassSpringModel::Pattern& MassSpringModel::pattern(bool with_corrective) c
         pat->elem_pos[static_cast<size_t>(e) * static_cast<size_t>(nc * nc) +
                       static_cast<size_t>(a * nc + b)] =
             block_pos(corrective_->corners(e, a), corrective_->corners(e, b));
-  pat->spring_colours = colour_items(n, S, 2, [&](int s, int a) { return springs_.nodes(s, a); });
+  pat->spring_schedule =
+      schedule_items(n, S, 2, [&](int s, int a) { return springs_.nodes(s, a); });
   if (corr)
-    pat->elem_colours =
-        colour_items(n, ne, nc, [&](int e, int a) { return corrective_->corners(e, a); });
+    pat->elem_schedule =
+        schedule_items(n, ne, nc, [&](int e, int a) { return corrective_->corners(e, a); });
   slot = std::move(pat);
   return *slot;
 }
@@ -170,7 +177,7 @@ void MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective,
     val[t] = 0.0;
   }
   const int* outer = ko;
-  for_each_by_colour(pat.spring_colours, [&](int s) {
+  for_each_scheduled(pat.spring_schedule, [&](int s) {
     const int nd[2] = {springs_.nodes(s, 0), springs_.nodes(s, 1)};
     const Eigen::Vector3d d = x.segment<3>(3 * nd[1]) - x.segment<3>(3 * nd[0]);
     const double l = d.norm();
@@ -193,7 +200,7 @@ void MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective,
   if (with_corrective && corrective_) {
     const CorrectiveSet& cs = *corrective_;
     const int nc = cs.num_corners();
-    for_each_by_colour(pat.elem_colours, [&](int e) {
+    for_each_scheduled(pat.elem_schedule, [&](int e) {
       const Eigen::Matrix<double, 24, 24> J = element_corrective_jacobian(cs, e, x, load_scale_);
       const std::uint16_t* pos =
           &pat.elem_pos[static_cast<size_t>(e) * static_cast<size_t>(nc * nc)];

@@ -1,5 +1,5 @@
 #pragma once
-// The tangent's block pattern and scatter colourings (MassSpringModel::Pattern), shared by
+// The tangent's block pattern and scatter schedules (MassSpringModel::Pattern), shared by
 // force_model.cpp (which owns it) and tangent_assembly.cpp (which builds and uses it).
 #include <cstdint>
 #include <vector>
@@ -8,19 +8,19 @@
 
 namespace mssfem::mss {
 
-/// Items (springs or elements) of one colour share no node: greedy colouring in item order, at
-/// most 64 colours (one bit per colour and node). ptr has #colours + 1 entries into order (the
-/// items of each colour, ascending). A mesh needing more colours gets one colour holding every
-/// item in order, scattered on one thread (`parallel` false).
-struct Colouring {
-  std::vector<int> ptr, order;
-  bool parallel = true;
+/// A fixed order of the items (springs or elements) of a scatter, in groups whose writes are
+/// disjoint within a phase: phases run one after the other, the groups of a phase in parallel,
+/// the items of a group in order (tangent_assembly.cpp).
+struct ScatterSchedule {
+  std::vector<int> phase_ptr;  // #phases + 1 into the groups
+  std::vector<int> group_ptr;  // #groups + 1 into order
+  std::vector<int> order;      // item indices
 };
 
 /// The block pattern of the tangent (3 x 3 blocks per coupled node pair, all diagonal blocks),
 /// without values (allocated per assemble()), per spring / element node pair where its block
 /// sits (rows 3a..3a+2 of a block are consecutive in each of its three columns), and the
-/// colourings of the scatter.
+/// schedules of the scatter.
 struct MassSpringModel::Pattern {
   Eigen::Index size = 0;
   std::vector<int> outer, inner;  // compressed columns
@@ -28,7 +28,7 @@ struct MassSpringModel::Pattern {
   // p_a's rank among the nodes coupled to p_b (16-bit: 2 bytes instead of 24 per block).
   std::vector<std::uint16_t> spring_pos;  // S x (2 x 2 blocks)
   std::vector<std::uint16_t> elem_pos;    // E x (nc x nc blocks)
-  Colouring spring_colours, elem_colours;
+  ScatterSchedule spring_schedule, elem_schedule;
 };
 
 }  // namespace mssfem::mss

@@ -186,10 +186,10 @@ TEST(Forces, ParallelForcesAreBitwiseDeterministic) {
   EXPECT_EQ((f1 - f2).cwiseAbs().maxCoeff(), 0.0);
 }
 
-// The coloured parallel scatter of the tangent: a mesh whose every colour is above the
-// parallel threshold (2048 items), assembled on 1 and 2 threads (bitwise equal: one block per
-// colour and entry), against a matrix-free product with each spring's and brick's block
-// (round-off), and refilled in place by tangent_into at another state.
+// The scheduled parallel scatter of the tangent (node ranges, then the items between two):
+// a mesh whose phases are above the parallel threshold (2048 items), assembled on 1 and 2
+// threads (bitwise equal: one fixed order per entry), against a matrix-free product with each
+// spring's and brick's block (round-off), and refilled in place by tangent_into at another state.
 TEST(Forces, ParallelTangentMatchesBlockwiseProductOnAnyThreadCount) {
   const auto m = block(34, 16, 32, Eigen::Vector3d(0.8, 1.0, 0.9));  // 17,408 bricks
   auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
