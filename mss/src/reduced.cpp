@@ -44,9 +44,11 @@ Eigen::VectorXd ReducedSystem::scatter(const Eigen::VectorXd& vf) const {
 namespace {
 
 /// Nonzeros of K up to which extract_ff_rows_into keeps each reduced entry's position in K
-/// (8 bytes per entry with its column; 1e5 bricks: 40M entries, 320 MB; 1e6 bricks would need
-/// 3.4 GB, and find each entry by binary search instead, ~1 s per extraction there).
-constexpr long long kMaxRowSlots = 1LL << 26;
+/// (8 bytes per entry with its column: 130 MB at the cap, about 1e5 DOFs). Larger tangents
+/// find each entry by binary search instead (~1 s per extraction at 1e6 bricks, where the
+/// positions would take 3.4 GB; at 2.6e5 bricks the kept positions raised the peak memory by
+/// 1.3 GB, which the bench's 1e6 estimate then scaled past the RAM).
+constexpr long long kMaxRowSlots = 1LL << 24;
 
 /// 64-bit FNV-1a hash of a compressed sparse pattern (outer then inner indices).
 unsigned long long pattern_fingerprint(const SparseMatrix& K) {

@@ -47,8 +47,9 @@ double safe_norm(ForceModel& model, const ReducedSystem& rs, const Eigen::Vector
   return std::numeric_limits<double>::infinity();
 }
 
-/// Tangents up to this many nonzeros (800 MB) stay allocated between quasi-Newton iterations.
-constexpr long long kKeptTangentNonzeros = 1LL << 26;
+/// Tangents up to this many nonzeros (200 MB) stay allocated between quasi-Newton iterations;
+/// larger ones are freed after each extraction, as the memory of large solves is the limit.
+constexpr long long kKeptTangentNonzeros = 1LL << 24;
 
 /// Right-preconditioned restarted GMRES: A x = b to |b - A x| <= tol |b|; returns iterations
 /// (-1 if not converged in maxit). A is in rows: Eigen runs a row-major sparse times dense
