@@ -287,7 +287,8 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
           model.tangent_into(x, tangent_buffer);
           kmax = abs_max(tangent_buffer);
           pattern_kept = rs.extract_ff_rows_into(tangent_buffer, *rows);
-          if (tangent_buffer.nonZeros() > kKeptTangentNonzeros) tangent_buffer = SparseMatrix();
+          // swap, not assignment: Eigen 3.4 copy-assigns an empty matrix and keeps the buffer.
+          if (tangent_buffer.nonZeros() > kKeptTangentNonzeros) SparseMatrix().swap(tangent_buffer);
         }
         const RowMajorMatrix& Ar = *rows;
         try {
