@@ -18,8 +18,8 @@ struct ScatterSchedule {
 };
 
 /// The block pattern of the tangent (3 x 3 blocks per coupled node pair, all diagonal blocks),
-/// without values (allocated per assemble()), per spring / element node pair where its block
-/// sits (rows 3a..3a+2 of a block are consecutive in each of its three columns), and the
+/// without values (assemble() fills them into its matrix), per spring / element node pair where its
+/// block sits (rows 3a..3a+2 of a block are consecutive in each of its three columns), and the
 /// schedules of the scatter.
 struct MassSpringModel::Pattern {
   Eigen::Index size = 0;

@@ -43,8 +43,8 @@ class ForceModel {
   virtual double energy(const Eigen::VectorXd& x) const = 0;
   virtual Eigen::VectorXd forces(const Eigen::VectorXd& x) const = 0;
   virtual SparseMatrix tangent(const Eigen::VectorXd& x) const = 0;
-  /// tangent(x) into K, reusing K's storage when it already holds this model's tangent pattern
-  /// (a Newton loop assembling many tangents then allocates, and page-faults, only once).
+  /// tangent(x) into K, reusing K's storage when K already has the tangent's size and nonzero
+  /// count (a Newton loop assembling many tangents then allocates, and page-faults, only once).
   virtual void tangent_into(const Eigen::VectorXd& x, SparseMatrix& K) const { K = tangent(x); }
   virtual Eigen::VectorXd energy_gradient(const Eigen::VectorXd& x) const = 0;
   virtual SparseMatrix energy_hessian(const Eigen::VectorXd& x) const = 0;

@@ -53,8 +53,8 @@ class ReducedSystem {
     unsigned long long fingerprint = 0;
     std::vector<int> outer;  // reduced row starts; the row's columns are K's column, filtered
     std::vector<int> cols;   // reduced column of each entry (the rows' pattern)
-    // A.valuePtr()[t] = K.valuePtr()[src[t]]; empty above kMaxRowSlots entries, where each
-    // extraction finds K(row, j) again by binary search in column j instead.
+    // A.valuePtr()[t] = K.valuePtr()[src[t]]; empty (and cols too) above kMaxRowSlots
+    // nonzeros of K, where each extraction finds K(row, j) by binary search in column j.
     std::vector<int> src;
     bool symmetric_pattern = true;
   };
