@@ -1,5 +1,6 @@
-// Forces, energy and tangent of the mass-spring models; deterministic OpenMP loops: per-spring
-// and per-element buffers are gathered per node in a fixed order (no atomics on doubles).
+// Forces and energy of the mass-spring models (the tangent is assembled in
+// tangent_assembly.cpp); deterministic OpenMP loops: per-spring and per-element buffers are
+// gathered per node in a fixed order (no atomics on doubles).
 #include "mssfem/mss/force_model.hpp"
 
 #include <omp.h>

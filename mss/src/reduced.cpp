@@ -44,7 +44,7 @@ Eigen::VectorXd ReducedSystem::scatter(const Eigen::VectorXd& vf) const {
 namespace {
 
 /// Nonzeros of K up to which extract_ff_rows_into keeps each reduced entry's position in K
-/// (8 bytes per entry with its column: 130 MB at the cap, about 1e5 DOFs). Larger tangents
+/// (8 bytes per entry with its column: 130 MB at the cap, about 2e5 DOFs). Larger tangents
 /// find each entry by binary search instead (~1 s per extraction at 1e6 bricks, where the
 /// positions would take 3.4 GB; at 2.6e5 bricks the kept positions raised the peak memory by
 /// 1.3 GB, which the bench's 1e6 estimate then scaled past the RAM).

@@ -20,6 +20,7 @@ namespace {
 
 // Phases with fewer items than this are scattered on one thread (forking costs more).
 constexpr int kMinParallelItems = 2048;
+constexpr long long kMinParallelEntries = 1 << 17;  // the pattern copy and zero fill
 constexpr int kSlabs = 16;  // fixed, so the order of the sums does not depend on the threads
 
 /// Groups of items whose writes are disjoint within a phase (items of one group in ascending
@@ -171,7 +172,7 @@ void MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective,
   int* ki = K.innerIndexPtr();
   double* val = K.valuePtr();
   std::copy(pat.outer.begin(), pat.outer.end(), ko);
-#pragma omp parallel for schedule(static) if (nnz > 64 * kMinParallelItems)
+#pragma omp parallel for schedule(static) if (nnz > kMinParallelEntries)
   for (long long t = 0; t < nnz; ++t) {
     ki[t] = pat.inner[static_cast<size_t>(t)];
     val[t] = 0.0;
