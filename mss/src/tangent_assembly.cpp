@@ -58,17 +58,32 @@ ScatterSchedule schedule_items(int num_nodes, int num_items, int nodes_per_item,
   return c;
 }
 
-/// Runs body(item) for every item, phase by phase, the groups of a phase on all threads.
+/// Runs body(item) for every item, phase by phase, the groups of a phase on all threads. A
+/// SolverError of body (a collapsed element) is caught inside the parallel loop and rethrown
+/// after its phase, the lowest failing item's.
 template <class Body>
 void for_each_scheduled(const ScatterSchedule& c, Body&& body) {
   for (size_t ph = 0; ph + 1 < c.phase_ptr.size(); ++ph) {
     const int g0 = c.phase_ptr[ph], g1 = c.phase_ptr[ph + 1];
     const int items = c.group_ptr[static_cast<size_t>(g1)] - c.group_ptr[static_cast<size_t>(g0)];
+    int failed = std::numeric_limits<int>::max();
+    std::string why;
 #pragma omp parallel for schedule(dynamic, 1) if (items >= kMinParallelItems)
     for (int g = g0; g < g1; ++g)
       for (int i = c.group_ptr[static_cast<size_t>(g)]; i < c.group_ptr[static_cast<size_t>(g) + 1];
-           ++i)
-        body(c.order[static_cast<size_t>(i)]);
+           ++i) {
+        const int item = c.order[static_cast<size_t>(i)];
+        try {
+          body(item);
+        } catch (const SolverError& err) {
+#pragma omp critical(mssfem_tangent_error)
+          if (item < failed) {
+            failed = item;
+            why = err.what();
+          }
+        }
+      }
+    if (failed != std::numeric_limits<int>::max()) throw SolverError(why);
   }
 }
 

@@ -186,6 +186,64 @@ TEST(Forces, ParallelForcesAreBitwiseDeterministic) {
   EXPECT_EQ((f1 - f2).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// Corrective forces are added colour by colour (elements of one colour share no node). A mesh
+// whose colours are above the parallel threshold (960 bricks each of 7,680): 1 and 2 threads
+// agree bit for bit, and the sum matches a serial element-by-element sum to round-off (each
+// node sums at most 8 shares, in another order: 1e-12 of the largest share is ample).
+TEST(Forces, CorrectiveForcesByColourMatchElementSumOnAnyThreadCount) {
+  const auto m = block(24, 20, 16, Eigen::Vector3d(0.8, 1.0, 0.9));
+  auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
+  ASSERT_TRUE(model->corrective().has_value());
+  const CorrectiveSet& cs = *model->corrective();
+  const Eigen::VectorXd x = perturbed(model->rest_positions(), 0.05, 11);
+  Eigen::VectorXd ref = Eigen::VectorXd::Zero(x.size());
+  double share = 0;
+  for (int e = 0; e < cs.num_elements(); ++e) {
+    const Eigen::Matrix<double, 3, 8> fe = element_corrective_forces(cs, e, x, 1.0);
+    share = std::max(share, fe.cwiseAbs().maxCoeff());
+    for (int a = 0; a < 8; ++a) ref.segment<3>(3 * cs.corners(e, a)) += fe.col(a);
+  }
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const Eigen::VectorXd f1 = model->corrective_forces(x);
+  const Eigen::VectorXd all1 = model->forces(x);
+  omp_set_num_threads(2);
+  const Eigen::VectorXd f2 = model->corrective_forces(x);
+  const Eigen::VectorXd all2 = model->forces(x);
+  omp_set_num_threads(saved);
+  EXPECT_EQ((f1 - f2).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((all1 - all2).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(share, 0.0);
+  EXPECT_LE((f2 - ref).cwiseAbs().maxCoeff(), 1e-12 * share);
+  const Eigen::VectorXd springs = model->spring_forces(x);
+  EXPECT_LE((all2 - springs - f2).cwiseAbs().maxCoeff(),
+            1e-12 * (share + springs.cwiseAbs().maxCoeff()));
+}
+
+// A collapsed brick inside a parallel loop (forces and tangent on 2 threads) is a SolverError
+// naming the lowest such brick, not a crash: with every node at the origin all bricks collapse.
+TEST(Forces, CollapsedBrickInParallelLoopsIsASolverError) {
+  const auto m = block(24, 20, 16, Eigen::Vector3d::Ones());
+  auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
+  const Eigen::VectorXd x = Eigen::VectorXd::Zero(model->num_dofs());
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  for (int which = 0; which < 2; ++which) {
+    try {
+      if (which == 0) {
+        (void)model->corrective_forces(x);
+      } else {
+        (void)model->tangent(x);
+      }
+      ADD_FAILURE() << (which == 0 ? "forces" : "tangent") << ": no error";
+    } catch (const SolverError& e) {
+      EXPECT_NE(std::string(e.what()).find("element 0 has collapsed"), std::string::npos)
+          << e.what();
+    }
+  }
+  omp_set_num_threads(saved);
+}
+
 // The scheduled parallel scatter of the tangent (node ranges, then the items between two):
 // a mesh whose phases are above the parallel threshold (2048 items), assembled on 1 and 2
 // threads (bitwise equal: one fixed order per entry), against a matrix-free product with each

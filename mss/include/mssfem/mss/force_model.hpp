@@ -120,8 +120,12 @@ class MassSpringModel final : public ForceModel {
   std::vector<int> up_ptr_, up_q_;
   std::vector<double> up_k_, up_L0_;
   int up_span_ = 0;
-  // node -> (element, corner) pairs (CSR, fixed order)
-  std::vector<int> co_ptr_, co_idx_;
+  /// f += corrective forces at x (flat 3N), element by element in colour order.
+  void add_corrective_forces(const Eigen::VectorXd& x, Eigen::VectorXd& f) const;
+  // Corrective elements grouped by colour (CSR over colours): elements of one colour share no
+  // node; group kOverflowColour, if present, holds the elements no colour was free for.
+  static constexpr int kOverflowColour = 64;
+  std::vector<int> co_colour_ptr_, co_elems_;
   mutable std::mutex pattern_mutex_;
   mutable std::unique_ptr<Pattern> pattern_[2];  // [0] springs only, [1] with corrective
   mutable std::once_flag lattice_once_;
