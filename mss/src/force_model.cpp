@@ -1,12 +1,11 @@
 // Forces and energy of the mass-spring models (the tangent is assembled in
 // tangent_assembly.cpp); deterministic OpenMP loops, no atomics on doubles: spring shares are
-// summed per node in a fixed order, corrective elements are added colour by colour.
+// summed per node in a fixed order, corrective elements are scattered by a fixed schedule.
 #include "mssfem/mss/force_model.hpp"
 
 #include <omp.h>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -72,38 +71,10 @@ MassSpringModel::MassSpringModel(Eigen::MatrixX3d rest_nodes, SpringSet springs,
       up_L0_[t] = springs_.rest_length(s);
     }
   }
-  // Corrective elements by colour: greedy, in element order, no two elements of one colour
-  // share a node (on a box lattice: the 8 parity classes); an element finding all 64 colours
-  // taken at its corners goes to a last group that runs serially.
-  co_colour_ptr_.assign(1, 0);
-  co_elems_.clear();
-  if (corrective_) {
-    const int ne = corrective_->num_elements(), nc = corrective_->num_corners();
-    std::vector<std::uint64_t> taken(static_cast<size_t>(n), 0);
-    std::vector<int> colour(static_cast<size_t>(ne));
-    std::vector<int> count(kOverflowColour + 1, 0);
-    for (int el = 0; el < ne; ++el) {
-      std::uint64_t m = 0;
-      for (int a = 0; a < nc; ++a) m |= taken[static_cast<size_t>(corrective_->corners(el, a))];
-      const int c = std::countr_one(m);  // lowest free colour; 64 if none
-      colour[static_cast<size_t>(el)] = c;
-      ++count[static_cast<size_t>(c)];
-      if (c < kOverflowColour)
-        for (int a = 0; a < nc; ++a)
-          taken[static_cast<size_t>(corrective_->corners(el, a))] |= std::uint64_t{1} << c;
-    }
-    int groups = kOverflowColour + 1;
-    while (groups > 0 && count[static_cast<size_t>(groups) - 1] == 0) --groups;
-    co_colour_ptr_.assign(static_cast<size_t>(groups) + 1, 0);
-    for (int c = 0; c < groups; ++c)
-      co_colour_ptr_[static_cast<size_t>(c) + 1] =
-          co_colour_ptr_[static_cast<size_t>(c)] + count[static_cast<size_t>(c)];
-    co_elems_.resize(static_cast<size_t>(ne));
-    std::vector<int> fill(co_colour_ptr_.begin(), co_colour_ptr_.end() - 1);
-    for (int el = 0; el < ne; ++el)
-      co_elems_[static_cast<size_t>(fill[static_cast<size_t>(colour[static_cast<size_t>(el)])]++)] =
-          el;
-  }
+  if (corrective_)
+    corrective_schedule_ = std::make_unique<ScatterSchedule>(
+        scatter::schedule_items(n, corrective_->num_elements(), corrective_->num_corners(),
+                                [this](int e, int a) { return corrective_->corners(e, a); }));
 }
 
 void MassSpringModel::check(const Eigen::VectorXd& x) const {
@@ -356,31 +327,10 @@ double MassSpringModel::fused_step_bytes() const {
 void MassSpringModel::add_corrective_forces(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
   const CorrectiveSet& cs = *corrective_;
   const int nc = cs.num_corners();
-  const int groups = static_cast<int>(co_colour_ptr_.size()) - 1;
-  // Each node gets its elements' shares in colour order (at most one element per colour, bar
-  // the serial overflow group), whatever the thread count. A collapsed element (SolverError)
-  // is caught inside the parallel loop; the lowest such element of the colour is reported.
-  for (int c = 0; c < groups; ++c) {
-    const int b = co_colour_ptr_[static_cast<size_t>(c)];
-    const int e = co_colour_ptr_[static_cast<size_t>(c) + 1];
-    int failed = std::numeric_limits<int>::max();
-    std::string why;
-#pragma omp parallel for schedule(static) if (c < kOverflowColour && e - b > kMinParallel / 8)
-    for (int t = b; t < e; ++t) {
-      const int el = co_elems_[static_cast<size_t>(t)];
-      try {
-        const Eigen::Matrix<double, 3, 8> fe = element_corrective_forces(cs, el, x, load_scale_);
-        for (int a = 0; a < nc; ++a) f.segment<3>(3 * cs.corners(el, a)) += fe.col(a);
-      } catch (const SolverError& err) {
-#pragma omp critical(mssfem_corrective_error)
-        if (el < failed) {
-          failed = el;
-          why = err.what();
-        }
-      }
-    }
-    if (failed != std::numeric_limits<int>::max()) throw SolverError(why);
-  }
+  scatter::for_each_scheduled(*corrective_schedule_, [&](int e) {
+    const Eigen::Matrix<double, 3, 8> fe = element_corrective_forces(cs, e, x, load_scale_);
+    for (int a = 0; a < nc; ++a) f.segment<3>(3 * cs.corners(e, a)) += fe.col(a);
+  });
 }
 
 Eigen::VectorXd MassSpringModel::corrective_forces(const Eigen::VectorXd& x) const {

@@ -18,74 +18,7 @@
 namespace mssfem::mss {
 namespace {
 
-// Phases with fewer items than this are scattered on one thread (forking costs more).
-constexpr int kMinParallelItems = 2048;
 constexpr long long kMinParallelEntries = 1 << 17;  // the pattern copy and zero fill
-constexpr int kSlabs = 16;  // fixed, so the order of the sums does not depend on the threads
-
-/// Groups of items whose writes are disjoint within a phase (items of one group in ascending
-/// order): phase 0, the items inside each node range s (group s); phase 1, those spanning ranges
-/// s and s + 1 for even s; phase 2, for odd s; phase 3, every other item (one group, spanning
-/// three or more ranges: only on meshes numbered without locality).
-template <class NodesOf>
-ScatterSchedule schedule_items(int num_nodes, int num_items, int nodes_per_item, NodesOf&& node) {
-  constexpr int P = kSlabs, even = P / 2, odd = (P - 1) / 2;
-  ScatterSchedule c;
-  c.phase_ptr = {0, P, P + even, P + even + odd, P + even + odd + 1};
-  const int groups = c.phase_ptr.back();
-  std::vector<int> group(static_cast<size_t>(num_items));
-  c.group_ptr.assign(static_cast<size_t>(groups) + 1, 0);
-  for (int i = 0; i < num_items; ++i) {
-    int lo = P, hi = -1;
-    for (int a = 0; a < nodes_per_item; ++a) {
-      const int sl = static_cast<int>(static_cast<long long>(node(i, a)) * P / num_nodes);
-      lo = std::min(lo, sl);
-      hi = std::max(hi, sl);
-    }
-    const int g = lo == hi      ? lo
-                  : hi > lo + 1 ? groups - 1
-                  : lo % 2 == 0 ? P + lo / 2
-                                : P + even + lo / 2;
-    group[static_cast<size_t>(i)] = g;
-    ++c.group_ptr[static_cast<size_t>(g) + 1];
-  }
-  for (int g = 0; g < groups; ++g)
-    c.group_ptr[static_cast<size_t>(g) + 1] += c.group_ptr[static_cast<size_t>(g)];
-  c.order.resize(static_cast<size_t>(num_items));
-  std::vector<int> next(c.group_ptr.begin(), c.group_ptr.end() - 1);
-  for (int i = 0; i < num_items; ++i)
-    c.order[static_cast<size_t>(next[static_cast<size_t>(group[static_cast<size_t>(i)])]++)] = i;
-  return c;
-}
-
-/// Runs body(item) for every item, phase by phase, the groups of a phase on all threads. A
-/// SolverError of body (a collapsed element) is caught inside the parallel loop and rethrown
-/// after its phase, the lowest failing item's.
-template <class Body>
-void for_each_scheduled(const ScatterSchedule& c, Body&& body) {
-  for (size_t ph = 0; ph + 1 < c.phase_ptr.size(); ++ph) {
-    const int g0 = c.phase_ptr[ph], g1 = c.phase_ptr[ph + 1];
-    const int items = c.group_ptr[static_cast<size_t>(g1)] - c.group_ptr[static_cast<size_t>(g0)];
-    int failed = std::numeric_limits<int>::max();
-    std::string why;
-#pragma omp parallel for schedule(dynamic, 1) if (items >= kMinParallelItems)
-    for (int g = g0; g < g1; ++g)
-      for (int i = c.group_ptr[static_cast<size_t>(g)]; i < c.group_ptr[static_cast<size_t>(g) + 1];
-           ++i) {
-        const int item = c.order[static_cast<size_t>(i)];
-        try {
-          body(item);
-        } catch (const SolverError& err) {
-#pragma omp critical(mssfem_tangent_error)
-          if (item < failed) {
-            failed = item;
-            why = err.what();
-          }
-        }
-      }
-    if (failed != std::numeric_limits<int>::max()) throw SolverError(why);
-  }
-}
 
 }  // namespace
 
@@ -164,10 +97,8 @@ const MassSpringModel::Pattern& MassSpringModel::pattern(bool with_corrective) c
                       static_cast<size_t>(a * nc + b)] =
             block_pos(corrective_->corners(e, a), corrective_->corners(e, b));
   pat->spring_schedule =
-      schedule_items(n, S, 2, [&](int s, int a) { return springs_.nodes(s, a); });
-  if (corr)
-    pat->elem_schedule =
-        schedule_items(n, ne, nc, [&](int e, int a) { return corrective_->corners(e, a); });
+      scatter::schedule_items(n, S, 2, [&](int s, int a) { return springs_.nodes(s, a); });
+  if (corr) pat->elem_schedule = *corrective_schedule_;
   slot = std::move(pat);
   return *slot;
 }
@@ -193,7 +124,7 @@ void MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective,
     val[t] = 0.0;
   }
   const int* outer = ko;
-  for_each_scheduled(pat.spring_schedule, [&](int s) {
+  scatter::for_each_scheduled(pat.spring_schedule, [&](int s) {
     const int nd[2] = {springs_.nodes(s, 0), springs_.nodes(s, 1)};
     const Eigen::Vector3d d = x.segment<3>(3 * nd[1]) - x.segment<3>(3 * nd[0]);
     const double l = d.norm();
@@ -216,7 +147,7 @@ void MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective,
   if (with_corrective && corrective_) {
     const CorrectiveSet& cs = *corrective_;
     const int nc = cs.num_corners();
-    for_each_scheduled(pat.elem_schedule, [&](int e) {
+    scatter::for_each_scheduled(pat.elem_schedule, [&](int e) {
       const Eigen::Matrix<double, 24, 24> J = element_corrective_jacobian(cs, e, x, load_scale_);
       const std::uint16_t* pos =
           &pat.elem_pos[static_cast<size_t>(e) * static_cast<size_t>(nc * nc)];

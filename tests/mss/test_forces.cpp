@@ -186,12 +186,13 @@ TEST(Forces, ParallelForcesAreBitwiseDeterministic) {
   EXPECT_EQ((f1 - f2).cwiseAbs().maxCoeff(), 0.0);
 }
 
-// Corrective forces are added colour by colour (elements of one colour share no node). A mesh
-// whose colours are above the parallel threshold (960 bricks each of 7,680): 1 and 2 threads
-// agree bit for bit, and the sum matches a serial element-by-element sum to round-off (each
-// node sums at most 8 shares, in another order: 1e-12 of the largest share is ample).
-TEST(Forces, CorrectiveForcesByColourMatchElementSumOnAnyThreadCount) {
-  const auto m = block(24, 20, 16, Eigen::Vector3d(0.8, 1.0, 0.9));
+// Corrective forces are scattered by the fixed schedule of the tangent (node ranges, then the
+// elements between two). 17,408 bricks: every phase is above the parallel threshold (2048
+// items). 1 and 2 threads agree bit for bit, and the sum matches a serial element-by-element
+// sum to round-off (each node sums at most 8 shares, in another order: 1e-12 of the largest
+// share is ample).
+TEST(Forces, ScheduledCorrectiveForcesMatchElementSumOnAnyThreadCount) {
+  const auto m = block(34, 16, 32, Eigen::Vector3d(0.8, 1.0, 0.9));
   auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
   ASSERT_TRUE(model->corrective().has_value());
   const CorrectiveSet& cs = *model->corrective();

@@ -56,7 +56,8 @@ class ForceModel {
   virtual bool planar() const { return false; }
 };
 
-struct LatticeSprings;  // mss/src/lattice_springs.hpp
+struct LatticeSprings;   // mss/src/lattice_springs.hpp
+struct ScatterSchedule;  // mss/src/tangent_pattern.hpp
 
 /// Springs plus optional corrective elements: the concrete model behind every factory.
 class MassSpringModel final : public ForceModel {
@@ -120,12 +121,11 @@ class MassSpringModel final : public ForceModel {
   std::vector<int> up_ptr_, up_q_;
   std::vector<double> up_k_, up_L0_;
   int up_span_ = 0;
-  /// f += corrective forces at x (flat 3N), element by element in colour order.
+  /// f += corrective forces at x (flat 3N), scattered by corrective_schedule_.
   void add_corrective_forces(const Eigen::VectorXd& x, Eigen::VectorXd& f) const;
-  // Corrective elements grouped by colour (CSR over colours): elements of one colour share no
-  // node; group kOverflowColour, if present, holds the elements no colour was free for.
-  static constexpr int kOverflowColour = 64;
-  std::vector<int> co_colour_ptr_, co_elems_;
+  // Corrective elements in groups that scatter to disjoint nodes (tangent_pattern.hpp): each
+  // node sums its elements' shares in one order for every thread count.
+  std::unique_ptr<ScatterSchedule> corrective_schedule_;
   mutable std::mutex pattern_mutex_;
   mutable std::unique_ptr<Pattern> pattern_[2];  // [0] springs only, [1] with corrective
   mutable std::once_flag lattice_once_;
