@@ -327,10 +327,14 @@ double MassSpringModel::fused_step_bytes() const {
 void MassSpringModel::add_corrective_forces(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
   const CorrectiveSet& cs = *corrective_;
   const int nc = cs.num_corners();
-  scatter::for_each_scheduled(*corrective_schedule_, [&](int e) {
-    const Eigen::Matrix<double, 3, 8> fe = element_corrective_forces(cs, e, x, load_scale_);
-    for (int a = 0; a < nc; ++a) f.segment<3>(3 * cs.corners(e, a)) += fe.col(a);
-  });
+  // About 130 ns per element: from 256 elements on a phase is worth forking for.
+  scatter::for_each_scheduled(
+      *corrective_schedule_,
+      [&](int e) {
+        const Eigen::Matrix<double, 3, 8> fe = element_corrective_forces(cs, e, x, load_scale_);
+        for (int a = 0; a < nc; ++a) f.segment<3>(3 * cs.corners(e, a)) += fe.col(a);
+      },
+      256);
 }
 
 Eigen::VectorXd MassSpringModel::corrective_forces(const Eigen::VectorXd& x) const {

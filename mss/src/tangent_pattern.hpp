@@ -24,7 +24,8 @@ struct ScatterSchedule {
 
 namespace scatter {
 
-// Phases with fewer items than this are scattered on one thread (forking costs more).
+// Phases with fewer items than this are scattered on one thread (forking costs more): the
+// default suits the tangent's blocks; the corrective forces pass a smaller one.
 inline constexpr int kMinParallelItems = 2048;
 inline constexpr int kSlabs = 16;  // fixed, so the order of the sums does not depend on the threads
 
@@ -63,17 +64,17 @@ ScatterSchedule schedule_items(int num_nodes, int num_items, int nodes_per_item,
   return c;
 }
 
-/// Runs body(item) for every item, phase by phase, the groups of a phase on all threads. A
-/// SolverError of body (a collapsed element) is caught inside the parallel loop and rethrown
-/// after its phase, the lowest failing item's.
+/// Runs body(item) for every item, phase by phase, the groups of a phase on all threads (from
+/// min_items items on). A SolverError of body (a collapsed element) is caught inside the
+/// parallel loop and rethrown after its phase, the lowest failing item's.
 template <class Body>
-void for_each_scheduled(const ScatterSchedule& c, Body&& body) {
+void for_each_scheduled(const ScatterSchedule& c, Body&& body, int min_items = kMinParallelItems) {
   for (size_t ph = 0; ph + 1 < c.phase_ptr.size(); ++ph) {
     const int g0 = c.phase_ptr[ph], g1 = c.phase_ptr[ph + 1];
     const int items = c.group_ptr[static_cast<size_t>(g1)] - c.group_ptr[static_cast<size_t>(g0)];
     int failed = std::numeric_limits<int>::max();
     std::string why;
-#pragma omp parallel for schedule(dynamic, 1) if (items >= kMinParallelItems)
+#pragma omp parallel for schedule(dynamic, 1) if (items >= min_items)
     for (int g = g0; g < g1; ++g)
       for (int i = c.group_ptr[static_cast<size_t>(g)]; i < c.group_ptr[static_cast<size_t>(g) + 1];
            ++i) {
