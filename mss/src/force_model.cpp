@@ -22,6 +22,8 @@ namespace mssfem::mss {
 // Loops shorter than this run serially: forking threads costs more than the work (and spinning
 // OpenMP threads on a loaded machine cost far more).
 constexpr int kMinParallel = 4096;
+// A corrective element costs about 130 ns: a schedule phase of this many is worth forking for.
+constexpr int kMinParallelElements = 256;
 
 Eigen::VectorXd flatten(const Eigen::MatrixX3d& m) {
   Eigen::VectorXd v(3 * m.rows());
@@ -327,14 +329,13 @@ double MassSpringModel::fused_step_bytes() const {
 void MassSpringModel::add_corrective_forces(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
   const CorrectiveSet& cs = *corrective_;
   const int nc = cs.num_corners();
-  // About 130 ns per element: from 256 elements on a phase is worth forking for.
   scatter::for_each_scheduled(
       *corrective_schedule_,
       [&](int e) {
         const Eigen::Matrix<double, 3, 8> fe = element_corrective_forces(cs, e, x, load_scale_);
         for (int a = 0; a < nc; ++a) f.segment<3>(3 * cs.corners(e, a)) += fe.col(a);
       },
-      256);
+      kMinParallelElements);
 }
 
 Eigen::VectorXd MassSpringModel::corrective_forces(const Eigen::VectorXd& x) const {

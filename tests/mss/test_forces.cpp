@@ -221,8 +221,9 @@ TEST(Forces, ScheduledCorrectiveForcesMatchElementSumOnAnyThreadCount) {
             1e-12 * (share + springs.cwiseAbs().maxCoeff()));
 }
 
-// A collapsed brick inside a parallel loop (forces and tangent on 2 threads) is a SolverError
-// naming the lowest such brick, not a crash: with every node at the origin all bricks collapse.
+// A collapsed brick inside a parallel loop (forces and tangent on 2 threads) is a SolverError,
+// not a crash: with every node at the origin all bricks collapse, and the error names the lowest
+// failing brick of the first phase, here brick 0 (its corners lie in the first node range).
 TEST(Forces, CollapsedBrickInParallelLoopsIsASolverError) {
   const auto m = block(24, 20, 16, Eigen::Vector3d::Ones());
   auto model = make_model(m, mesh::Material{1000.0, 0.3, 1.0});
