@@ -8,6 +8,7 @@ add_library(mssfem_mss
   src/explicit_stepper.cpp
   src/modes.cpp
   src/reduced.cpp
+  src/multigrid.cpp
   src/static_solver.cpp
   src/dynamics.cpp
   src/driven_dynamics.cpp)

@@ -451,7 +451,8 @@ void LinearSolve::factor(const SparseMatrix& A_in, const std::string& where) {
     case LinearSolver::umfpack:
       use_lu();
       return;
-    case LinearSolver::external:  // handled above
+    case LinearSolver::external:   // handled above
+    case LinearSolver::multigrid:  // solve_static turns it into `external`
     case LinearSolver::automatic:
     case LinearSolver::symmetrized:  // the caller passes the symmetric part
     case LinearSolver::cholmod:

@@ -10,6 +10,7 @@
 
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mss/modes.hpp"
+#include "mssfem/mss/multigrid.hpp"
 #include "mssfem/mss/reduced.hpp"
 
 namespace mssfem::mss {
@@ -21,9 +22,10 @@ LinearSolver parse_linear_solver(const std::string& name) {
   if (name == "iterative") return LinearSolver::iterative;
   if (name == "symmetrized") return LinearSolver::symmetrized;
   if (name == "external") return LinearSolver::external;
+  if (name == "multigrid") return LinearSolver::multigrid;
   throw InputError("linear solver '" + name +
-                   "' is unknown; expected automatic, cholmod, umfpack, iterative, symmetrized or "
-                   "external");
+                   "' is unknown; expected automatic, cholmod, umfpack, iterative, symmetrized, "
+                   "external or multigrid");
 }
 
 namespace {
@@ -118,6 +120,19 @@ int gmres(const RowMajorMatrix& Ar, const Eigen::VectorXd& b, Prec&& M, double t
 StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
                           const std::map<int, double>& dirichlet_in, const StaticOptions& opt) {
   const int n = model.num_dofs();
+  if (opt.linear == LinearSolver::multigrid) {
+    // The levels see the DOFs eliminated below: the Dirichlet ones and a planar model's z.
+    std::map<int, double> d = dirichlet_in;
+    if (model.planar())
+      for (int i = 0; i < model.num_nodes(); ++i) d.emplace(3 * i + 2, 0.0);
+    std::vector<int> fixed;
+    for (const auto& kv : d)
+      if (kv.first >= 0 && kv.first < n) fixed.push_back(kv.first);  // others: InputError below
+    StaticOptions o = opt;
+    o.linear = LinearSolver::external;
+    o.external = make_lattice_multigrid(unflatten(model.rest_positions()), fixed, opt.multigrid);
+    return solve_static(model, f_ext, dirichlet_in, o);
+  }
   if (f_ext.size() != n) {
     throw InputError("solve_static: load vector has " + std::to_string(f_ext.size()) +
                      " entries, expected " + std::to_string(n));

@@ -2,7 +2,8 @@
 // Quasi-static equilibrium forces(x) + lambda f_ext = 0 by Newton-Raphson with load stepping and
 // a backtracking line search on the residual norm; Dirichlet DOFs eliminated and ramped with the
 // load. Sparse solves: CHOLMOD supernodal for a symmetric reduced tangent, UMFPACK otherwise
-// (pattern analysed once, refactored per iteration), or CG / BiCGSTAB for large meshes.
+// (pattern analysed once, refactored per iteration), CG / BiCGSTAB, or GMRES preconditioned by
+// a lattice multigrid V-cycle (multigrid.hpp) or the caller's solver for large meshes.
 #include <Eigen/Core>
 #include <map>
 #include <memory>
@@ -25,7 +26,10 @@ enum class LinearSolver {
   /// tangents with >= symmetrized_min_dofs free DOFs. `external`: quasi-Newton steps with the
   /// caller's solver on the symmetric part.
   symmetrized,
-  external  ///< StaticOptions::external (symmetrized, quasi-Newton like `symmetrized`)
+  external,  ///< StaticOptions::external (symmetrized, quasi-Newton like `symmetrized`)
+  /// `external` with one lattice-multigrid V-cycle (StaticOptions::multigrid) of the symmetric
+  /// part: brick meshes whose nodes lie on a rectilinear lattice (InputError otherwise).
+  multigrid
 };
 class ExternalLinearSolver;
 LinearSolver parse_linear_solver(const std::string& name);
@@ -34,6 +38,17 @@ LinearSolver parse_linear_solver(const std::string& name);
 enum class SingularPolicy {
   minimum_norm,  ///< dense pseudo-inverse Newton steps if the load is orthogonal to the modes
   fail           ///< throw SolverError naming the mode count
+};
+
+/// The lattice multigrid V-cycle (multigrid.hpp). Defaults: on clamped brick blocks the
+/// stationary iteration reduces the residual about 5x per cycle at every resolution tested
+/// (tests/mss/test_multigrid.cpp).
+struct MultigridOptions {
+  int smoother_degree = 3;       ///< Chebyshev degree of each pre- and post-smoothing, >= 1
+  double smoother_range = 15;    ///< lambda_max / lambda_min of the smoothed interval, > 1
+  int eigen_iterations = 10;     ///< Lanczos steps for lambda_max of D^-1 A, >= 1
+  int coarse_max_dofs = 2000;    ///< a level with at most this many DOFs is factored, >= 1
+  bool hourglass_branch = true;  ///< the finest level's second (hourglass envelope) space
 };
 
 struct StaticOptions {
@@ -71,6 +86,7 @@ struct StaticOptions {
   /// started at this value, safeguarded, at most 0.1 and never tighter than needed to reach
   /// rtol: fewer Krylov iterations far from the solution, more Newton iterations.
   double gmres_forcing_start = 0;
+  MultigridOptions multigrid;  ///< LinearSolver::multigrid
   /// Used by LinearSolver::external (symmetric quasi-Newton matrix passed to factor()).
   std::shared_ptr<ExternalLinearSolver> external;
 };

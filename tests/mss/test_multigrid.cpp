@@ -1,0 +1,181 @@
+// The lattice multigrid V-cycle (mss/multigrid.hpp): its contraction as a stationary iteration
+// on the MSS rest tangent (resolution-independent: the multigrid property), the hourglass
+// branch, other lattices, the static solve through it, and its input errors.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <Eigen/CholmodSupport>
+#include <cmath>
+#include <string>
+
+#include "mss_test_util.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/geometry.hpp"
+#include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/multigrid.hpp"
+#include "mssfem/mss/reduced.hpp"
+
+namespace mssfem::mss {
+namespace {
+
+using testing::block;
+
+/// K[free, free] (symmetric part) of the default model's rest tangent, clamped at x = 0.
+struct Clamped {
+  mesh::HexMesh m;
+  std::vector<int> fixed;
+  SparseMatrix S;
+};
+Clamped clamped(mesh::HexMesh m) {
+  Clamped c;
+  c.m = std::move(m);
+  auto model = make_model(c.m, mesh::Material{1000.0, 0.3, 1.0});
+  for (int n = 0; n < c.m.num_nodes(); ++n)
+    if (c.m.nodes(n, 0) == 0.0)
+      for (int a = 0; a < 3; ++a) c.fixed.push_back(3 * n + a);
+  const ReducedSystem rs(model->num_dofs(), c.fixed);
+  c.S = symmetric_part(rs.extract_ff(model->tangent(model->rest_positions())));
+  return c;
+}
+
+/// Stationary iteration y += B (b - S y), B one V-cycle, for b = 1: the mean residual
+/// reduction per cycle over cycles 6 to 12 (past the start-up), and y in *y.
+double contraction(const Clamped& c, const MultigridOptions& o, Eigen::VectorXd* y = nullptr,
+                   int cycles = 12) {
+  auto mg = make_lattice_multigrid(c.m.nodes, c.fixed, o);
+  mg->factor(c.S);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(c.S.rows());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size()), r = b;
+  double r6 = 0, r12 = 0;
+  for (int k = 1; k <= cycles; ++k) {
+    x += mg->solve(r);
+    r = b - c.S * x;
+    if (k == 6) r6 = r.norm();
+    if (k == 12) r12 = r.norm();
+  }
+  if (y) *y = x;
+  return std::pow(r12 / r6, 1.0 / 6);
+}
+
+// Multigrid's defining property: a fixed contraction per cycle as h halves. Measured with the
+// defaults: 0.18 (32x8x8, 7.8k DOFs) and 0.21 (64x16x16, 54k DOFs); 0.3 leaves a margin for the
+// start vector and the platform.
+TEST(Multigrid, VCycleContractsIndependentlyOfResolution) {
+  const Eigen::Vector3d h = Eigen::Vector3d::Constant(0.0125);
+  const Clamped coarse = clamped(block(32, 8, 8, h));
+  const Clamped fine = clamped(block(64, 16, 16, h));
+  Eigen::VectorXd y;
+  const double rc = contraction(coarse, {}, &y, 20);
+  const double rf = contraction(fine, {});
+  EXPECT_LT(rc, 0.3);
+  EXPECT_LT(rf, 0.3);
+  EXPECT_LT(std::abs(rf - rc), 0.1);
+  // 20 cycles at <= 0.3 each: the CHOLMOD solution to round-off times the condition number.
+  const Eigen::CholmodSupernodalLLT<SparseMatrix> chol(coarse.S);
+  const Eigen::VectorXd ref = chol.solve(Eigen::VectorXd::Ones(coarse.S.rows()));
+  EXPECT_LT((y - ref).norm(), 1e-8 * ref.norm());
+}
+
+// The grid's hourglass fields with a smooth envelope are the clamped tangent's lowest modes
+// (model.md section 5); no trilinear coarse space holds them. Without the branch the cycle
+// barely contracts (measured 0.97 at 32x8x8) and gets no better with more cycles.
+TEST(Multigrid, HourglassBranchCarriesTheEnvelopeModes) {
+  const Clamped c = clamped(block(32, 8, 8, Eigen::Vector3d::Constant(0.0125)));
+  MultigridOptions without;
+  without.hourglass_branch = false;
+  EXPECT_GT(contraction(c, without), 0.8);
+  EXPECT_LT(contraction(c, {}), 0.3);
+}
+
+// Unequal spacings per axis, counts that are not powers of two (odd coarse intervals), and
+// lattices with missing nodes (an L-shape whose notch lies on an even or an odd plane, where
+// the interpolation is renormalised over the coarse nodes present). Measured 0.18 to 0.28.
+TEST(Multigrid, ContractsOnOtherLattices) {
+  const std::vector<std::pair<std::string, mesh::HexMesh>> meshes = {
+      {"bricks 1.4 x 1 x 0.9", block(16, 8, 8, Eigen::Vector3d(0.014, 0.01, 0.009))},
+      {"33 x 9 x 7", block(33, 9, 7, Eigen::Vector3d::Constant(0.01))},
+      {"L, notch on plane 8",
+       mesh::build_hex_mesh(mesh::l_shape_grid({0, 0, 0}, {4, 4, 1}, 2, 2, {16, 16, 4}))},
+      {"L, notch on plane 11",
+       mesh::build_hex_mesh(mesh::l_shape_grid({0, 0, 0}, {5, 5, 1}, 3, 3, {20, 20, 4}))}};
+  for (const auto& [name, m] : meshes) EXPECT_LT(contraction(clamped(m), {}), 0.35) << name;
+}
+
+// Products on all threads sum each entry in one order, so the cycle does not depend on the
+// thread count (up to the coarsest CHOLMOD solve's BLAS).
+TEST(Multigrid, CycleDoesNotDependOnTheThreadCount) {
+  const Clamped c = clamped(block(32, 8, 8, Eigen::Vector3d::Constant(0.0125)));
+  const int threads = omp_get_max_threads();
+  Eigen::VectorXd y[2];
+  for (int t : {1, 2}) {
+    omp_set_num_threads(t);
+    contraction(c, {}, &y[t - 1]);
+  }
+  omp_set_num_threads(threads);
+  EXPECT_LE((y[0] - y[1]).norm(), 1e-13 * y[0].norm());
+}
+
+/// A clamped cantilever of unit cubes with a transverse tip traction (as test_solvers.cpp).
+mesh::Problem cantilever(int nx, int ny, int nz, double tip_force) {
+  mesh::Problem p;
+  p.mesh = block(nx, ny, nz, Eigen::Vector3d::Ones());
+  p.material = mesh::Material{1000.0, 0.3, 1.0};
+  p.sets["clamp"] = mesh::faces_on_plane(p.mesh, 0, 0.0);
+  p.sets["tip"] = mesh::faces_on_plane(p.mesh, 0, static_cast<double>(nx));
+  p.dirichlet.push_back(mesh::Dirichlet{"clamp", {true, true, true}, Eigen::Vector3d::Zero()});
+  p.tractions.push_back(mesh::SurfaceTraction{
+      "tip", mesh::traction_for_resultant(p, "tip", Eigen::Vector3d(0, 0, -tip_force))});
+  return p;
+}
+
+// The same equilibrium as the default (CHOLMOD) path: both stop at |r| <= 1e-10 |load|, so the
+// displacements agree to about that times the condition number of the tangent.
+TEST(Multigrid, StaticSolveMatchesTheDirectSolver) {
+  const mesh::Problem p = cantilever(32, 8, 8, 40.0);  // tip deflection ~2 % of the length
+  StaticOptions mg;
+  mg.linear = parse_linear_solver("multigrid");
+  ASSERT_EQ(mg.linear, LinearSolver::multigrid);
+  mg.gmres_forcing_start = 1e-2;
+  const StaticResult a = solve_static(p, {}, mg);
+  const StaticResult d = solve_static(p);
+  EXPECT_EQ(a.linear_solver, "lattice-mg-symmetrized");
+  EXPECT_NE(d.linear_solver, a.linear_solver);
+  const double umax = d.displacements.cwiseAbs().maxCoeff();
+  EXPECT_GT(umax, 0.01 * 32);
+  EXPECT_LT((a.displacements - d.displacements).cwiseAbs().maxCoeff(), 1e-7 * umax);
+  EXPECT_EQ(a.factorizations, 1);  // one hierarchy, kept for every Newton step
+}
+
+TEST(Multigrid, BadInputIsNamed) {
+  const mesh::HexMesh m = block(4, 2, 2, Eigen::Vector3d::Ones());
+  const auto message = [&](const Eigen::MatrixX3d& X, const std::vector<int>& fixed,
+                           const MultigridOptions& o) -> std::string {
+    try {
+      make_lattice_multigrid(X, fixed, o);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  Eigen::MatrixX3d jitter = m.nodes;
+  for (Eigen::Index i = 0; i < jitter.rows(); ++i) jitter(i, 1) += 1e-3 * static_cast<double>(i);
+  EXPECT_NE(message(jitter, {}, {}).find("not on a rectilinear lattice"), std::string::npos);
+  Eigen::MatrixX3d twice = m.nodes;
+  twice.row(5) = twice.row(4);
+  EXPECT_NE(message(twice, {}, {}).find("nodes 4 and 5 are at the same lattice point"),
+            std::string::npos);
+  EXPECT_NE(message(m.nodes, {3 * m.num_nodes()}, {}).find("fixed DOF"), std::string::npos);
+  for (int k = 0; k < 4; ++k) {
+    MultigridOptions o;
+    if (k == 0) o.smoother_degree = 0;
+    if (k == 1) o.smoother_range = 1.0;
+    if (k == 2) o.eigen_iterations = 0;
+    if (k == 3) o.coarse_max_dofs = 0;
+    EXPECT_NE(message(m.nodes, {}, o).find("must be"), std::string::npos) << k;
+  }
+  auto mg = make_lattice_multigrid(m.nodes, {}, {});
+  EXPECT_THROW(mg->factor(SparseMatrix(7, 7)), InputError);
+}
+
+}  // namespace
+}  // namespace mssfem::mss
