@@ -239,10 +239,20 @@ Eigen::MatrixX3d free_dof_positions(const mesh::Problem& p) {
 
 /// Symmetrized Newton: GMRES on the exact tangent preconditioned by one ML V-cycle of its
 /// symmetric part at the first iterate (the hierarchy is kept: it changes little near rest).
-mss::StaticOptions amg_options(const mesh::Problem& p, int restart = 50) {
+mss::StaticOptions amg_options(const mesh::Problem& p) {
   mss::StaticOptions so;
   so.linear = mss::LinearSolver::external;
   so.external = make_ml_amg_vcycle(free_dof_positions(p));
+  so.gmres_forcing_start = 1e-2;
+  so.gmres_max_iterations = 3000;
+  so.gmres_refactor_iterations = so.gmres_max_iterations;
+  return so;
+}
+
+/// The same inexact Newton with one lattice-multigrid V-cycle (mss/multigrid.hpp) instead.
+mss::StaticOptions mg_options(int restart = 50) {
+  mss::StaticOptions so;
+  so.linear = mss::LinearSolver::multigrid;
   so.gmres_restart = restart;
   so.gmres_forcing_start = 1e-2;
   so.gmres_max_iterations = 3000;
@@ -250,11 +260,16 @@ mss::StaticOptions amg_options(const mesh::Problem& p, int restart = 50) {
   return so;
 }
 
+/// The MSS static solvers compared: CHOLMOD (the default), ML AMG and the lattice multigrid.
+enum class MssSolver { direct, amg, mg };
+
 /// Default model (Baudet, `deformation` rule), Newton to rtol 1e-10; wall time including the
-/// model build, the AMG hierarchy (amg) or the CHOLMOD analysis and factors (default).
-double time_mss_static(const mesh::Problem& p, bool amg, mss::StaticResult* out) {
+/// model build and the CHOLMOD analysis and factors, the AMG or the multigrid hierarchy.
+double time_mss_static(const mesh::Problem& p, MssSolver s, mss::StaticResult* out) {
   const auto t0 = Clock::now();
-  *out = amg ? mss::solve_static(p, {}, amg_options(p)) : mss::solve_static(p);
+  *out = s == MssSolver::amg  ? mss::solve_static(p, {}, amg_options(p))
+         : s == MssSolver::mg ? mss::solve_static(p, {}, mg_options())
+                              : mss::solve_static(p);
   return since(t0);
 }
 
@@ -275,16 +290,20 @@ void bench_static(const BenchOptions& o, Report& rep) {
     rep.add(b, "dofs", 3.0 * p.mesh.num_nodes(), "");
     mss::StaticResult r;
     double t_mss = 1e300;
-    for (const bool amg : {false, true}) {
-      if (amg && std::getenv("MSSFEM_BENCH_NO_AMG")) continue;      // development shortcut
-      if (!amg && std::getenv("MSSFEM_BENCH_NO_DIRECT")) continue;  // development shortcut
+    for (const MssSolver s : {MssSolver::direct, MssSolver::amg, MssSolver::mg}) {
+      // Development shortcuts.
+      if (s == MssSolver::direct && std::getenv("MSSFEM_BENCH_NO_DIRECT")) continue;
+      if (s == MssSolver::amg && std::getenv("MSSFEM_BENCH_NO_AMG")) continue;
+      if (s == MssSolver::mg && std::getenv("MSSFEM_BENCH_NO_MG")) continue;
       mss::StaticResult ra;
-      time_mss_static(p, amg, &ra);  // warm-up (page faults, OpenBLAS threads)
-      double t = 1e300;              // best of kRepeats: this VM's timings vary by +-20 %
-      for (int k = 0; k < kRepeats; ++k) t = std::min(t, time_mss_static(p, amg, &ra));
+      time_mss_static(p, s, &ra);  // warm-up (page faults, OpenBLAS threads)
+      double t = 1e300;            // best of kRepeats: this VM's timings vary by +-20 %
+      for (int k = 0; k < kRepeats; ++k) t = std::min(t, time_mss_static(p, s, &ra));
       int its = 0;
       for (int i : ra.iterations) its += i;
-      const std::string tag = amg ? "mss_amg_" : "mss_direct_";
+      const std::string tag = s == MssSolver::amg  ? "mss_amg_"
+                              : s == MssSolver::mg ? "mss_mg_"
+                                                   : "mss_direct_";
       rep.add(b, tag + "seconds", t, "s");
       rep.add(b, tag + "newton_iterations", its, "");
       rep.add(b, tag + "linear_iterations", ra.linear_iterations, "");
@@ -297,7 +316,7 @@ void bench_static(const BenchOptions& o, Report& rep) {
         r = ra;
       }
     }
-    rep.add(b, "mss_seconds", t_mss, "s");            // the faster of the two
+    rep.add(b, "mss_seconds", t_mss, "s");            // the fastest of the three
     if (std::getenv("MSSFEM_BENCH_NO_Q1")) continue;  // development shortcut
     fem_reference::FemOptions fo;
     fo.degree = 1;
@@ -341,14 +360,13 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
   std::vector<double> lx, ly;
   const double ram_mib = static_cast<double>(sysconf(_SC_PHYS_PAGES)) *
                          static_cast<double>(sysconf(_SC_PAGE_SIZE)) / (1 << 20);
-  // Peak memory per DOF of the last AMG size, measured. It grows linearly with the DOFs (the
-  // assembled tangent has 81 nonzeros per row: each corrective element couples its 8 corners),
-  // so the next size's need is extrapolated from it; a size that would not fit in 85 % of the
-  // RAM is refused (and the estimate recorded) rather than swapped or killed. (From 64^3 the
-  // estimate for 1e6 bricks is 18.5 GB; that solve measured 18.8 GB: 2 % more.)
-  // GMRES restart 100: the last Newton steps at 1e6 bricks need 90 to 130 iterations, and a
-  // restart at 60 stalls them; the Krylov basis (2.5 GB there) reuses the memory the AMG setup
-  // freed.
+  // Peak memory per DOF of the last multigrid size, measured. It grows linearly with the DOFs
+  // (the assembled tangent has 81 nonzeros per row: each corrective element couples its 8
+  // corners), so the next size's need is extrapolated from it; a size that would not fit in
+  // 85 % of the RAM is refused (and the estimate recorded) rather than swapped or killed. (From
+  // 64^3 the estimate for 1e6 bricks is 15,750 MiB; that solve measured 15,790 MiB.)
+  // GMRES restart 100: with ML AMG the last Newton steps at 1e6 bricks needed 90 to 130
+  // iterations, and a restart at 60 stalled them (the multigrid needs 176 in all 4 steps).
   double mib_per_dof = 0;
   bool ran_1e6 = false;
   for (int N : sizes) {
@@ -373,7 +391,7 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
     p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {1.0, 0, 0})});
     const bool direct = N <= 22;
-    const mss::StaticOptions so = direct ? mss::StaticOptions{} : amg_options(p, 100);
+    const mss::StaticOptions so = direct ? mss::StaticOptions{} : mg_options(100);
     const mss::StaticResult r = mss::solve_static(p, {}, so);
     const double t = since(t0);
     const double mem = peak_mib();
