@@ -1,9 +1,11 @@
 #pragma once
-// Shared helpers of the mss tests: brick blocks, symmetric uniaxial/hydrostatic tests.
+// Shared helpers of the mss tests: brick blocks, a tip-loaded cantilever, symmetric
+// uniaxial/hydrostatic tests.
 #include <Eigen/Core>
 #include <map>
 
 #include "mssfem/mesh/geometry.hpp"
+#include "mssfem/mesh/problem.hpp"
 #include "mssfem/mss/force_model.hpp"
 #include "mssfem/mss/static_solver.hpp"
 
@@ -13,6 +15,20 @@ namespace mssfem::mss::testing {
 inline mesh::HexMesh block(int nx, int ny, int nz, const Eigen::Vector3d& h) {
   const Eigen::Vector3d hi(nx * h.x(), ny * h.y(), nz * h.z());
   return mesh::build_hex_mesh(mesh::box_grid(Eigen::Vector3d::Zero(), hi, {nx, ny, nz}));
+}
+
+/// A clamped nx x ny x nz cantilever of unit cubes (E = 1000 Pa, nu = 0.3) with a transverse
+/// (z) tip traction of resultant tip_force, N.
+inline mesh::Problem cantilever(int nx, int ny, int nz, double tip_force, double rho = 1.0) {
+  mesh::Problem p;
+  p.mesh = block(nx, ny, nz, Eigen::Vector3d::Ones());
+  p.material = mesh::Material{1000.0, 0.3, rho};
+  p.sets["clamp"] = mesh::faces_on_plane(p.mesh, 0, 0.0);
+  p.sets["tip"] = mesh::faces_on_plane(p.mesh, 0, static_cast<double>(nx));
+  p.dirichlet.push_back(mesh::Dirichlet{"clamp", {true, true, true}, Eigen::Vector3d::Zero()});
+  p.tractions.push_back(mesh::SurfaceTraction{
+      "tip", mesh::traction_for_resultant(p, "tip", Eigen::Vector3d(0, 0, -tip_force))});
+  return p;
 }
 
 /// Symmetry-plane rollers: u_i = 0 on every node with x_i = 0 (no rigid motion, free lateral

@@ -19,6 +19,7 @@ namespace mssfem::mss {
 namespace {
 
 using testing::block;
+using testing::cantilever;
 
 /// K[free, free] (symmetric part) of the default model's rest tangent, clamped at x = 0.
 struct Clamped {
@@ -113,19 +114,6 @@ TEST(Multigrid, CycleDoesNotDependOnTheThreadCount) {
   }
   omp_set_num_threads(threads);
   EXPECT_LE((y[0] - y[1]).norm(), 1e-13 * y[0].norm());
-}
-
-/// A clamped cantilever of unit cubes with a transverse tip traction (as test_solvers.cpp).
-mesh::Problem cantilever(int nx, int ny, int nz, double tip_force) {
-  mesh::Problem p;
-  p.mesh = block(nx, ny, nz, Eigen::Vector3d::Ones());
-  p.material = mesh::Material{1000.0, 0.3, 1.0};
-  p.sets["clamp"] = mesh::faces_on_plane(p.mesh, 0, 0.0);
-  p.sets["tip"] = mesh::faces_on_plane(p.mesh, 0, static_cast<double>(nx));
-  p.dirichlet.push_back(mesh::Dirichlet{"clamp", {true, true, true}, Eigen::Vector3d::Zero()});
-  p.tractions.push_back(mesh::SurfaceTraction{
-      "tip", mesh::traction_for_resultant(p, "tip", Eigen::Vector3d(0, 0, -tip_force))});
-  return p;
 }
 
 // The same equilibrium as the default (CHOLMOD) path: both stop at |r| <= 1e-10 |load|, so the

@@ -12,19 +12,7 @@ namespace mssfem::mss {
 namespace {
 
 using testing::block;
-
-/// A clamped nx x ny x nz cantilever of unit cubes with a transverse (z) tip traction.
-mesh::Problem cantilever(int nx, int ny, int nz, double tip_force, double rho = 1.0) {
-  mesh::Problem p;
-  p.mesh = block(nx, ny, nz, Eigen::Vector3d::Ones());
-  p.material = mesh::Material{1000.0, 0.3, rho};
-  p.sets["clamp"] = mesh::faces_on_plane(p.mesh, 0, 0.0);
-  p.sets["tip"] = mesh::faces_on_plane(p.mesh, 0, static_cast<double>(nx));
-  p.dirichlet.push_back(mesh::Dirichlet{"clamp", {true, true, true}, Eigen::Vector3d::Zero()});
-  p.tractions.push_back(mesh::SurfaceTraction{
-      "tip", mesh::traction_for_resultant(p, "tip", Eigen::Vector3d(0, 0, -tip_force))});
-  return p;
-}
+using testing::cantilever;
 
 double rel_diff(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
   return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
