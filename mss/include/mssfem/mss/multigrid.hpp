@@ -19,7 +19,7 @@
 // field of S P.)
 //
 // Smoother: Chebyshev of the Jacobi-preconditioned operator on [lambda_max / range, lambda_max],
-// lambda_max from power iterations (times 1.1), pre and post. Dirichlet DOFs are eliminated:
+// lambda_max from Lanczos steps (times 1.1), pre and post. Dirichlet DOFs are eliminated:
 // the levels see the free DOFs only, a coarse DOF is free where the fine DOF at its node is.
 #include <Eigen/Core>
 #include <memory>
