@@ -237,27 +237,29 @@ Eigen::MatrixX3d free_dof_positions(const mesh::Problem& p) {
   return pos;
 }
 
-/// Symmetrized Newton: GMRES on the exact tangent preconditioned by one ML V-cycle of its
-/// symmetric part at the first iterate (the hierarchy is kept: it changes little near rest).
-mss::StaticOptions amg_options(const mesh::Problem& p) {
+/// Symmetrized inexact Newton: GMRES(restart) on the exact tangent, preconditioned by one
+/// V-cycle of its symmetric part at the first iterate (the hierarchy is kept: it changes little
+/// near rest), with Eisenstat-Walker tolerances.
+mss::StaticOptions vcycle_newton_options(mss::LinearSolver linear, int restart) {
   mss::StaticOptions so;
-  so.linear = mss::LinearSolver::external;
-  so.external = make_ml_amg_vcycle(free_dof_positions(p));
+  so.linear = linear;
+  so.gmres_restart = restart;
   so.gmres_forcing_start = 1e-2;
   so.gmres_max_iterations = 3000;
   so.gmres_refactor_iterations = so.gmres_max_iterations;
   return so;
 }
 
-/// The same inexact Newton with one lattice-multigrid V-cycle (mss/multigrid.hpp) instead.
-mss::StaticOptions mg_options(int restart = 50) {
-  mss::StaticOptions so;
-  so.linear = mss::LinearSolver::multigrid;
-  so.gmres_restart = restart;
-  so.gmres_forcing_start = 1e-2;
-  so.gmres_max_iterations = 3000;
-  so.gmres_refactor_iterations = so.gmres_max_iterations;
+/// The V-cycle of ML AMG.
+mss::StaticOptions amg_options(const mesh::Problem& p) {
+  mss::StaticOptions so = vcycle_newton_options(mss::LinearSolver::external, 50);
+  so.external = make_ml_amg_vcycle(free_dof_positions(p));
   return so;
+}
+
+/// The V-cycle of the lattice multigrid (mss/multigrid.hpp).
+mss::StaticOptions mg_options(int restart = 50) {
+  return vcycle_newton_options(mss::LinearSolver::multigrid, restart);
 }
 
 /// The MSS static solvers compared: CHOLMOD (the default), ML AMG and the lattice multigrid.
@@ -366,7 +368,7 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
   // 85 % of the RAM is refused (and the estimate recorded) rather than swapped or killed. (From
   // 64^3 the estimate for 1e6 bricks is 15,750 MiB; that solve measured 15,790 MiB.)
   // GMRES restart 100: with ML AMG the last Newton steps at 1e6 bricks needed 90 to 130
-  // iterations, and a restart at 60 stalled them (the multigrid needs 176 in all 4 steps).
+  // iterations, and a restart at 60 stalled them (the multigrid needs about 176 in all 4).
   double mib_per_dof = 0;
   bool ran_1e6 = false;
   for (int N : sizes) {

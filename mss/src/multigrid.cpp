@@ -326,7 +326,6 @@ class LatticeMultigrid final : public ExternalLinearSolver {
     int level;
   };
   struct Level {
-    int depth = 0;
     RowMajorMatrix A;
     std::vector<Child> children;
     Eigen::VectorXd dinv;  // 1 / diag(A)
@@ -352,10 +351,10 @@ class LatticeMultigrid final : public ExternalLinearSolver {
     return {std::move(Ph), std::move(Rh)};
   }
 
-  /// A level at `depth` whose trilinear child is level `child` (-1: the coarsest, factored).
+  /// A level at `depth` (its prolongation P_[depth]) whose trilinear child is level `child`
+  /// (-1: the coarsest, factored).
   void add_level(int depth, int child) {
     Level L;
-    L.depth = depth;
     if (child >= 0) {
       const size_t d = static_cast<size_t>(depth);
       L.children.push_back({&P_[d], &R_[d], child});
