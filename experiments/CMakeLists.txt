@@ -10,6 +10,8 @@ add_library(mssfem_experiments
   src/bench_amg.cpp
   src/element_studies.cpp
   src/error_metrics.cpp
+  src/fem_models.cpp
+  src/model_list.cpp
   src/parameter_text.cpp
   src/parameters.cpp
   src/progress.cpp
@@ -25,7 +27,7 @@ add_library(mssfem::experiments ALIAS mssfem_experiments)
 add_dependencies(mssfem_experiments mssfem_git_version)
 target_include_directories(mssfem_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mssfem_experiments
-  PUBLIC mssfem::mss mssfem::fem_reference mssfem::mesh nlohmann_json::nlohmann_json
+  PUBLIC mssfem::models mssfem::mss mssfem::fem_reference mssfem::mesh nlohmann_json::nlohmann_json
   PRIVATE mssfem::options ${CMAKE_DL_LIBS}
           VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
           VTK::RenderingFreeType VTK::RenderingAnnotation VTK::InteractionStyle VTK::IOImage

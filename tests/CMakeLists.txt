@@ -20,7 +20,7 @@ function(mssfem_add_test name)
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-foreach(dir mesh mss fem_reference experiments simulate reliability)
+foreach(dir mesh mss models fem_reference experiments simulate reliability)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     if(MSSFEM_WITH_DEALII OR NOT dir MATCHES "fem_reference|experiments|simulate|reliability")
       add_subdirectory(${dir})

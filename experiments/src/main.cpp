@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "mssfem/experiments/bench.hpp"
+#include "mssfem/experiments/model_list.hpp"
 #include "mssfem/experiments/progress.hpp"
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/simulate.hpp"
@@ -17,12 +18,20 @@ using namespace mssfem::experiments;
 
 namespace {
 
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
 void add_common(CLI::App* app, CommonOptions& o, std::vector<std::string>& resolutions,
                 bool& no_node_files, bool& no_large, bool& quiet) {
   app->add_option("--out", o.out, "Output directory")->capture_default_str();
-  app->add_option("--model", o.models, "Models, comma-separated: baudet, vangelder, fem-q1")
+  app->add_option("--model", o.models,
+                  "Models, comma-separated (default: every registered model; `mssfem models` "
+                  "lists them): " + join(model_registry().names()))
       ->delimiter(',')
-      ->check(CLI::IsMember({"baudet", "vangelder", "fem-q1"}));
+      ->check(CLI::IsMember(model_registry().names()));
   app->add_option("--E", o.E, "Young's modulus, Pa (> 0)");
   app->add_option("--nu", o.nu, "Poisson's ratio (-1 < nu < 0.5)");
   app->add_option("--corrective", o.corrective,
@@ -79,7 +88,8 @@ int main(int argc, char** argv) {
   sim->add_flag("--no-render", sim_no_render, "Skip the PNG frames and the contact sheet");
   sim->add_flag("--print-parameters", print_parameters, "Print the annotated default parameters and exit");
   sim->add_flag("--quiet", quiet, "No progress output");
-  CLI::App* bench = app.add_subcommand("bench", "Performance benchmarks (issue 6): bench.csv, bench.md");
+  app.add_subcommand("models", "List the registered models (name, description, options they read)");
+  CLI::App* bench = app.add_subcommand("bench", "Performance benchmarks: bench.csv, bench.md");
   BenchOptions bo;
   bench->add_option("--out", bo.out, "Output directory")->capture_default_str();
   bench->add_flag("--quick", bo.quick, "Small meshes (smoke test)");
@@ -97,6 +107,10 @@ int main(int argc, char** argv) {
       throw InputError("--nu " + format_number(*o.nu) + ": must satisfy -1 < nu < 0.5");
     if (o.E && !(*o.E > 0.0 && std::isfinite(*o.E)))
       throw InputError("--E " + format_number(*o.E) + ": must be finite and > 0 Pa");
+    if (cmd == "models") {
+      std::fputs(models_table().c_str(), stdout);
+      return 0;
+    }
     if (cmd == "run" && print_parameters) {
       print_default_parameters();
       return 0;

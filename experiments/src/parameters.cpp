@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "mssfem/experiments/model_list.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/surface.hpp"
@@ -27,8 +28,10 @@ using dealii::Patterns::Selection;
 void declare(ParameterHandler& prm) {
   prm.enter_subsection("Study");
   prm.declare_entry("Name", "my-study", Anything(), "Output stem: <Name>.csv, <Name>.json, ...");
-  prm.declare_entry("Models", "baudet, vangelder, fem-q1", Anything(),
-                    "Comma-separated models: baudet, vangelder, fem-q1");
+  std::string names;
+  for (const auto& n : model_registry().names()) names += (names.empty() ? "" : ", ") + n;
+  prm.declare_entry("Models", "", Anything(),
+                    "Comma-separated registered models (`mssfem models`); empty: all of " + names);
   prm.declare_entry("Corrective rule", "deformation", Selection("deformation|trace|applied|none"),
                     "Baudet corrective-force rule (model.md section 4)");
   prm.declare_entry("Resolutions", "2x2x6, 4x4x12", Anything(),
@@ -120,6 +123,7 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
   if (s.name.empty() || s.name.find('/') != std::string::npos)
     throw InputError("parameter 'Study/Name' = '" + s.name + "': must be a non-empty file stem");
   s.models = split(prm.get("Models"), ',');
+  check_models(s.models, "parameter 'Study/Models':");
   s.corrective = prm.get("Corrective rule");
   const auto grid_res = split(prm.get("Resolutions"), ',');
   const auto brick_sizes = split(prm.get("Brick sizes"), ',');

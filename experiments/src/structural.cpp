@@ -7,13 +7,14 @@
 #include <nlohmann/json.hpp>
 
 #include "mssfem/experiments/error_metrics.hpp"
+#include "mssfem/experiments/model_list.hpp"
 #include "mssfem/experiments/progress.hpp"
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/vtk_io.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/corrective.hpp"
 
 namespace mssfem::experiments {
 namespace {
@@ -64,28 +65,12 @@ struct ModelRun {
 ModelRun run_model(const std::string& model, const mesh::Problem& p, const std::string& rule,
                    int load_steps) {
   const auto t0 = std::chrono::steady_clock::now();
+  models::ModelSettings settings;
+  settings.rule = mss::parse_corrective_rule(rule);
+  models::StaticRun s = model_registry().solve(model, p, settings, load_steps);
   ModelRun r;
-  if (model == "baudet" || model == "vangelder") {
-    mss::ModelOptions mo;
-    mo.kind = mss::parse_model_kind(model);
-    mo.rule = mss::parse_corrective_rule(rule);
-    mss::StaticOptions so;
-    so.load_steps = load_steps;
-    const mss::StaticResult s = mss::solve_static(p, mo, so);
-    r.u = s.displacements;
-    int iters = 0;
-    for (int i : s.iterations) iters += i;
-    r.info = {{"linear_solver", s.linear_solver}, {"newton_iterations", iters},
-              {"load_steps", load_steps}, {"singular", s.singular}};
-  } else if (model == "fem-q1") {
-    fem_reference::FemOptions fo;
-    fo.degree = 1;
-    const fem_reference::FemSolution s = fem_reference::solve_fem(p, fo, p.mesh.nodes);
-    r.u = s.u_at_points;
-    r.info = {{"solver", s.solver}, {"dofs", s.dofs}, {"iterations", s.iterations}};
-  } else {
-    throw InputError("model '" + model + "' (allowed: baudet, vangelder, fem-q1)");
-  }
+  r.u = std::move(s.u);
+  r.info = std::move(s.info);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
@@ -119,10 +104,9 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
     mesh::validate(problems.back());
   }
   if (problems.empty()) throw InputError(spec.name + ": no resolution given");
-  const std::vector<std::string> models = o.models.empty() ? spec.models : o.models;
-  for (const auto& m : models)
-    if (m != "baudet" && m != "vangelder" && m != "fem-q1")
-      throw InputError("--model '" + m + "' (allowed: baudet, vangelder, fem-q1)");
+  const std::vector<std::string> models =
+      !o.models.empty() ? o.models : !spec.models.empty() ? spec.models : model_registry().names();
+  check_models(models, "--model");
   const SamplePoints samples = union_of_nodes(problems, spec.characteristic_length);
 
   Progress progress(spec.name, 1 + static_cast<int>(problems.size() * models.size()) *
@@ -163,8 +147,8 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
     for (const auto& m : models) {
       for (int variant = 0; variant < (o.large_load ? 2 : 1); ++variant) {
         const bool is_large = variant == 1;
-        if (is_large && m == "fem-q1") {
-          progress.step(m + " " + rn + " large (skipped: linear FEM)");
+        if (is_large && !model_registry().at(m).geometrically_nonlinear) {
+          progress.step(m + " " + rn + " large (skipped: small-strain model)");
           continue;
         }
         if (is_large && p.mesh.num_nodes() > kLargeLoadMaxNodes) {

@@ -169,6 +169,32 @@ double baudet_max_edge_length(double j, double k, double nu) {
   return std::sqrt((-b + std::sqrt(b * b + 4 * c)) / 2);
 }
 
+SpringSet brick_pair_springs(const mesh::HexMesh& mesh,
+                             const std::vector<std::array<int, 2>>& pairs,
+                             const std::function<double(int brick, int pair)>& k) {
+  SpringAccumulator acc;
+  for (int b = 0; b < mesh.num_bricks(); ++b)
+    for (size_t i = 0; i < pairs.size(); ++i) {
+      const int p = mesh.bricks(b, pairs[i][0]), q = mesh.bricks(b, pairs[i][1]);
+      acc.add(p, q, k(b, static_cast<int>(i)), (mesh.nodes.row(q) - mesh.nodes.row(p)).norm());
+    }
+  SpringSet all = acc.finish(), s;
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index i = 0; i < all.k.size(); ++i)
+    if (all.k(i) != 0.0) kept.push_back(i);
+  const auto n = static_cast<Eigen::Index>(kept.size());
+  s.nodes.resize(n, 2);
+  s.k.resize(n);
+  s.rest_length.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index i = kept[static_cast<size_t>(j)];
+    s.nodes.row(j) = all.nodes.row(i);
+    s.k(j) = all.k(i);
+    s.rest_length(j) = all.rest_length(i);
+  }
+  return s;
+}
+
 SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu, NegativeStiffness policy) {
   validate_elastic(E, nu, "baudet_springs");
   validate_bricks(mesh);

@@ -1,5 +1,5 @@
 mssfem_add_test(test_experiments
-  SOURCES test_studies.cpp test_cli.cpp test_ml_amg.cpp
+  SOURCES test_studies.cpp test_cli.cpp test_ml_amg.cpp test_registry_study.cpp
   LIBS mssfem::experiments
   LABELS dealii)
 add_dependencies(test_experiments mssfem)

@@ -17,7 +17,7 @@ namespace mssfem::experiments {
 /// Options shared by every study; unset values take the study's defaults (issue 5).
 struct CommonOptions {
   std::string out = "results";
-  std::vector<std::string> models;              ///< baudet, vangelder, fem-q1
+  std::vector<std::string> models;              ///< registered model names; empty: all
   std::optional<double> E, nu;                  ///< Pa, dimensionless
   std::vector<std::string> corrective;          ///< rules (model.md section 4)
   std::vector<mesh::Resolution> resolutions;    ///< structural studies
@@ -38,7 +38,7 @@ struct StructuralSpec {
   /// The problem at one resolution label ("2x2x6" for grids, "h=0.01" for brick sizes).
   std::function<mesh::Problem(const std::string& resolution)> build;
   std::vector<std::string> resolutions;  ///< coarsest first: the reference is built on it
-  std::vector<std::string> models = {"baudet", "vangelder", "fem-q1"};
+  std::vector<std::string> models;  ///< registered model names; empty: every registered model
   std::string corrective = "deformation";
   double characteristic_length = 1.0;  ///< the height: large-load max |u| = 20 % of it
   double nu = 0.3, E = 1.0;            ///< recorded

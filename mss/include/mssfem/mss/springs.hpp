@@ -3,6 +3,7 @@
 // eq. 9), Baudet rectangles (eq. 3), Van Gelder triangles (eq. 1) and tetrahedra.
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,14 @@ enum class NegativeStiffness { reject, warn, allow };
 /// stiffness is <= 0 throws InputError naming it and the limit (or warns on stderr).
 SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu,
                          NegativeStiffness policy = NegativeStiffness::reject);
+
+/// Springs between local corner pairs of every brick, merged: a spring shared by several bricks
+/// is one spring whose stiffness is the sum of theirs (model.md section 4), in order of first
+/// appearance. k(brick, i) is the stiffness of pairs[i] in that brick (N/m); a pair whose summed
+/// stiffness is exactly 0 is dropped. Rest lengths from the rest positions.
+SpringSet brick_pair_springs(const mesh::HexMesh& mesh,
+                             const std::vector<std::array<int, 2>>& pairs,
+                             const std::function<double(int brick, int pair)>& k);
 
 /// Baudet 2D rectangle springs (eq. 3): 4 edges + 2 diagonals per rectangle, merged.
 SpringSet baudet_springs_2d(const RectMesh& mesh, double E, double nu,

@@ -1,0 +1,51 @@
+// The built-in models, in the order the studies run them and the figures list them. A new model
+// is a source file defining `models::ModelEntry <name>()` (models/src/ without deal.II) plus its
+// declaration and its place in this list.
+#include "mssfem/experiments/model_list.hpp"
+
+#include <algorithm>
+
+#include "mssfem/mesh/error.hpp"
+
+namespace mssfem::models {
+ModelEntry baudet();     // models/src/baudet.cpp
+ModelEntry vangelder();  // models/src/vangelder.cpp
+ModelEntry fem_q1();     // experiments/src/fem_models.cpp
+}  // namespace mssfem::models
+
+namespace mssfem::experiments {
+
+models::Registry& model_registry() {
+  static models::Registry registry = [] {
+    models::Registry r;
+    for (auto* entry : {&models::baudet, &models::vangelder, &models::fem_q1}) r.add(entry());
+    return r;
+  }();
+  return registry;
+}
+
+std::string models_table() {
+  size_t width = 0;
+  for (const auto& e : model_registry().entries()) width = std::max(width, e.name.size() + 2);
+  std::string out;
+  for (const auto& e : model_registry().entries()) {
+    std::string line = e.name;
+    line.resize(width, ' ');
+    line += e.description;
+    for (const auto& opt : e.options) line += " [--" + opt + "]";
+    if (!e.geometrically_nonlinear) line += " [small strain]";
+    out += line + "\n";
+  }
+  return out;
+}
+
+void check_models(const std::vector<std::string>& names, const std::string& what) {
+  for (const auto& n : names)
+    if (!model_registry().contains(n)) {
+      std::string all;
+      for (const auto& r : model_registry().names()) all += (all.empty() ? "" : ", ") + r;
+      throw InputError(what + " '" + n + "' is not a registered model (registered: " + all + ")");
+    }
+}
+
+}  // namespace mssfem::experiments

@@ -1,0 +1,87 @@
+#pragma once
+// One registry of models: every discrete model the harness compares (mass-spring systems and
+// 8-node brick finite elements alike) is a name, a one-line description, the options it reads
+// and a factory. The command line (`--model`, `mssfem models`), the parameter files, the studies
+// and the figures' legends all read it; a study loops over entries and never branches on a name.
+// The built-in list, in the order studies run and legends show them, is
+// experiments/src/model_list.cpp (experiments::model_registry()): each entry is a function
+// `models::ModelEntry <name>()` defined in its own source file (models/src/ for models without
+// deal.II, fem_reference/src/fem_models.cpp for the deal.II ones).
+//
+// Sign convention of the models an entry builds: mss::ForceModel (force_model.hpp) —
+// forces(x) = -dW/dx (+ non-conservative parts), tangent(x) = -d forces/dx, equilibrium
+// forces(x) + f_ext = 0.
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/corrective.hpp"
+#include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/springs.hpp"
+#include "mssfem/mss/static_solver.hpp"
+
+namespace mssfem::models {
+
+/// The options a study passes to every model; each model reads only the ones its entry lists
+/// in ModelEntry::options (by their command-line names) and ignores the rest.
+struct ModelSettings {
+  mss::CorrectiveRule rule = mss::CorrectiveRule::deformation;  ///< "corrective": Baudet's rule
+  int tets_per_brick = 6;  ///< Van Gelder: 5 or 6 tetrahedra per brick (API only)
+  mss::NegativeStiffness negative_stiffness = mss::NegativeStiffness::reject;
+};
+
+/// A static solve's result: #N by 3 nodal displacements (metres) and what the solver reports
+/// (recorded in the study's JSON).
+struct StaticRun {
+  Eigen::MatrixX3d u;
+  nlohmann::json info = nlohmann::json::object();
+};
+
+struct ModelEntry {
+  std::string name;         ///< e.g. "baudet": the --model value and the figures' legend
+  std::string description;  ///< one line, shown by `mssfem models`
+  std::vector<std::string> options;  ///< the study options it reads, e.g. "corrective"
+  /// False for small-strain models (linear FEM): the large-load variant skips them.
+  bool geometrically_nonlinear = true;
+  /// Builds the model on the problem's mesh and material (empty for models solved elsewhere,
+  /// e.g. by deal.II). Throws InputError for a mesh or material it cannot take.
+  std::function<std::unique_ptr<mss::ForceModel>(const mesh::Problem&, const ModelSettings&)>
+      make;
+  /// Static equilibrium under the problem's loads and Dirichlet sets in `load_steps` equal
+  /// steps. Empty: make() then solve_with_force_model().
+  std::function<StaticRun(const mesh::Problem&, const ModelSettings&, int load_steps)> solve;
+};
+
+/// The displacements of an mss::solve_static result and its solver report.
+StaticRun static_run(const mss::StaticResult& result, int load_steps);
+
+/// Static equilibrium of a ForceModel under the problem's Q1-consistent nodal loads and
+/// Dirichlet sets (mss::solve_static with default options and `load_steps` steps).
+StaticRun solve_with_force_model(mss::ForceModel& model, const mesh::Problem& problem,
+                                 int load_steps);
+
+/// An ordered list of entries, names unique.
+class Registry {
+ public:
+  /// Throws std::invalid_argument for an empty or duplicate name, or an entry with neither
+  /// make nor solve.
+  void add(ModelEntry entry);
+  /// Throws InputError naming the model and listing the registered names.
+  const ModelEntry& at(const std::string& name) const;
+  bool contains(const std::string& name) const;
+  const std::vector<ModelEntry>& entries() const { return entries_; }
+  std::vector<std::string> names() const;
+  /// Static solve of the named model (entry.solve, or make + solve_with_force_model).
+  StaticRun solve(const std::string& name, const mesh::Problem& problem,
+                  const ModelSettings& settings, int load_steps) const;
+
+ private:
+  std::vector<ModelEntry> entries_;
+};
+
+}  // namespace mssfem::models

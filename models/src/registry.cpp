@@ -1,0 +1,72 @@
+// The model registry (registry.hpp).
+#include "mssfem/models/registry.hpp"
+
+#include <stdexcept>
+
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mss/static_solver.hpp"
+
+namespace mssfem::models {
+
+StaticRun solve_with_force_model(mss::ForceModel& model, const mesh::Problem& problem,
+                                 int load_steps) {
+  mss::StaticOptions so;
+  so.load_steps = load_steps;
+  const mss::StaticResult s = mss::solve_static(
+      model, mss::flatten(mesh::consistent_nodal_loads(problem)), mesh::dirichlet_dofs(problem),
+      so);
+  return static_run(s, load_steps);
+}
+
+StaticRun static_run(const mss::StaticResult& s, int load_steps) {
+  StaticRun r;
+  r.u = s.displacements;
+  int iters = 0;
+  for (int i : s.iterations) iters += i;
+  r.info = {{"linear_solver", s.linear_solver},
+            {"newton_iterations", iters},
+            {"load_steps", load_steps},
+            {"singular", s.singular}};
+  return r;
+}
+
+void Registry::add(ModelEntry entry) {
+  if (entry.name.empty()) throw std::invalid_argument("Registry::add: a model needs a name");
+  if (contains(entry.name))
+    throw std::invalid_argument("Registry::add: model '" + entry.name + "' is already registered");
+  if (!entry.make && !entry.solve)
+    throw std::invalid_argument("Registry::add: model '" + entry.name +
+                                "' has neither a factory nor a solver");
+  entries_.push_back(std::move(entry));
+}
+
+bool Registry::contains(const std::string& name) const {
+  for (const auto& e : entries_)
+    if (e.name == name) return true;
+  return false;
+}
+
+const ModelEntry& Registry::at(const std::string& name) const {
+  for (const auto& e : entries_)
+    if (e.name == name) return e;
+  std::string all;
+  for (const auto& e : entries_) all += (all.empty() ? "" : ", ") + e.name;
+  throw InputError("model '" + name + "' is not registered (registered: " + all + ")");
+}
+
+std::vector<std::string> Registry::names() const {
+  std::vector<std::string> n;
+  for (const auto& e : entries_) n.push_back(e.name);
+  return n;
+}
+
+StaticRun Registry::solve(const std::string& name, const mesh::Problem& problem,
+                          const ModelSettings& settings, int load_steps) const {
+  const ModelEntry& e = at(name);
+  if (e.solve) return e.solve(problem, settings, load_steps);
+  mesh::validate(problem);
+  std::unique_ptr<mss::ForceModel> model = e.make(problem, settings);
+  return solve_with_force_model(*model, problem, load_steps);
+}
+
+}  // namespace mssfem::models

@@ -1,0 +1,63 @@
+// A model added to the registry at run time is listed by `mssfem models` and runs a study with
+// no other change: the study loops over registered models and never branches on a name.
+#include <gtest/gtest.h>
+
+#include "mssfem/experiments/model_list.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/experiments/progress.hpp"
+#include "mssfem/experiments/studies.hpp"
+#include "mssfem/mss/static_solver.hpp"
+#include "test_util.hpp"
+
+using namespace mssfem;
+using namespace mssfem::experiments;
+
+TEST(RegistryStudy, ModelRegisteredFromATestIsListedAndRunsAStudy) {
+  // The test's model: Baudet's brick with the conservative `trace` rule whatever the study asks.
+  models::ModelEntry e;
+  e.name = "test-baudet-trace";
+  e.description = "Baudet springs with the trace rule (registered by a test)";
+  e.make = [](const mesh::Problem& p, const models::ModelSettings&) {
+    mss::ModelOptions mo;
+    mo.rule = mss::CorrectiveRule::trace;
+    return std::unique_ptr<mss::ForceModel>(mss::make_model(p.mesh, p.material, mo));
+  };
+  if (!model_registry().contains(e.name)) model_registry().add(e);
+  EXPECT_NE(models_table().find("test-baudet-trace  Baudet springs with the trace rule"),
+            std::string::npos)
+      << models_table();
+
+  set_progress_quiet(true);
+  CommonOptions o;
+  o.out = test_util::fresh_dir("registry_study");
+  o.quick = true;
+  o.large_load = false;
+  o.node_files = false;
+  o.models = {"test-baudet-trace", "baudet"};
+  o.corrective = {"trace"};
+  run_structural(cantilever_spec(o), o);
+  const auto t = test_util::read_csv(o.out + "/cantilever.csv");
+  // Both models at both quick resolutions; the test model equals Baudet with the trace rule
+  // (same springs, same corrective forces, same solver): identical error columns.
+  ASSERT_EQ(t.rows.size(), 4u);
+  for (size_t r = 0; r < t.rows.size(); r += 2) {
+    EXPECT_EQ(t.rows[r].at("model"), "test-baudet-trace");
+    EXPECT_EQ(t.rows[r + 1].at("model"), "baudet");
+    for (const char* c : {"mean_rel", "max_rel", "mean_nrm", "max_nrm"})
+      EXPECT_EQ(t.rows[r].at(c), t.rows[r + 1].at(c)) << c;
+  }
+}
+
+TEST(RegistryStudy, UnknownModelIsNamed) {
+  CommonOptions o;
+  o.out = test_util::fresh_dir("registry_unknown");
+  o.quick = true;
+  o.models = {"fem-q9"};
+  try {
+    run_structural(cantilever_spec(o), o);
+    FAIL() << "unknown model accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'fem-q9' is not a registered model"), std::string::npos)
+        << e.what();
+  }
+}

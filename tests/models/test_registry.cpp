@@ -1,0 +1,75 @@
+// The model registry: names are unique, unknown names are named errors, and an entry with only
+// a factory is solved by the generic static path exactly as mss::solve_static solves the model.
+#include <gtest/gtest.h>
+
+#include "../mss/mss_test_util.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/models/registry.hpp"
+
+namespace mssfem::models {
+ModelEntry baudet();
+ModelEntry vangelder();
+}  // namespace mssfem::models
+
+using namespace mssfem;
+
+TEST(Registry, NamesAreUniqueAndUnknownNamesAreNamed) {
+  models::Registry r;
+  r.add(models::baudet());
+  r.add(models::vangelder());
+  EXPECT_EQ(r.names(), (std::vector<std::string>{"baudet", "vangelder"}));
+  EXPECT_THROW(r.add(models::baudet()), std::invalid_argument);
+  models::ModelEntry empty;
+  empty.name = "nothing";
+  EXPECT_THROW(r.add(empty), std::invalid_argument);  // neither make nor solve
+  try {
+    r.at("fem-q9");
+    FAIL() << "unknown model accepted";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("fem-q9"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("baudet, vangelder"), std::string::npos) << msg;
+  }
+}
+
+TEST(Registry, FactoryOnlyEntryIsSolvedLikeTheModel) {
+  // A model added from outside the library (here: Van Gelder with 5 tetrahedra per brick under
+  // another name) runs through the generic path; its displacements equal a direct call.
+  models::Registry r;
+  models::ModelEntry e;
+  e.name = "vangelder-5";
+  e.description = "test";
+  e.make = [](const mesh::Problem& p, const models::ModelSettings&) {
+    mss::ModelOptions mo;
+    mo.kind = mss::ModelKind::vangelder;
+    mo.tets_per_brick = 5;
+    return std::unique_ptr<mss::ForceModel>(mss::make_model(p.mesh, p.material, mo));
+  };
+  r.add(e);
+  const mesh::Problem p = mss::testing::cantilever(4, 1, 1, 0.5);
+  const models::StaticRun run = r.solve("vangelder-5", p, {}, 1);
+  mss::ModelOptions mo;
+  mo.kind = mss::ModelKind::vangelder;
+  mo.tets_per_brick = 5;
+  const mss::StaticResult direct = mss::solve_static(p, mo);
+  ASSERT_EQ(run.u.rows(), p.mesh.num_nodes());
+  EXPECT_EQ((run.u - direct.displacements).cwiseAbs().maxCoeff(), 0.0);  // same calls, same bits
+  EXPECT_GT(run.u.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(run.info.at("load_steps"), 1);
+}
+
+TEST(Registry, BaudetEntryReadsTheCorrectiveRule) {
+  models::Registry r;
+  r.add(models::baudet());
+  const mesh::Problem p = mss::testing::cantilever(4, 1, 1, 0.5);
+  models::ModelSettings trace;
+  trace.rule = mss::CorrectiveRule::trace;
+  const Eigen::MatrixX3d u_def = r.solve("baudet", p, {}, 1).u;
+  const Eigen::MatrixX3d u_trace = r.solve("baudet", p, trace, 1).u;
+  mss::ModelOptions mo;
+  mo.rule = mss::CorrectiveRule::trace;
+  EXPECT_EQ((u_trace - mss::solve_static(p, mo).displacements).cwiseAbs().maxCoeff(), 0.0);
+  // The two rules are different models: on this cantilever they differ by far more than the
+  // Newton tolerance (1e-10 of the load).
+  EXPECT_GT((u_def - u_trace).cwiseAbs().maxCoeff(), 1e-6 * u_def.cwiseAbs().maxCoeff());
+}
