@@ -14,6 +14,7 @@ add_library(mssfem_experiments
   src/model_list.cpp
   src/parameter_text.cpp
   src/parameters.cpp
+  src/poisson.cpp
   src/progress.cpp
   src/render.cpp
   src/results.cpp

@@ -11,7 +11,8 @@ add_library(mssfem_mss
   src/multigrid.cpp
   src/static_solver.cpp
   src/dynamics.cpp
-  src/driven_dynamics.cpp)
+  src/driven_dynamics.cpp
+  src/springs_volume.cpp)
 add_library(mssfem::mss ALIAS mssfem_mss)
 target_include_directories(mssfem_mss PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mssfem_mss

@@ -17,6 +17,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import ranking  # noqa: E402
+
 MODEL_STYLE = {"baudet": ("tab:blue", "o"), "vangelder": ("tab:red", "s"), "fem-q1": ("tab:green", "^")}
 # Paper's reported per-node errors (mean, max, SD, %) by resolution, Fig. 9, 11, 12 captions.
 PAPER = {
@@ -138,7 +141,7 @@ def fig_structural(results, out, study, fname, proj):
     path = os.path.join(results, f"{study}.csv")
     if not os.path.exists(path):
         return print("skip", fname, f"(no {study}.csv)")
-    rows = read(path)
+    rows = [r for r in read(path) if r["model"] in MODEL_STYLE]  # the paper's models; ranking.png has all
     resolutions = sorted({r["resolution"] for r in rows}, key=res_key)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     error_map(axes[0], results, study, "baudet", resolutions[min(1, len(resolutions) - 1)], proj)
@@ -252,6 +255,8 @@ def main():
     fig_cantilever(a.results, out)
     table1(a.results, out)
     comparison(a.results, out)
+    ranking.ranking(a.results, out, save)
+    ranking.poisson(a.results, out, save)
 
 
 if __name__ == "__main__":

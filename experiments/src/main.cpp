@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
       {"shear-beam", "0.1x0.1x0.3 m beam, base clamped, +x traction on top (Fig. 9)"},
       {"l-shape", "Extruded L, base clamped, +x traction on top (Fig. 11)"},
       {"cantilever", "0.4x0.1x0.1 m cantilever under gravity (Fig. 12)"},
+      {"poisson", "Every model for nu from 0 to 0.499 on the cantilever and the shear beam"},
       {"reproduce", "Every study above"},
   };
   for (const auto& c : cmds) add_common(app.add_subcommand(c.name, c.help), o, resolutions, no_node_files, no_large, quiet);
@@ -126,6 +127,7 @@ int main(int argc, char** argv) {
     else if (cmd == "shear-beam") run_structural(shear_beam_spec(o), o);
     else if (cmd == "l-shape") run_structural(l_shape_spec(o), o);
     else if (cmd == "cantilever") run_structural(cantilever_spec(o), o);
+    else if (cmd == "poisson") run_poisson(o);
     else if (cmd == "bench") run_bench(bo);
     else if (cmd == "reproduce") run_reproduce(o, force);
     else if (cmd == "run") {

@@ -8,9 +8,14 @@
 #include "mssfem/mesh/error.hpp"
 
 namespace mssfem::models {
-ModelEntry baudet();     // models/src/baudet.cpp
-ModelEntry vangelder();  // models/src/vangelder.cpp
-ModelEntry fem_q1();     // experiments/src/fem_models.cpp
+ModelEntry baudet();          // models/src/baudet.cpp
+ModelEntry vangelder();       // models/src/vangelder.cpp
+ModelEntry fem_q1();          // experiments/src/fem_models.cpp
+ModelEntry fem_q2();          // experiments/src/fem_models.cpp
+ModelEntry fem_q1i();         // models/src/fem_bricks.cpp
+ModelEntry fem_q1_bbar();     // models/src/fem_bricks.cpp
+ModelEntry springs_volume();  // models/src/springs_volume_entry.cpp
+ModelEntry springs_fitted();  // models/src/springs_fitted.cpp
 }  // namespace mssfem::models
 
 namespace mssfem::experiments {
@@ -18,7 +23,10 @@ namespace mssfem::experiments {
 models::Registry& model_registry() {
   static models::Registry registry = [] {
     models::Registry r;
-    for (auto* entry : {&models::baudet, &models::vangelder, &models::fem_q1}) r.add(entry());
+    for (auto* entry : {&models::baudet, &models::vangelder, &models::springs_volume,
+                        &models::springs_fitted,
+                        &models::fem_q1, &models::fem_q1_bbar, &models::fem_q1i, &models::fem_q2})
+      r.add(entry());
     return r;
   }();
   return registry;

@@ -194,6 +194,7 @@ void run_reproduce(const CommonOptions& o, bool force) {
       {"shear-beam", [&] { run_structural(shear_beam_spec(o), o); }},
       {"l-shape", [&] { run_structural(l_shape_spec(o), o); }},
       {"cantilever", [&] { run_structural(cantilever_spec(o), o); }},
+      {"poisson", [&] { run_poisson(o); }},
   };
   for (const auto& [name, run] : studies) {
     if (!force && up_to_date(o.out + "/" + name + ".json", o)) {

@@ -95,7 +95,7 @@ void write_node_files(const std::string& stem, const mesh::Problem& p, const Eig
 
 }  // namespace
 
-void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
+CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   std::filesystem::create_directories(o.out);
   // Build and validate every problem before any work.
   std::vector<mesh::Problem> problems;
@@ -217,6 +217,7 @@ void run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   j["runs"] = runs;
   if (spec.finish) spec.finish(o.out, j);
   write_json(o.out + "/" + spec.name + ".json", j);
+  return summary;
 }
 
 }  // namespace mssfem::experiments

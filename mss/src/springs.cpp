@@ -178,21 +178,7 @@ SpringSet brick_pair_springs(const mesh::HexMesh& mesh,
       const int p = mesh.bricks(b, pairs[i][0]), q = mesh.bricks(b, pairs[i][1]);
       acc.add(p, q, k(b, static_cast<int>(i)), (mesh.nodes.row(q) - mesh.nodes.row(p)).norm());
     }
-  SpringSet all = acc.finish(), s;
-  std::vector<Eigen::Index> kept;
-  for (Eigen::Index i = 0; i < all.k.size(); ++i)
-    if (all.k(i) != 0.0) kept.push_back(i);
-  const auto n = static_cast<Eigen::Index>(kept.size());
-  s.nodes.resize(n, 2);
-  s.k.resize(n);
-  s.rest_length.resize(n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Index i = kept[static_cast<size_t>(j)];
-    s.nodes.row(j) = all.nodes.row(i);
-    s.k(j) = all.k(i);
-    s.rest_length(j) = all.rest_length(i);
-  }
-  return s;
+  return acc.finish();
 }
 
 SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu, NegativeStiffness policy) {

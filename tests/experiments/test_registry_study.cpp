@@ -4,6 +4,8 @@
 
 #include "mssfem/experiments/model_list.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/geometry.hpp"
+#include "mssfem/models/brick_fem.hpp"
 #include "mssfem/experiments/progress.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/mss/static_solver.hpp"
@@ -60,4 +62,24 @@ TEST(RegistryStudy, UnknownModelIsNamed) {
     EXPECT_NE(std::string(e.what()).find("'fem-q9' is not a registered model"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(RegistryStudy, EigenQ1BrickAgreesWithDealIIFemQ1) {
+  // Two independent implementations of the same trilinear element on the same bricks, sets and
+  // loads: the element-local Q1 of models/ (CHOLMOD) and the registered deal.II fem-q1 (UMFPACK
+  // below 5000 DOFs). Both solve K u = f exactly, so they agree to round-off (cond(K) ~ 1e5).
+  mesh::Problem p;
+  p.mesh = mesh::build_hex_mesh(mesh::box_grid({0, 0, 0}, {0.4, 0.1, 0.1}, {8, 2, 2}));
+  p.material = {1000, 0.3, 1.0};
+  p.sets["clamp"] = mesh::faces_on_plane(p.mesh, 0, 0.0);
+  p.sets["tip"] = mesh::faces_on_plane(p.mesh, 0, 0.4);
+  p.dirichlet.push_back({"clamp", {true, true, true}, Eigen::Vector3d::Zero()});
+  p.tractions.push_back({"tip", Eigen::Vector3d(0, 10, -20)});
+  p.gravity = Eigen::Vector3d(0, -9.81, 0);
+  auto q1 = models::make_brick_fem_model(p.mesh, p.material, models::BrickFormulation::q1);
+  const Eigen::MatrixX3d u_eigen = models::solve_with_force_model(*q1, p, 1).u;
+  const Eigen::MatrixX3d u_dealii = model_registry().solve("fem-q1", p, {}, 1).u;
+  const double scale = u_dealii.cwiseAbs().maxCoeff();
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LT((u_eigen - u_dealii).cwiseAbs().maxCoeff(), 1e-9 * scale);
 }

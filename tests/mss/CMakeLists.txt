@@ -7,3 +7,4 @@ mssfem_add_test(mss_solvers SOURCES test_solvers.cpp LIBS mssfem::mss LABELS uni
 mssfem_add_test(mss_bad_input SOURCES test_bad_input.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_finite_strain SOURCES test_finite_strain.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_multigrid SOURCES test_multigrid.cpp LIBS mssfem::mss LABELS unit)
+mssfem_add_test(mss_springs_volume SOURCES test_springs_volume.cpp LIBS mssfem::mss LABELS unit)

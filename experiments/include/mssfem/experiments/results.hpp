@@ -17,6 +17,7 @@ class CsvTable {
   void add(std::vector<Cell> row);  ///< throws std::logic_error if the width differs
   const std::vector<std::string>& columns() const { return columns_; }
   size_t rows() const { return rows_.size(); }
+  const std::vector<Cell>& row(size_t r) const { return rows_.at(r); }
   std::string str() const;
   void write(const std::string& path) const;
 

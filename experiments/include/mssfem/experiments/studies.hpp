@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "mssfem/experiments/results.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
 
@@ -54,7 +55,15 @@ struct StructuralSpec {
 StructuralSpec shear_beam_spec(const CommonOptions& o);
 StructuralSpec l_shape_spec(const CommonOptions& o);
 StructuralSpec cantilever_spec(const CommonOptions& o);
-void run_structural(const StructuralSpec& spec, const CommonOptions& o);
+/// Writes <name>.csv (one row per model and resolution: model, resolution, nodes, mean/sd/max
+/// of err_rel and err_nrm, solve_s), <name>_large.csv, <name>.json and the per-node files, and
+/// returns the small-load rows of <name>.csv.
+CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o);
+
+/// ν ∈ {0, 0.2, 0.3, 0.4, 0.45, 0.49, 0.499} on the cantilever (16x4x4, 32x8x8) and the shear
+/// beam (8x8x24), every model against its own converged reference: poisson.csv (the structural
+/// columns after study and nu) and poisson.json.
+void run_poisson(const CommonOptions& o);
 
 /// Runs a user's study from a deal.II parameter file; print_parameters writes the annotated
 /// defaults to stdout instead.

@@ -62,8 +62,8 @@ SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu,
 
 /// Springs between local corner pairs of every brick, merged: a spring shared by several bricks
 /// is one spring whose stiffness is the sum of theirs (model.md section 4), in order of first
-/// appearance. k(brick, i) is the stiffness of pairs[i] in that brick (N/m); a pair whose summed
-/// stiffness is exactly 0 is dropped. Rest lengths from the rest positions.
+/// appearance. k(brick, i) is the stiffness of pairs[i] in that brick (N/m; every pair is kept,
+/// even at k = 0, so the pattern holds every pair). Rest lengths from the rest positions.
 SpringSet brick_pair_springs(const mesh::HexMesh& mesh,
                              const std::vector<std::array<int, 2>>& pairs,
                              const std::function<double(int brick, int pair)>& k);
