@@ -55,9 +55,9 @@ def ranking(results, out, save):
              "(%, over the nodes not on a Dirichlet set); mean_rel = mean |u − u_ref| / |u_ref(x_n)| (%) beside it. "
              "u_ref is the study's converged deal.II reference. Written from the study CSV files.", ""]
     studies = [s for s in STUDIES if os.path.exists(os.path.join(results, f"{s}.csv"))]
-    if not studies:
-        return print("skip ranking (no structural CSV)")
-    fig, axes = plt.subplots(1, len(studies), figsize=(5.2 * len(studies), 4.2), squeeze=False)
+    if not studies and not os.path.exists(os.path.join(results, "poisson.csv")):
+        return print("skip ranking.md (no structural or poisson CSV)")
+    fig, axes = plt.subplots(1, max(1, len(studies)), figsize=(5.2 * max(1, len(studies)), 4.2), squeeze=False)
     for ax, study in zip(axes[0], studies):
         rows = read(os.path.join(results, f"{study}.csv"))
         models = model_order(rows)
@@ -81,8 +81,11 @@ def ranking(results, out, save):
         ax.set_title(study)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
-    fig.suptitle("Every registered model against the converged reference")
-    save(fig, os.path.join(out, "ranking.png"))
+    if studies:
+        fig.suptitle("Every registered model against the converged reference")
+        save(fig, os.path.join(out, "ranking.png"))
+    else:
+        plt.close(fig)
     path = os.path.join(results, "poisson.csv")
     if os.path.exists(path):
         rows = read(path)

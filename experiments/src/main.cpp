@@ -41,6 +41,7 @@ void add_common(CLI::App* app, CommonOptions& o, std::vector<std::string>& resol
   app->add_option("--resolutions", resolutions, "Resolutions NXxNYxNZ, comma-separated, coarsest first")
       ->delimiter(',');
   app->add_flag("--quick", o.quick, "Reduced parameter sets and resolutions (smoke tests)");
+  app->add_flag("--all", o.all, "Extended parameter sets beyond reproduce's 30-minute budget (poisson: nu = 0.499)");
   app->add_flag("--no-node-files", no_node_files, "Skip per-node CSV/VTU files");
   app->add_flag("--no-large-load", no_large, "Skip the large-load (nonlinear) variant");
   app->add_option("--reference-tolerance", o.reference_tolerance,

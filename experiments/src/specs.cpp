@@ -155,6 +155,7 @@ nlohmann::json options_json(const CommonOptions& o) {
                       {"corrective", o.corrective},
                       {"resolutions", res},
                       {"quick", o.quick},
+                      {"all", o.all},
                       {"node_files", o.node_files},
                       {"large_load", o.large_load},
                       {"reference_tolerance", o.reference_tolerance},

@@ -121,8 +121,10 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   co.steps.push_back({3, 3});
   co.steps.push_back({2, 4});
   const auto t_ref = std::chrono::steady_clock::now();
-  const fem_reference::ConvergedReference ref =
-      fem_reference::converged_reference(problems.front(), samples.points, co);
+  const std::string& ref_mesh =
+      spec.reference_resolution.empty() ? spec.resolutions.front() : spec.reference_resolution;
+  const fem_reference::ConvergedReference ref = fem_reference::converged_reference(
+      spec.reference_resolution.empty() ? problems.front() : spec.build(ref_mesh), samples.points, co);
   const double ref_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ref).count();
   progress.step("reference " + std::to_string(ref.solution.dofs) + " DOFs, change " +
@@ -213,7 +215,7 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
                     {"tolerance", co.tolerance}, {"dofs", ref.solution.dofs},
                     {"degree", ref.solution.degree}, {"refinements", ref.solution.refinements},
                     {"max_abs_u", ref_max}, {"seconds", ref_seconds},
-                    {"coarse_mesh", res.front()}, {"convergence_table", table}};
+                    {"coarse_mesh", ref_mesh}, {"convergence_table", table}};
   j["runs"] = runs;
   if (spec.finish) spec.finish(o.out, j);
   write_json(o.out + "/" + spec.name + ".json", j);

@@ -23,6 +23,7 @@ struct CommonOptions {
   std::vector<std::string> corrective;          ///< rules (model.md section 4)
   std::vector<mesh::Resolution> resolutions;    ///< structural studies
   bool quick = false;            ///< reduced parameter sets (tests)
+  bool all = false;              ///< extended parameter sets that exceed reproduce's budget
   bool node_files = true;        ///< per-node CSV and VTU for the structural studies
   bool large_load = true;        ///< the large-load (nonlinear) variant of structural studies
   double reference_tolerance = 1e-3;        ///< converged-reference change, fraction of max |u|
@@ -39,6 +40,9 @@ struct StructuralSpec {
   /// The problem at one resolution label ("2x2x6" for grids, "h=0.01" for brick sizes).
   std::function<mesh::Problem(const std::string& resolution)> build;
   std::vector<std::string> resolutions;  ///< coarsest first: the reference is built on it
+  /// The coarse mesh the converged reference refines, if not resolutions.front() (a coarser
+  /// one makes the reference's refinement sequence cheaper; same continuum problem).
+  std::string reference_resolution;
   std::vector<std::string> models;  ///< registered model names; empty: every registered model
   std::string corrective = "deformation";
   double characteristic_length = 1.0;  ///< the height: large-load max |u| = 20 % of it
@@ -60,9 +64,10 @@ StructuralSpec cantilever_spec(const CommonOptions& o);
 /// returns the small-load rows of <name>.csv.
 CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o);
 
-/// ν ∈ {0, 0.2, 0.3, 0.4, 0.45, 0.49, 0.499} on the cantilever (16x4x4, 32x8x8) and the shear
-/// beam (8x8x24), every model against its own converged reference: poisson.csv (the structural
-/// columns after study and nu) and poisson.json.
+/// ν ∈ {0, 0.2, 0.3, 0.4, 0.45, 0.49} (and 0.499 with `all`) on the cantilever (16x4x4,
+/// 32x8x8) and the shear beam (8x8x24), every model against a reference converged at each ν
+/// (to 1 % from ν = 0.49 on): poisson.csv (study, nu, then the structural columns) and
+/// poisson.json.
 void run_poisson(const CommonOptions& o);
 
 /// Runs a user's study from a deal.II parameter file; print_parameters writes the annotated
