@@ -4,9 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <sstream>
+#include <utility>
 
+#include "integrator_loop.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mss/modes.hpp"
 #include "mssfem/mss/reduced.hpp"
@@ -69,14 +70,7 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
       if (!std::binary_search(fixed.begin(), fixed.end(), d)) x(d) = X(d);
   };
 
-  Eigen::VectorXd Mv(n), Minv = Eigen::VectorXd::Zero(n);
-  for (int d = 0; d < n; ++d) Mv(d) = model.masses()(d / 3);
-  for (int d : rs.free_dofs()) {
-    if (!(Mv(d) > 0))
-      throw InputError("simulate_driven: node " + std::to_string(d / 3) +
-                       " has zero mass (rho = 0?); dynamics needs rho > 0");
-    Minv(d) = 1 / Mv(d);
-  }
+  detail::DofMasses masses = detail::dof_masses(model, rs, "simulate_driven");
   const bool expl = opt.integrator != Integrator::implicit_euler;
   DrivenResult res;
   res.stable_dt = stable_time_step(model, all_fixed, opt.alpha, opt.beta);
@@ -94,7 +88,9 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
     throw InputError(os.str());
   }
   res.dt = dt;
-  const SparseMatrix K0 = model.tangent(X);
+  detail::TimeLoop loop(model, rs, std::move(masses), dt, opt.alpha, opt.beta);
+  const SparseMatrix& K0 = loop.rest_tangent();
+  const Eigen::VectorXd& Mv = loop.M();
   // Round-off floor of the residual: forces of size k_max * L * eps on every free DOF.
   double kmax = 0;
   for (int d = 0; d < n; ++d) kmax = std::max(kmax, std::abs(K0.coeff(d, d)));
@@ -102,19 +98,27 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
       (unflatten(X).colwise().maxCoeff() - unflatten(X).colwise().minCoeff()).norm();
   const double r_floor = 64 * std::numeric_limits<double>::epsilon() * kmax * extent *
                          std::sqrt(static_cast<double>(std::max(1, rs.num_free())));
-  const bool damped = opt.alpha > 0 || opt.beta > 0;
-  auto damping = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
-    Eigen::VectorXd c = opt.alpha * Mv.cwiseProduct(v);
-    if (opt.beta > 0) c += opt.beta * (K0 * v);
-    return c;
-  };
+  if (!expl) {
+    detail::ImplicitEulerOptions io;
+    io.linear = opt.linear;
+    io.max_iterations = opt.newton_max_iterations;
+    io.rtol = opt.newton_rtol;
+    io.reuse_factor_rate = opt.reuse_factor_rate;
+    io.r_floor = r_floor;
+    io.test_after_last_update = true;
+    io.caller = "simulate_driven";
+    io.nan_hint = " (inverted brick? reduce the time step)";
+    io.newton_hint = " (reduce the time step or the drag speed)";
+    loop.use_implicit_euler(std::move(io));
+  }
 
   Eigen::VectorXd x = X, v = Eigen::VectorXd::Zero(n);
   impose(x, 0.0);
   Eigen::VectorXd f = fext(0.0);
   double drive_work = 0, dissipated = 0;
   int newton_its = 0;
-  auto report = [&](int step, double t) {
+  detail::StepHooks hooks;
+  hooks.report = [&](int step, double t) {
     DrivenState st;
     st.step = step;
     st.time = t;
@@ -138,26 +142,11 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
     for (int d : fixed) w += R(d) * dx(d);
     return w;
   };
-  auto accel = [&](const Eigen::VectorXd& xx, const Eigen::VectorXd& vv, const Eigen::VectorXd& ff,
-                   Eigen::VectorXd* total_force) {
-    Eigen::VectorXd F = model.forces(xx) + ff;
-    if (damped) F -= damping(vv);
-    if (total_force) *total_force = F;
-    Eigen::VectorXd a = Minv.cwiseProduct(F);
-    for (int d : all_fixed) a(d) = 0;
-    return a;
+  Eigen::VectorXd F_now, a;
+  hooks.start = [&] {
+    if (expl) a = loop.accel(x, v, f, &F_now);
   };
-
-  bool go = report(0, 0.0);
-  std::unique_ptr<LinearSolve> lin;
-  if (!expl) lin = std::make_unique<LinearSolve>(opt.linear, StaticOptions{}, false);
-  const Eigen::VectorXd Mfree = rs.gather(Mv);
-  bool have_factor = false;
-  Eigen::VectorXd F_now;
-  Eigen::VectorXd a = expl ? accel(x, v, f, &F_now) : Eigen::VectorXd();
-  int step = 0;
-  for (step = 1; go && step <= opt.steps; ++step) {
-    const double t0 = (step - 1) * dt, t1 = step * dt;
+  hooks.advance = [&](int step, double t1) {
     const Eigen::VectorXd xo = x, vo = v;
     const Eigen::VectorXd f1 = fext(t1);
     newton_its = 0;
@@ -167,86 +156,45 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
         // Both explicit schemes: velocity Verlet on the free DOFs (symplectic Euler kicks once).
         const bool verlet = opt.integrator == Integrator::velocity_verlet;
         Eigen::VectorXd vh = verlet ? Eigen::VectorXd(v + 0.5 * dt * a)
-                                    : Eigen::VectorXd(v + dt * accel(x, v, f, &F_now));
+                                    : Eigen::VectorXd(v + dt * loop.accel(x, v, f, &F_now));
         x += dt * vh;
         impose(x, t1);
         for (int d : all_fixed) vh(d) = (x(d) - xo(d)) / dt;
         // Work of the drive over the step: reaction (-F at prescribed DOFs, midpoint) . dx.
         const Eigen::VectorXd Fo = F_now;
         Eigen::VectorXd F1;
-        a = accel(x, vh, f1, &F1);
+        a = loop.accel(x, vh, f1, &F1);
         drive_work += reaction_work(-0.5 * (Fo + F1), x - xo);
-        if (damped) dissipated += dt * vh.dot(damping(vh));
+        if (loop.damped()) dissipated += dt * vh.dot(loop.damping(vh));
         v = verlet ? Eigen::VectorXd(vh + 0.5 * dt * a) : vh;
         for (int d : all_fixed) v(d) = vh(d);
         F_now = F1;
         break;
       }
       case Integrator::implicit_euler: {
-        // R(x1) = M (x1 - x0 - dt v0) / dt^2 - f(x1) - f_ext(t1) + C (x1 - x0) / dt = 0
-        x = xo + dt * vo;
-        impose(x, t1);
-        bool conv = false;
-        double prev = 0;
-        Eigen::VectorXd R;
-        for (int it = 0; it <= opt.newton_max_iterations; ++it) {
-          const Eigen::VectorXd vv = (x - xo) / dt;
-          const Eigen::VectorXd fint = model.forces(x);
-          const Eigen::VectorXd inertia = Mv.cwiseProduct(x - xo - dt * vo) / (dt * dt);
-          R = inertia - fint - f1;
-          if (damped) R += damping(vv);
-          const Eigen::VectorXd r = rs.gather(R);
-          const double rn = r.norm();
-          const double scale =
-              rs.gather(inertia).norm() + rs.gather(fint).norm() + rs.gather(f1).norm() + 1e-300;
-          if (!std::isfinite(rn))
-            throw SolverError("simulate_driven: implicit Euler " + at(step, t1) +
-                              ": residual is NaN or Inf (inverted brick? reduce the time step)");
-          if (rn <= opt.newton_rtol * scale || rn <= r_floor) {
-            conv = true;
-            break;
-          }
-          if (it == opt.newton_max_iterations) break;
-          const bool slow = it > 0 && rn > opt.reuse_factor_rate * prev;
-          if (!have_factor || opt.reuse_factor_rate <= 0 || slow) {
-            SparseMatrix J = model.tangent(x);
-            if (opt.beta > 0) J += (opt.beta / dt) * K0;
-            SparseMatrix Jff = rs.extract_ff(J);
-            for (int i = 0; i < rs.num_free(); ++i)
-              Jff.coeffRef(i, i) += Mfree(i) * (1 / (dt * dt) + opt.alpha / dt);
-            lin->factor(Jff, "implicit Euler " + at(step, t1));
-            have_factor = true;
-            ++res.factorizations;
-          }
-          prev = rn;
-          x -= rs.scatter(lin->solve(r, "implicit Euler " + at(step, t1)));
-          ++newton_its;
-        }
-        if (!conv)
-          throw SolverError("simulate_driven: implicit Euler " + at(step, t1) +
-                            ": Newton did not converge in " +
-                            std::to_string(opt.newton_max_iterations) +
-                            " iterations (reduce the time step or the drag speed)");
+        // Newton per step (TimeLoop::implicit_euler), the prescribed DOFs at X + u_D(t1).
+        const Eigen::VectorXd R = loop.implicit_euler(
+            x, xo, vo, f1, [&](Eigen::VectorXd& y) { impose(y, t1); }, at(step, t1));
+        newton_its = loop.step_iterations();
         drive_work += reaction_work(R, x - xo);
         v = (x - xo) / dt;
-        if (damped) dissipated += dt * v.dot(damping(v));
+        if (loop.damped()) dissipated += dt * v.dot(loop.damping(v));
         for (int d : all_fixed)
           if (!std::binary_search(fixed.begin(), fixed.end(), d)) v(d) = 0;
-        res.newton_iterations += newton_its;
         break;
       }
     }
-    (void)t0;
     f = f1;
-    go = report(step, t1);
-  }
-  res.steps = step - 1;
+  };
+  res.steps = loop.run(opt.steps, hooks);
   res.time = res.steps * dt;
   res.x = x;
   res.v = v;
   res.drive_work = drive_work;
   res.dissipated = dissipated;
-  res.linear_solver = lin ? lin->name() : "explicit";
+  res.newton_iterations = loop.newton_iterations();
+  res.factorizations = loop.factorizations();
+  res.linear_solver = loop.linear_solver();
   return res;
 }
 

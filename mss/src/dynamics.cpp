@@ -1,4 +1,5 @@
-// Explicit and implicit time integration, stable step, dynamic relaxation (paper section 5.2).
+// Explicit and implicit time integration, stable step, dynamic relaxation (paper section 5.2),
+// and the time loop shared with simulate_driven (integrator_loop.hpp).
 #include "mssfem/mss/dynamics.hpp"
 
 #include <algorithm>
@@ -6,7 +7,9 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <utility>
 
+#include "integrator_loop.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mss/modes.hpp"
 #include "mssfem/mss/reduced.hpp"
@@ -80,6 +83,130 @@ double stable_time_step(const ForceModel& model, const std::vector<int>& fixed_d
   return stable_from_omega(std::sqrt(w2), alpha, beta);
 }
 
+// ---- The shared time loop (integrator_loop.hpp): lumped masses, Rayleigh damping, implicit
+// Euler Newton and the step loop.
+namespace detail {
+
+DofMasses dof_masses(const ForceModel& model, const ReducedSystem& rs, const std::string& caller) {
+  const int n = model.num_dofs();
+  DofMasses m{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
+  for (int d = 0; d < n; ++d) m.M(d) = model.masses()(d / 3);
+  for (int d : rs.free_dofs()) {
+    if (!(m.M(d) > 0))
+      throw InputError(caller + ": node " + std::to_string(d / 3) +
+                       " has zero mass (rho = 0?); dynamics needs rho > 0");
+    m.Minv(d) = 1 / m.M(d);
+  }
+  return m;
+}
+
+TimeLoop::TimeLoop(ForceModel& model, const ReducedSystem& rs, DofMasses masses, double dt,
+                   double alpha, double beta)
+    : model_(model),
+      rs_(rs),
+      masses_(std::move(masses)),
+      Mfree_(rs.gather(masses_.M)),
+      dt_(dt),
+      alpha_(alpha),
+      beta_(beta),
+      K0_(model.tangent(model.rest_positions())) {}
+
+TimeLoop::~TimeLoop() = default;
+
+void TimeLoop::use_implicit_euler(ImplicitEulerOptions opt) {
+  implicit_ = std::move(opt);
+  lin_ = std::make_unique<LinearSolve>(implicit_.linear, StaticOptions{}, false);
+}
+
+Eigen::VectorXd TimeLoop::damping(const Eigen::VectorXd& v) const {
+  Eigen::VectorXd c = alpha_ * masses_.M.cwiseProduct(v);
+  if (beta_ > 0) c += beta_ * (K0_ * v);
+  return c;
+}
+
+Eigen::VectorXd TimeLoop::accel(const Eigen::VectorXd& x, const Eigen::VectorXd& v,
+                                const Eigen::VectorXd& f_ext, Eigen::VectorXd* F) const {
+  Eigen::VectorXd f = model_.forces(x) + f_ext;
+  if (damped()) f -= damping(v);
+  if (F) *F = f;
+  Eigen::VectorXd a = masses_.Minv.cwiseProduct(f);
+  for (int d : rs_.fixed_dofs()) a(d) = 0;
+  return a;
+}
+
+Eigen::VectorXd TimeLoop::implicit_euler(Eigen::VectorXd& x, const Eigen::VectorXd& xo,
+                                         const Eigen::VectorXd& vo, const Eigen::VectorXd& f1,
+                                         const std::function<void(Eigen::VectorXd&)>& constrain,
+                                         const std::string& where) {
+  const ImplicitEulerOptions& o = implicit_;
+  const double dt = dt_;
+  x = xo + dt * vo;
+  constrain(x);
+  step_iterations_ = 0;
+  bool conv = false;
+  double r_prev = 0;
+  Eigen::VectorXd R;
+  for (int it = 0; it < o.max_iterations || (o.test_after_last_update && it == o.max_iterations);
+       ++it) {
+    const Eigen::VectorXd vv = (x - xo) / dt;
+    const Eigen::VectorXd fint = model_.forces(x);
+    const Eigen::VectorXd inertia = masses_.M.cwiseProduct(x - xo - dt * vo) / (dt * dt);
+    R = inertia - fint - f1;
+    if (damped()) R += damping(vv);
+    const Eigen::VectorXd r = rs_.gather(R);
+    const double rn = r.norm();
+    // Scale: the sizes of the terms that balance (inertia, internal and external forces).
+    const double scale =
+        rs_.gather(inertia).norm() + rs_.gather(fint).norm() + rs_.gather(f1).norm() + 1e-300;
+    if (!std::isfinite(rn))
+      throw SolverError(o.caller + ": implicit Euler " + where + ": residual is NaN or Inf" +
+                        o.nan_hint);
+    if (rn <= o.rtol * scale || rn <= o.r_floor) {
+      conv = true;
+      break;
+    }
+    if (it == o.max_iterations) break;
+    // Modified Newton: keep the factor while it contracts the residual fast enough.
+    const bool slow = it > 0 && rn > o.reuse_factor_rate * r_prev;
+    if (!have_factor_ || o.reuse_factor_rate <= 0 || slow) {
+      SparseMatrix J = model_.tangent(x);
+      if (beta_ > 0) J += (beta_ / dt) * K0_;
+      SparseMatrix Jff = rs_.extract_ff(J);
+      for (int i = 0; i < rs_.num_free(); ++i)
+        Jff.coeffRef(i, i) += Mfree_(i) * (1 / (dt * dt) + alpha_ / dt);
+      lin_->factor(Jff, "implicit Euler " + where);
+      have_factor_ = true;
+      ++factorizations_;
+    }
+    r_prev = rn;
+    x -= rs_.scatter(lin_->solve(r, "implicit Euler " + where));
+    ++step_iterations_;
+    ++newton_iterations_;
+  }
+  if (!conv)
+    throw SolverError(o.caller + ": implicit Euler " + where + ": Newton did not converge in " +
+                      std::to_string(o.max_iterations) + " iterations" + o.newton_hint);
+  return R;
+}
+
+std::string TimeLoop::linear_solver() const {
+  return lin_ ? lin_->name() : "explicit";
+}
+
+int TimeLoop::run(int steps, const StepHooks& hooks) const {
+  bool go = hooks.report(0, 0.0);
+  if (hooks.start) hooks.start();
+  int step = 0;
+  for (step = 1; go && step <= steps; ++step) {
+    const double t1 = step * dt_;
+    hooks.advance(step, t1);
+    go = hooks.report(step, t1);
+  }
+  return step - 1;
+}
+
+}  // namespace detail
+
 DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
                         const std::map<int, double>& dirichlet, const DynamicsOptions& opt,
                         const Eigen::VectorXd* x0, const Eigen::VectorXd* v0) {
@@ -95,14 +222,7 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
   const bool expl = opt.integrator != Integrator::implicit_euler;
   DynamicsResult res;
   const Eigen::VectorXd& X = model.rest_positions();
-  Eigen::VectorXd Minv = Eigen::VectorXd::Zero(n), Mv = Eigen::VectorXd::Zero(n);
-  for (int d = 0; d < n; ++d) Mv(d) = model.masses()(d / 3);
-  for (int d : rs.free_dofs()) {
-    if (!(Mv(d) > 0))
-      throw InputError("simulate: node " + std::to_string(d / 3) +
-                       " has zero mass (rho = 0?); dynamics needs rho > 0");
-    Minv(d) = 1 / Mv(d);
-  }
+  detail::DofMasses masses = detail::dof_masses(model, rs, "simulate");
   res.stable_dt = stable_time_step(model, su.fixed, opt.alpha, opt.beta);
   double dt = opt.dt;
   if (dt == 0) {
@@ -122,13 +242,18 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
     }
   }
   res.dt = dt;
-  const SparseMatrix K0 = model.tangent(X);
-  const bool damped = opt.alpha > 0 || opt.beta > 0;
-  auto damping = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
-    Eigen::VectorXd c = opt.alpha * Mv.cwiseProduct(v);
-    if (opt.beta > 0) c += opt.beta * (K0 * v);
-    return c;
-  };
+  detail::TimeLoop loop(model, rs, std::move(masses), dt, opt.alpha, opt.beta);
+  const Eigen::VectorXd& Mv = loop.M();
+  if (!expl) {
+    detail::ImplicitEulerOptions io;
+    io.linear = LinearSolver::automatic;
+    io.max_iterations = opt.newton_max_iterations;
+    io.rtol = opt.newton_rtol;
+    io.reuse_factor_rate = opt.reuse_factor_rate;
+    io.caller = "simulate";
+    loop.use_implicit_euler(std::move(io));
+  }
+  // Fixed DOFs held at X + u_D with zero velocity.
   Eigen::VectorXd x = x0 ? *x0 : X;
   Eigen::VectorXd v = v0 ? *v0 : Eigen::VectorXd::Zero(n);
   for (size_t i = 0; i < su.fixed.size(); ++i) {
@@ -139,11 +264,6 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
     for (int d : su.fixed) a(d) = 0;
     return a;
   };
-  auto accel = [&](const Eigen::VectorXd& xx, const Eigen::VectorXd& vv) {
-    Eigen::VectorXd f = model.forces(xx) + f_ext;
-    if (damped) f -= damping(vv);
-    return mask(Minv.cwiseProduct(f));
-  };
   // Energy scale for the blow-up guard: rest bounding-box diagonal times |f_ext|.
   double extent = 0;
   if (n > 0) {
@@ -151,7 +271,8 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
     extent = (P.rowwise().maxCoeff() - P.rowwise().minCoeff()).norm();
   }
   double e0 = 0, e_scale = 0;
-  auto report = [&](int step, double t) {
+  detail::StepHooks hooks;
+  hooks.report = [&](int step, double t) {
     DynamicsState st;
     st.step = step;
     st.time = t;
@@ -180,80 +301,41 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
     res.total_energy.push_back(st.total_energy);
     return opt.callback ? opt.callback(st) : true;
   };
-  bool go = report(0, 0);
-  Eigen::VectorXd a = accel(x, v);
-  std::unique_ptr<LinearSolve> lin;
-  if (!expl) lin = std::make_unique<LinearSolve>(LinearSolver::automatic, StaticOptions{}, false);
-  bool have_factor = false;  // implicit Euler: the factor is kept across steps
-  int step = 0;
-  for (step = 1; go && step <= opt.steps; ++step) {
+  Eigen::VectorXd a;
+  hooks.start = [&] { a = loop.accel(x, v, f_ext); };  // a(0), for velocity Verlet
+  hooks.advance = [&](int step, double) {
     switch (opt.integrator) {
       case Integrator::symplectic_euler:
-        v += dt * accel(x, v);
+        v += dt * loop.accel(x, v, f_ext);
         x += dt * v;
         break;
       case Integrator::velocity_verlet: {
         const Eigen::VectorXd vh = v + 0.5 * dt * a;
         x += dt * vh;
-        a = accel(x, vh);
+        a = loop.accel(x, vh, f_ext);
         v = vh + 0.5 * dt * a;
         break;
       }
       case Integrator::implicit_euler: {
-        // R(x1) = M (x1 - x0 - dt v0) / dt^2 - f(x1) - f_ext + C (x1 - x0) / dt = 0
+        // Newton per step (TimeLoop::implicit_euler); the fixed DOFs keep their values.
         const Eigen::VectorXd xo = x, vo = v;
-        x = xo + dt * vo;
-        for (size_t i = 0; i < su.fixed.size(); ++i) x(su.fixed[i]) = xo(su.fixed[i]);
-        const Eigen::VectorXd Mfree = rs.gather(Mv);
-        bool conv = false;
-        double r_prev = std::numeric_limits<double>::infinity();
-        for (int it = 0; it < opt.newton_max_iterations; ++it) {
-          const Eigen::VectorXd vv = (x - xo) / dt;
-          const Eigen::VectorXd fint = model.forces(x);
-          const Eigen::VectorXd inertia = Mv.cwiseProduct(x - xo - dt * vo) / (dt * dt);
-          Eigen::VectorXd R = inertia - fint - f_ext;
-          if (damped) R += damping(vv);
-          const Eigen::VectorXd r = rs.gather(R);
-          // Scale: the sizes of the terms that balance (inertia, internal and external forces).
-          const double scale =
-              rs.gather(inertia).norm() + rs.gather(fint).norm() + rs.gather(f_ext).norm() + 1e-300;
-          if (!std::isfinite(r.norm()))
-            throw SolverError("simulate: implicit Euler step " + std::to_string(step) +
-                              ": residual is NaN or Inf");
-          if (r.norm() <= opt.newton_rtol * scale) {
-            conv = true;
-            break;
-          }
-          // Modified Newton: keep the factor while it contracts the residual fast enough.
-          const double rn = r.norm();
-          if (!have_factor || opt.reuse_factor_rate <= 0 || rn > opt.reuse_factor_rate * r_prev) {
-            SparseMatrix J = model.tangent(x);
-            if (opt.beta > 0) J += (opt.beta / dt) * K0;
-            SparseMatrix Jff = rs.extract_ff(J);
-            for (int i = 0; i < rs.num_free(); ++i)
-              Jff.coeffRef(i, i) += Mfree(i) * (1 / (dt * dt) + opt.alpha / dt);
-            lin->factor(Jff, "implicit Euler step " + std::to_string(step));
-            have_factor = true;
-            ++res.factorizations;
-          }
-          r_prev = rn;
-          ++res.newton_iterations;
-          x -= rs.scatter(lin->solve(r, "implicit Euler step " + std::to_string(step)));
-        }
-        if (!conv)
-          throw SolverError("simulate: implicit Euler step " + std::to_string(step) +
-                            ": Newton did not converge in " +
-                            std::to_string(opt.newton_max_iterations) + " iterations");
+        loop.implicit_euler(
+            x, xo, vo, f_ext,
+            [&](Eigen::VectorXd& y) {
+              for (int d : su.fixed) y(d) = xo(d);
+            },
+            "step " + std::to_string(step));
         v = mask((x - xo) / dt);
         break;
       }
     }
-    go = report(step, step * dt);
-  }
-  res.steps = step - 1;
+  };
+  res.steps = loop.run(opt.steps, hooks);
   res.time = res.steps * dt;
   res.x = x;
   res.v = v;
+  res.newton_iterations = static_cast<int>(loop.newton_iterations());
+  res.factorizations = static_cast<int>(loop.factorizations());
   return res;
 }
 
