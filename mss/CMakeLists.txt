@@ -10,6 +10,7 @@ add_library(mssfem_mss
   src/reduced.cpp
   src/multigrid.cpp
   src/static_solver.cpp
+  src/static_phases.cpp
   src/dynamics.cpp
   src/driven_dynamics.cpp
   src/springs_volume.cpp)
