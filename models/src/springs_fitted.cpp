@@ -29,6 +29,22 @@ const std::array<std::array<int, 2>, 28>& brick_corner_pairs() {
   return pairs;
 }
 
+Eigen::Matrix<double, 24, 24> pair_spring_stiffness(const Eigen::Matrix<double, 8, 3>& X,
+                                                    const std::array<double, 28>& k) {
+  const auto& pairs = brick_corner_pairs();
+  Eigen::Matrix<double, 24, 24> K = Eigen::Matrix<double, 24, 24>::Zero();
+  for (size_t s = 0; s < pairs.size(); ++s) {
+    const int a = pairs[s][0], b = pairs[s][1];
+    const Eigen::Vector3d n = (X.row(b) - X.row(a)).transpose().normalized();
+    const Eigen::Matrix3d nn = k[s] * n * n.transpose();
+    K.block<3, 3>(3 * a, 3 * a) += nn;
+    K.block<3, 3>(3 * b, 3 * b) += nn;
+    K.block<3, 3>(3 * a, 3 * b) -= nn;
+    K.block<3, 3>(3 * b, 3 * a) -= nn;
+  }
+  return K;
+}
+
 Eigen::VectorXd nnls(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
   const Eigen::Index n = A.cols();
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
@@ -107,31 +123,17 @@ SpringFit fit_brick_springs(const Eigen::Matrix<double, 8, 3>& X,
   w.topLeftCorner<6, 6>().setConstant(strain_weight);
   Eigen::MatrixXd A(18 * 18, 28);
   for (size_t s = 0; s < pairs.size(); ++s) {
-    const int a = pairs[s][0], b = pairs[s][1];
-    const Eigen::Vector3d n = (X.row(b) - X.row(a)).transpose().normalized();
-    Eigen::Matrix<double, 24, 24> Ks = Eigen::Matrix<double, 24, 24>::Zero();
-    const Eigen::Matrix3d nn = n * n.transpose();
-    Ks.block<3, 3>(3 * a, 3 * a) = nn;
-    Ks.block<3, 3>(3 * b, 3 * b) = nn;
-    Ks.block<3, 3>(3 * a, 3 * b) = -nn;
-    Ks.block<3, 3>(3 * b, 3 * a) = -nn;
+    std::array<double, 28> unit{};
+    unit[s] = 1;
+    const Eigen::Matrix<double, 24, 24> Ks = pair_spring_stiffness(X, unit);
     const Eigen::Matrix<double, 18, 18> Ms = w.cwiseProduct(Qd.transpose() * Ks * Qd);
     A.col(static_cast<Eigen::Index>(s)) = Eigen::Map<const Eigen::VectorXd>(Ms.data(), 18 * 18);
   }
   const Eigen::Matrix<double, 18, 18> Mt = w.cwiseProduct(Qd.transpose() * K_target * Qd);
   const Eigen::VectorXd k = nnls(A, Eigen::Map<const Eigen::VectorXd>(Mt.data(), 18 * 18));
   SpringFit fit;
-  Eigen::Matrix<double, 24, 24> K_fit = Eigen::Matrix<double, 24, 24>::Zero();
-  for (size_t s = 0; s < pairs.size(); ++s) {
-    fit.k[s] = k(static_cast<Eigen::Index>(s));
-    const int a = pairs[s][0], b = pairs[s][1];
-    const Eigen::Vector3d n = (X.row(b) - X.row(a)).transpose().normalized();
-    const Eigen::Matrix3d nn = fit.k[s] * n * n.transpose();
-    K_fit.block<3, 3>(3 * a, 3 * a) += nn;
-    K_fit.block<3, 3>(3 * b, 3 * b) += nn;
-    K_fit.block<3, 3>(3 * a, 3 * b) -= nn;
-    K_fit.block<3, 3>(3 * b, 3 * a) -= nn;
-  }
+  for (size_t s = 0; s < pairs.size(); ++s) fit.k[s] = k(static_cast<Eigen::Index>(s));
+  const Eigen::Matrix<double, 24, 24> K_fit = pair_spring_stiffness(X, fit.k);
   fit.residual = (K_fit - K_target).norm() / K_target.norm();
   const Eigen::Matrix<double, 24, 6> Qs = Q.middleCols<6>(6);
   fit.strain_residual = (Qs.transpose() * (K_fit - K_target) * Qs).norm() /

@@ -21,17 +21,7 @@ BrickNodes box(double a, double b, double c) {
 // The fitted springs' homogeneous stiffness C (Voigt 6x6, engineering shear), from
 // W = 1/2 u^T K u = V/2 e^T C e for u = eps X.
 Eigen::Matrix<double, 6, 6> homogeneous_stiffness(const BrickNodes& X, const SpringFit& fit) {
-  const auto& pairs = brick_corner_pairs();
-  Eigen::Matrix<double, 24, 24> K = Eigen::Matrix<double, 24, 24>::Zero();
-  for (size_t s = 0; s < pairs.size(); ++s) {
-    const int a = pairs[s][0], b = pairs[s][1];
-    const Eigen::Vector3d n = (X.row(b) - X.row(a)).transpose().normalized();
-    const Eigen::Matrix3d nn = fit.k[s] * n * n.transpose();
-    K.block<3, 3>(3 * a, 3 * a) += nn;
-    K.block<3, 3>(3 * b, 3 * b) += nn;
-    K.block<3, 3>(3 * a, 3 * b) -= nn;
-    K.block<3, 3>(3 * b, 3 * a) -= nn;
-  }
+  const Eigen::Matrix<double, 24, 24> K = pair_spring_stiffness(X, fit.k);
   const int ij[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {1, 2}, {2, 0}};
   Eigen::Matrix<double, 24, 6> U;
   for (int m = 0; m < 6; ++m) {

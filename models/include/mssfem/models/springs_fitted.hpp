@@ -16,6 +16,12 @@ namespace mssfem::models {
 /// diagonals, 4 body diagonals, in that order.
 const std::array<std::array<int, 2>, 28>& brick_corner_pairs();
 
+/// Rest stiffness (24 x 24, DOF 3 a + r) of springs of stiffness k[s] (N/m) on the pairs of
+/// brick_corner_pairs() of a brick with rest corners X: k n n^T on the two diagonal blocks of
+/// each pair, -k n n^T off them.
+Eigen::Matrix<double, 24, 24> pair_spring_stiffness(const Eigen::Matrix<double, 8, 3>& X,
+                                                    const std::array<double, 28>& k);
+
 /// min ||A x - b||_2 subject to x >= 0 (Lawson & Hanson 1974, Solving Least Squares Problems,
 /// ch. 23, algorithm NNLS). Throws SolverError if it does not finish in 3 n outer iterations.
 Eigen::VectorXd nnls(const Eigen::MatrixXd& A, const Eigen::VectorXd& b);
