@@ -5,6 +5,7 @@ The models and their order come from the CSV files, which list them in the regis
 (`mssfem models`); nothing here names a model.
 """
 import csv
+import json
 import math
 import os
 from collections import defaultdict
@@ -49,6 +50,24 @@ def pct(x):
     return f"{100 * float(x):.2f}"
 
 
+def reference_accuracy(json_path):
+    """The reference's last relative change (fraction of max |u|): errors below it are not resolved."""
+    try:
+        with open(json_path) as f:
+            return float(json.load(f)["reference"]["final_change"])
+    except (OSError, KeyError, ValueError, TypeError):
+        return 0.0
+
+
+def cell(value, floor):
+    """mean_nrm in %, marked * when it is below the reference's own accuracy."""
+    return pct(value) + ("*" if float(value) < floor else "")
+
+
+NOTE = ("\\* below the reference's own accuracy (the relative change of its last refinement, "
+        "{floor}): the model is at least that close; the digits are not resolved.")
+
+
 def ranking(results, out, save):
     lines = ["# Models ranked by per-node error", "",
              "For each study and resolution, every model ordered by mean_nrm = mean |u − u_ref| / max |u_ref| "
@@ -63,12 +82,14 @@ def ranking(results, out, save):
         models = model_order(rows)
         st = styles(models)
         resolutions = sorted({r["resolution"] for r in rows}, key=res_key)
-        lines += [f"## {study}", "", "| resolution | rank | model | mean_nrm (%) | max_nrm (%) | mean_rel (%) | max_rel (%) | solve (s) |",
+        floor = reference_accuracy(os.path.join(results, f"{study}.json"))
+        lines += [f"## {study}", "", NOTE.format(floor=f"{100 * floor:.3f} %"), "",
+                  "| resolution | rank | model | mean_nrm (%) | max_nrm (%) | mean_rel (%) | max_rel (%) | solve (s) |",
                   "|---|---|---|---|---|---|---|---|"]
         for res in resolutions:
             rs = sorted((r for r in rows if r["resolution"] == res), key=lambda r: float(r["mean_nrm"]))
             for i, r in enumerate(rs):
-                lines.append(f"| {res if i == 0 else ''} | {i + 1} | {r['model']} | {pct(r['mean_nrm'])} | {pct(r['max_nrm'])} | "
+                lines.append(f"| {res if i == 0 else ''} | {i + 1} | {r['model']} | {cell(r['mean_nrm'], floor)} | {pct(r['max_nrm'])} | "
                              f"{pct(r['mean_rel'])} | {pct(r['max_rel'])} | {float(r['solve_s']):.3g} |")
         lines.append("")
         for m in models:
@@ -89,16 +110,20 @@ def ranking(results, out, save):
     path = os.path.join(results, "poisson.csv")
     if os.path.exists(path):
         rows = read(path)
-        lines += ["## poisson: mean_nrm (%) against ν", ""]
+        lines += ["## poisson: mean_nrm (%) against ν", "",
+                  NOTE.format(floor="per ν, the last row of the table") , ""]
         for (study, res) in sorted({(r["study"], r["resolution"]) for r in rows}):
             rs = [r for r in rows if r["study"] == study and r["resolution"] == res]
             nus = sorted({float(r["nu"]) for r in rs})
+            floors = {n: reference_accuracy(os.path.join(results, "poisson", f"{study}_nu{n:g}", f"{study}.json"))
+                      for n in nus}
             models = model_order(rs)
             lines += [f"### {study} {res}", "", "| model | " + " | ".join(f"ν = {n:g}" for n in nus) + " |",
                       "|---|" + "---|" * len(nus)]
             for m in models:
-                cell = {float(r["nu"]): pct(r["mean_nrm"]) for r in rs if r["model"] == m}
-                lines.append(f"| {m} | " + " | ".join(cell.get(n, "—") for n in nus) + " |")
+                cells = {float(r["nu"]): cell(r["mean_nrm"], floors[float(r["nu"])]) for r in rs if r["model"] == m}
+                lines.append(f"| {m} | " + " | ".join(cells.get(n, "—") for n in nus) + " |")
+            lines.append("| reference accuracy | " + " | ".join(pct(floors[n]) for n in nus) + " |")
             lines.append("")
     write_atomic(os.path.join(results, "ranking.md"), "\n".join(lines) + "\n")
 
