@@ -38,6 +38,16 @@ def styles(models):
     return {m: (cmap(i % 10), MARKERS[i % len(MARKERS)]) for i, m in enumerate(models)}
 
 
+def plot_floored(ax, x, values, floors, color, marker, label):
+    """Errors (%) on a log axis, raised to the reference's accuracy where below it (open markers):
+    a model that coincides with the reference's own discretisation has no resolvable error."""
+    y = [max(v, f) for v, f in zip(values, floors)]
+    ax.semilogy(x, y, color=color, marker=marker, label=label)
+    low = [(xi, yi) for xi, yi, v, f in zip(x, y, values, floors) if v < f]
+    if low:
+        ax.semilogy([p[0] for p in low], [p[1] for p in low], ls="", marker=marker, mfc="white", mec=color)
+
+
 def write_atomic(path, text):
     tmp = os.path.join(os.path.dirname(path), "." + os.path.basename(path) + ".tmp")
     with open(tmp, "w") as f:
@@ -95,7 +105,8 @@ def ranking(results, out, save):
         for m in models:
             rs = sorted((r for r in rows if r["model"] == m), key=lambda r: res_key(r["resolution"]))
             x = [resolutions.index(r["resolution"]) for r in rs]
-            ax.semilogy(x, [100 * float(r["mean_nrm"]) for r in rs], color=st[m][0], marker=st[m][1], label=m)
+            plot_floored(ax, x, [100 * float(r["mean_nrm"]) for r in rs], [100 * floor] * len(rs),
+                         st[m][0], st[m][1], m)
         ax.set_xticks(range(len(resolutions)), resolutions)
         ax.set_xlabel("resolution (bricks)")
         ax.set_ylabel("mean |u − u_ref| / max |u_ref| (%)")
@@ -103,7 +114,8 @@ def ranking(results, out, save):
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
     if studies:
-        fig.suptitle("Every registered model against the converged reference")
+        fig.suptitle("Every registered model against the converged reference "
+                 "(open markers: at the reference's own accuracy)")
         save(fig, os.path.join(out, "ranking.png"))
     else:
         plt.close(fig)
@@ -142,12 +154,14 @@ def poisson(results, out, save):
             rs = sorted((r for r in rows if r["study"] == study and r["resolution"] == res and r["model"] == m),
                         key=lambda r: float(r["nu"]))
             if rs:
-                ax.semilogy([float(r["nu"]) for r in rs], [100 * float(r["mean_nrm"]) for r in rs],
-                            color=st[m][0], marker=st[m][1], label=m)
+                nus = [float(r["nu"]) for r in rs]
+                floors = [100 * reference_accuracy(os.path.join(results, "poisson", f"{study}_nu{n:g}", f"{study}.json"))
+                          for n in nus]
+                plot_floored(ax, nus, [100 * float(r["mean_nrm"]) for r in rs], floors, st[m][0], st[m][1], m)
         ax.set_xlabel("Poisson's ratio ν")
         ax.set_ylabel("mean |u − u_ref| / max |u_ref| (%)")
         ax.set_title(f"{study} {res}")
         ax.grid(alpha=0.3, which="both")
     axes[0][0].legend(fontsize=7)
-    fig.suptitle("Error against ν: where the 8-node brick locks")
+    fig.suptitle("Error against ν: where the 8-node brick locks (open markers: at the reference's own accuracy)")
     save(fig, os.path.join(out, "poisson.png"))
