@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "mssfem/experiments/model_list.hpp"
 #include "mssfem/experiments/progress.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "test_util.hpp"
@@ -153,6 +154,12 @@ TEST(Studies, CantileverConvergesWithNeutralAxisAndLargeLoad) {
     if (std::abs(curve.num(r, "x") - 0.4) < 1e-12) {
       EXPECT_NEAR(curve.num(r, "uy_eq12"), -4.7088e-4, 1e-8);
     }
+  // Every geometrically nonlinear model at both resolutions; the small-strain ones are skipped.
   const auto large = read_csv(o.out + "/cantilever_large.csv");
-  EXPECT_EQ(large.rows.size(), 4u);  // baudet and vangelder at two resolutions (no linear FEM)
+  size_t nonlinear = 0;
+  for (const auto& e : model_registry().entries()) nonlinear += e.geometrically_nonlinear ? 1 : 0;
+  EXPECT_EQ(nonlinear, 4u);  // baudet, vangelder, springs-volume, springs-fitted
+  EXPECT_EQ(large.rows.size(), 2 * nonlinear);
+  for (size_t r = 0; r < large.rows.size(); ++r)
+    EXPECT_TRUE(model_registry().at(large.rows[r].at("model")).geometrically_nonlinear);
 }
