@@ -1,6 +1,7 @@
 add_library(mssfem_mss
   src/springs.cpp
   src/corrective.cpp
+  src/corrective_laws.cpp
   src/force_model.cpp
   src/tangent_assembly.cpp
   src/lattice_springs.cpp

@@ -160,9 +160,9 @@ void run_tensile(const CommonOptions& o) {
             c.problem.tractions = {{"pulled", Eigen::Vector3d(F, 0, 0)}};
             if (rule == mss::CorrectiveRule::applied) {
               // F_i is the applied load carried through each brick's face (paper's convention).
-              auto* cs = model->corrective_mutable();
-              cs->applied = Eigen::MatrixX3d::Zero(cs->num_elements(), 3);
-              cs->applied.col(0).setConstant(F / (n * n));
+              mo.applied_face_forces = Eigen::MatrixX3d::Zero(c.problem.mesh.num_bricks(), 3);
+              mo.applied_face_forces.col(0).setConstant(F / (n * n));
+              model = mss::make_model(c.problem.mesh, c.problem.material, mo);
             }
             const Eigen::VectorXd f = mss::flatten(mesh::consistent_nodal_loads(c.problem));
             mss::StaticOptions so;

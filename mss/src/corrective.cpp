@@ -7,7 +7,7 @@
 #include "mssfem/mesh/error.hpp"
 
 // GCC 12 reports a false -Warray-bounds on Eigen's SSE loads of the small fixed-size members of
-// Kinematics below (fixed-size 3x3 and 3-vectors, indices < 3 by construction).
+// BrickKinematics below (fixed-size 3x3 and 3-vectors, indices < 3 by construction).
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Warray-bounds"
 #endif
@@ -19,18 +19,9 @@ inline double sgn(int a, int axis) {
   return ((a >> axis) & 1) ? 1.0 : -1.0;
 }  // 2 s_axis - 1
 
-/// Kinematics of one element: g_i, |g_i|, d_i, eps_i, J and dJ/dg_i.
-struct Kinematics {
-  Eigen::Matrix3d g = Eigen::Matrix3d::Zero();   // column i = g_i
-  Eigen::Matrix3d d = Eigen::Matrix3d::Zero();   // column i = d_i
-  Eigen::Matrix3d dJ = Eigen::Matrix3d::Zero();  // column i = dJ/dg_i
-  Eigen::Vector3d len = Eigen::Vector3d::Ones(), eps = Eigen::Vector3d::Zero();
-  Eigen::Vector3d area = Eigen::Vector3d::Zero();
-  double J = 1;
-};
-
-Kinematics kinematics(const CorrectiveSet& s, int e, const Eigen::VectorXd& x) {
-  Kinematics k;
+/// model.md section 4 steps 1-2 for element e at positions x.
+BrickKinematics kinematics(const CorrectiveSet& s, int e, const Eigen::VectorXd& x) {
+  BrickKinematics k;
   const int dim = s.dim, nc = s.num_corners();
   const double w = dim == 3 ? 0.25 : 0.5;  // 1 / (number of edges along an axis)
   const Eigen::Vector3d L = s.sizes.row(e).transpose();
@@ -65,65 +56,15 @@ Kinematics kinematics(const CorrectiveSet& s, int e, const Eigen::VectorXd& x) {
   return k;
 }
 
-/// F_i (step 3) and dF_i/dg_m as row i, columns 3m..3m+2.
-void face_forces(const CorrectiveSet& s, int e, const Kinematics& k, double load_scale,
-                 Eigen::Vector3d& F, Eigen::Matrix<double, 3, 9>* dF) {
+/// F_i (step 3) and, if dF is given, dF_i/dg_m as row i, columns 3m..3m+2, by the set's law.
+void face_forces(const CorrectiveLaw& law, const CorrectiveSet& s, int e, const BrickKinematics& k,
+                 double load_scale, Eigen::Vector3d& F, FaceForceJacobian* dF) {
   F.setZero();
   if (dF) dF->setZero();
-  const int dim = s.dim;
-  const Eigen::Vector3d L = s.sizes.row(e).transpose();
-  for (int i = 0; i < dim; ++i) {
-    switch (s.rule) {
-      case CorrectiveRule::deformation:
-        F(i) = k.area(i) * (s.lambda * (k.J - 1) + 2 * s.mu * k.eps(i));
-        if (dF)
-          for (int m = 0; m < dim; ++m) {
-            Eigen::Vector3d r = s.lambda * k.dJ.col(m);
-            if (m == i) r += 2 * s.mu * k.d.col(m) / L(m);
-            dF->block<1, 3>(i, 3 * m) = k.area(i) * r.transpose();
-          }
-        break;
-      case CorrectiveRule::trace:
-        F(i) = k.area(i) * (s.lambda * k.eps.head(dim).sum() + 2 * s.mu * k.eps(i));
-        if (dF)
-          for (int m = 0; m < dim; ++m) {
-            const double coef = s.lambda + (m == i ? 2 * s.mu : 0.0);
-            dF->block<1, 3>(i, 3 * m) = k.area(i) * coef * k.d.col(m).transpose() / L(m);
-          }
-        break;
-      case CorrectiveRule::applied:
-        F(i) = load_scale * s.applied(e, i);
-        break;
-      case CorrectiveRule::none:
-        break;
-    }
-  }
+  law.face_forces(s, e, k, load_scale, F, dF);
 }
 
 }  // namespace
-
-CorrectiveRule parse_corrective_rule(const std::string& name) {
-  if (name == "deformation") return CorrectiveRule::deformation;
-  if (name == "trace") return CorrectiveRule::trace;
-  if (name == "applied") return CorrectiveRule::applied;
-  if (name == "none") return CorrectiveRule::none;
-  throw InputError("corrective rule '" + name +
-                   "' is unknown; expected deformation, trace, applied or none");
-}
-
-std::string to_string(CorrectiveRule r) {
-  switch (r) {
-    case CorrectiveRule::deformation:
-      return "deformation";
-    case CorrectiveRule::trace:
-      return "trace";
-    case CorrectiveRule::applied:
-      return "applied";
-    case CorrectiveRule::none:
-      return "none";
-  }
-  return "?";
-}
 
 Eigen::Matrix3d corrective_coefficients(const Eigen::Vector3d& L, double nu) {
   Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
@@ -182,14 +123,31 @@ CorrectiveSet baudet_corrective_2d(const RectMesh& mesh, double E, double nu, Co
   return s;
 }
 
+Eigen::MatrixX3d applied_face_forces(const mesh::HexMesh& mesh, const Eigen::MatrixX3d& loads) {
+  if (loads.rows() != mesh.num_nodes()) {
+    throw InputError("applied_face_forces: loads have " + std::to_string(loads.rows()) +
+                     " rows, expected one per node (" + std::to_string(mesh.num_nodes()) + ")");
+  }
+  Eigen::MatrixX3d out = Eigen::MatrixX3d::Zero(mesh.num_bricks(), 3);
+  for (int b = 0; b < mesh.num_bricks(); ++b)
+    for (int i = 0; i < 3; ++i) {
+      double F = 0;
+      for (int a = 0; a < 8; ++a)
+        if ((a >> i) & 1) F += loads(mesh.bricks(b, a), i);  // corners with s_i(a) = 1
+      out(b, i) = F;
+    }
+  return out;
+}
+
 Eigen::Matrix<double, 3, 8> element_corrective_forces(const CorrectiveSet& s, int e,
                                                       const Eigen::VectorXd& x, double load_scale,
                                                       Eigen::Vector3d* F_out) {
   Eigen::Matrix<double, 3, 8> f = Eigen::Matrix<double, 3, 8>::Zero();
-  if (s.rule == CorrectiveRule::none) return f;
-  const Kinematics k = kinematics(s, e, x);
+  const CorrectiveLaw& law = corrective_law(s.rule);
+  if (!law.acts()) return f;
+  const BrickKinematics k = kinematics(s, e, x);
   Eigen::Vector3d F;
-  face_forces(s, e, k, load_scale, F, nullptr);
+  face_forces(law, s, e, k, load_scale, F, nullptr);
   if (F_out) *F_out = F;
   const Eigen::Vector3d fj = s.c[static_cast<size_t>(e)].transpose() * F;  // f_j = sum_i c_ij F_i
   for (int a = 0; a < s.num_corners(); ++a)
@@ -201,13 +159,14 @@ Eigen::Matrix<double, 24, 24> element_corrective_jacobian(const CorrectiveSet& s
                                                           const Eigen::VectorXd& x,
                                                           double load_scale) {
   Eigen::Matrix<double, 24, 24> Jac = Eigen::Matrix<double, 24, 24>::Zero();
-  if (s.rule == CorrectiveRule::none) return Jac;
+  const CorrectiveLaw& law = corrective_law(s.rule);
+  if (!law.acts()) return Jac;
   const int dim = s.dim, nc = s.num_corners();
   const double w = dim == 3 ? 0.25 : 0.5;
-  const Kinematics k = kinematics(s, e, x);
+  const BrickKinematics k = kinematics(s, e, x);
   Eigen::Vector3d F;
-  Eigen::Matrix<double, 3, 9> dF;
-  face_forces(s, e, k, load_scale, F, &dF);
+  FaceForceJacobian dF;
+  face_forces(law, s, e, k, load_scale, F, &dF);
   const Eigen::Matrix3d& c = s.c[static_cast<size_t>(e)];
   const Eigen::Vector3d fj = c.transpose() * F;
   const Eigen::Matrix<double, 3, 9> dfj = c.transpose() * dF;  // df_j/dg_m, row j

@@ -47,7 +47,7 @@ MassSpringModel::MassSpringModel(Eigen::MatrixX3d rest_nodes, SpringSet springs,
       planar_(planar) {
   const int n = static_cast<int>(rest_nodes.rows());
   if (masses_.size() != n) throw InputError("MassSpringModel: masses size != number of nodes");
-  if (corrective_ && corrective_->rule == CorrectiveRule::none) corrective_.reset();
+  if (corrective_ && !corrective_law(corrective_->rule).acts()) corrective_.reset();
   // springs by lower node
   up_ptr_.assign(static_cast<size_t>(n) + 1, 0);
   for (int s = 0; s < springs_.num_springs(); ++s) {
@@ -87,7 +87,7 @@ void MassSpringModel::check(const Eigen::VectorXd& x) const {
 }
 
 bool MassSpringModel::symmetric_tangent() const {
-  return !corrective_ || corrective_->rule == CorrectiveRule::trace;
+  return !corrective_ || corrective_law(corrective_->rule).symmetric_tangent();
 }
 
 double MassSpringModel::energy(const Eigen::VectorXd& x) const {
@@ -410,6 +410,14 @@ std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
   std::optional<CorrectiveSet> cs;
   if (opt.rule != CorrectiveRule::none)
     cs = baudet_corrective(mesh, material.E, material.nu, opt.rule);
+  if (opt.rule == CorrectiveRule::applied && opt.applied_face_forces.size() > 0) {
+    if (opt.applied_face_forces.rows() != mesh.num_bricks()) {
+      throw InputError("make_model: applied_face_forces has " +
+                       std::to_string(opt.applied_face_forces.rows()) +
+                       " rows, expected one per brick (" + std::to_string(mesh.num_bricks()) + ")");
+    }
+    cs->applied = opt.applied_face_forces;
+  }
   return std::make_unique<MassSpringModel>(
       mesh.nodes, baudet_springs(mesh, material.E, material.nu, opt.negative_stiffness),
       std::move(m), std::move(cs));

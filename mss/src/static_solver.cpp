@@ -254,20 +254,15 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
 StaticResult solve_static(const mesh::Problem& problem, const ModelOptions& mopt,
                           const StaticOptions& opt) {
   mesh::validate(problem);
-  auto model = make_model(problem.mesh, problem.material, mopt);
+  // consistent_nodal_loads cannot throw on a validated problem: make_model's errors are unchanged.
   const Eigen::MatrixX3d loads = mesh::consistent_nodal_loads(problem);
+  ModelOptions m = mopt;
   if (mopt.kind == ModelKind::baudet && mopt.rule == CorrectiveRule::applied) {
-    // `applied`: F_i of each brick is the external load on its +i face corners (exact for the
-    // single-brick tensile test, the paper's convention).
-    CorrectiveSet* cs = model->corrective_mutable();
-    for (int b = 0; b < problem.mesh.num_bricks(); ++b)
-      for (int i = 0; i < 3; ++i) {
-        double F = 0;
-        for (int a = 0; a < 8; ++a)
-          if ((a >> i) & 1) F += loads(problem.mesh.bricks(b, a), i);
-        cs->applied(b, i) = F;
-      }
+    // model.md section 4, variant `applied`: F_i of each brick is the external load on its +i
+    // face corners (exact for the single-brick tensile test, the paper's convention).
+    m.applied_face_forces = applied_face_forces(problem.mesh, loads);
   }
+  auto model = make_model(problem.mesh, problem.material, m);
   return solve_static(*model, flatten(loads), mesh::dirichlet_dofs(problem), opt);
 }
 

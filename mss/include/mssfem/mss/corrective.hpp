@@ -2,22 +2,12 @@
 // Per-brick corrective forces of model.md section 4 (paper eq. 4, 10, 11 with the coefficient
 // doubled, model.md section 6.1) and their 2D analogue for rectangles (eq. 3, 4).
 #include <Eigen/Core>
-#include <string>
 
 #include "mssfem/mesh/hex_mesh.hpp"
+#include "mssfem/mss/corrective_laws.hpp"
 #include "mssfem/mss/springs.hpp"
 
 namespace mssfem::mss {
-
-/// How F_i, the force through the brick face normal to i, is obtained (model.md section 4).
-enum class CorrectiveRule {
-  deformation,  ///< sigma_i = lambda (J - 1) + 2 mu eps_i (default; not conservative)
-  trace,        ///< sigma_i = lambda sum eps + 2 mu eps_i (conservative, symmetric tangent)
-  applied,      ///< F_i given by the caller (the applied load; single-brick tensile test)
-  none          ///< no corrective forces
-};
-CorrectiveRule parse_corrective_rule(const std::string& name);  ///< throws InputError
-std::string to_string(CorrectiveRule r);
 
 /// c_ij for a brick (row i = loaded axis, column j = corrected axis, c_ii = 0), model.md
 /// section 4: c_ij = -(D (nu (k^2 + i^2) - i^2) + 6 nu i^2 k^2) / (24 i j k^2); cube:
@@ -30,7 +20,7 @@ Eigen::Matrix3d corrective_coefficients_2d(double lx, double ly, double nu);
 /// thickness). Positions are flat 3N vectors (node-major x, y, z).
 struct CorrectiveSet {
   int dim = 3;
-  CorrectiveRule rule = CorrectiveRule::deformation;
+  CorrectiveRule rule = CorrectiveRule::deformation;  ///< its law: corrective_law(rule)
   Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor> corners;  ///< 2D: first 4 used
   Eigen::MatrixX3d sizes;                                          ///< rest L (2D: Lz = 1)
   std::vector<Eigen::Matrix3d> c;                                  ///< c_ij per element
@@ -44,10 +34,16 @@ CorrectiveSet baudet_corrective(const mesh::HexMesh& mesh, double E, double nu,
                                 CorrectiveRule rule);
 CorrectiveSet baudet_corrective_2d(const RectMesh& mesh, double E, double nu, CorrectiveRule rule);
 
+/// F_i of rule `applied` from #N by 3 nodal loads (model.md section 4, variant `applied`): the
+/// load on each brick's +i face corners, along i (#bricks by 3, N; exact for the single-brick
+/// tensile test, the paper's convention). Throws InputError unless loads has one row per node.
+Eigen::MatrixX3d applied_face_forces(const mesh::HexMesh& mesh, const Eigen::MatrixX3d& loads);
+
 /// Forces of element e on its corners (3 by num_corners), model.md section 4 steps 1-4:
 /// g_i = mean edge vector along i, eps_i = |g_i|/L_i - 1, d_i = g_i/|g_i|, J = det[g_i/L_i],
-/// F_i = sigma_i A_i, f_j = sum_{i != j} c_ij F_i, corner a gets sum_j (2 s_j(a) - 1) f_j d_j.
-/// `load_scale` multiplies the `applied` F_i. Also returns the F_i if F_out is given.
+/// F_i by the law of set.rule (corrective_laws.hpp), f_j = sum_{i != j} c_ij F_i, corner a gets
+/// sum_j (2 s_j(a) - 1) f_j d_j. `load_scale` multiplies the `applied` F_i. Also returns the F_i
+/// if F_out is given.
 Eigen::Matrix<double, 3, 8> element_corrective_forces(const CorrectiveSet& set, int e,
                                                       const Eigen::VectorXd& x,
                                                       double load_scale = 1.0,

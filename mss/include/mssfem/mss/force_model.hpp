@@ -81,6 +81,8 @@ class MassSpringModel final : public ForceModel {
 
   const SpringSet& springs() const { return springs_; }
   const std::optional<CorrectiveSet>& corrective() const { return corrective_; }
+  /// Kept for tests/mss/test_finite_strain.cpp, which changes a brick's `applied` F_i between
+  /// solves; builders pass them in ModelOptions::applied_face_forces instead.
   CorrectiveSet* corrective_mutable() { return corrective_ ? &*corrective_ : nullptr; }
   /// Spring forces only (= -energy_gradient) and corrective forces only, flat 3N.
   Eigen::VectorXd spring_forces(const Eigen::VectorXd& x) const;
@@ -140,12 +142,16 @@ struct ModelOptions {
   CorrectiveRule rule = CorrectiveRule::deformation;  ///< Baudet only
   int tets_per_brick = 6;                             ///< Van Gelder 3D only: 5 or 6
   NegativeStiffness negative_stiffness = NegativeStiffness::reject;
+  /// Baudet rule `applied` only: F_i per brick (#bricks by 3, N, before the solver's load scale;
+  /// model.md section 4), e.g. applied_face_forces(mesh, loads). Empty: zero.
+  Eigen::MatrixX3d applied_face_forces = Eigen::MatrixX3d();
 };
 
 /// Lumped masses rho V0 / 8 per brick corner, summed (model.md section 4).
 Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho);
 
-/// 3D model on a brick mesh. Throws InputError for bad material (E, nu, rho) or bricks.
+/// 3D model on a brick mesh. Throws InputError for bad material (E, nu, rho) or bricks, or for
+/// applied_face_forces (rule `applied`) without one row per brick.
 std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
                                             const mesh::Material& material,
                                             const ModelOptions& opt = {});
