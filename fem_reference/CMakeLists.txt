@@ -16,6 +16,7 @@ string(REPLACE "-Wmissing-braces" "" DEAL_II_CXX_FLAGS "${DEAL_II_CXX_FLAGS}")
 
 add_library(mssfem_fem_reference
   src/elasticity.cpp
+  src/problem_input.cpp
   src/convergence.cpp)
 add_library(mssfem::fem_reference ALIAS mssfem_fem_reference)
 target_include_directories(mssfem_fem_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

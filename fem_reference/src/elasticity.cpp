@@ -1,5 +1,5 @@
-// The only translation unit that includes deal.II: mesh conversion, assembly, solvers, point
-// evaluation and VTK output of small-strain isotropic linear elasticity.
+// Small-strain isotropic linear elasticity with deal.II: DOFs, constraints, assembly, solvers,
+// point evaluation and VTK output (problem_input.cpp checks the input and builds the coarse mesh).
 #include <deal.II/base/function.h>
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
@@ -35,10 +35,8 @@
 #include <deal.II/numerics/vector_tools.h>
 #include <deal.II/numerics/vector_tools_evaluate.h>
 
-#include <Eigen/Eigenvalues>
 #include <Teuchos_ParameterList.hpp>
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,12 +46,14 @@
 
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "problem_input.hpp"
 
 namespace mssfem::fem_reference {
 
 namespace {
 
 using namespace dealii;
+using detail::where;
 constexpr int dim = 3;
 using Clock = std::chrono::steady_clock;
 
@@ -78,211 +78,6 @@ void ensure_mpi() {
   static char* args[] = {name, nullptr};
   static char** argv = args;
   static Utilities::MPI::MPI_InitFinalize session(argc, argv, 1);
-}
-
-std::string where() {
-  return "fem_reference: ";
-}
-
-// ---------------------------------------------------------------------------------------------
-// Input checks (the errors name the offending item).
-
-void check_input(const mesh::Problem& p, const FemOptions& o, const Eigen::MatrixX3d& points) {
-  if (o.degree < 1 || o.degree > 3)
-    throw InputError(where() + "degree " + std::to_string(o.degree) + " is not in {1, 2, 3}");
-  if (o.refinements < 0 || o.refinements > 8)
-    throw InputError(where() + "refinements " + std::to_string(o.refinements) +
-                     " is not in [0, 8]");
-  if (!(o.cg_rtol > 0 && o.cg_rtol < 1))
-    throw InputError(where() + "cg_rtol must be in (0, 1), got " + std::to_string(o.cg_rtol));
-  if (o.max_iterations < 1)
-    throw InputError(where() + "max_iterations must be >= 1, got " +
-                     std::to_string(o.max_iterations));
-  const auto& m = p.material;
-  if (!(m.E > 0) || !std::isfinite(m.E))
-    throw InputError(where() + "Young's modulus E = " + std::to_string(m.E) + " must be > 0");
-  if (!(m.nu > -1 && m.nu < 0.5))
-    throw InputError(where() + "Poisson's ratio nu = " + std::to_string(m.nu) +
-                     " must be in (-1, 0.5)");
-  if (!(m.rho >= 0) || !std::isfinite(m.rho))
-    throw InputError(where() + "density rho = " + std::to_string(m.rho) + " must be >= 0");
-  const auto& mesh = p.mesh;
-  if (mesh.num_bricks() == 0) throw InputError(where() + "the mesh has no bricks");
-  for (int b = 0; b < mesh.num_bricks(); ++b)
-    for (int a = 0; a < 8; ++a)
-      if (mesh.bricks(b, a) < 0 || mesh.bricks(b, a) >= mesh.num_nodes())
-        throw InputError(where() + "brick " + std::to_string(b) + " has corner index " +
-                         std::to_string(mesh.bricks(b, a)) + " outside [0, " +
-                         std::to_string(mesh.num_nodes()) + ")");
-  if (!mesh.nodes.allFinite()) throw InputError(where() + "mesh nodes are not finite");
-
-  auto find = [&](const std::string& what, const std::string& name) -> const mesh::BoundarySet& {
-    auto it = p.sets.find(name);
-    if (it == p.sets.end())
-      throw InputError(where() + what + " refers to unknown boundary set '" + name + "'");
-    if (it->second.faces.empty() && it->second.nodes.empty())
-      throw InputError(where() + what + " acts on boundary set '" + name +
-                       "', which is empty (no faces, no nodes)");
-    for (int n : it->second.nodes)
-      if (n < 0 || n >= mesh.num_nodes())
-        throw InputError(where() + "boundary set '" + name + "' has node " + std::to_string(n) +
-                         " outside the mesh");
-    for (const auto& f : it->second.faces)
-      if (f.brick < 0 || f.brick >= mesh.num_bricks() || f.face < 0 || f.face > 5)
-        throw InputError(where() + "boundary set '" + name + "' has an invalid face (brick " +
-                         std::to_string(f.brick) + ", face " + std::to_string(f.face) + ")");
-    return it->second;
-  };
-  if (p.dirichlet.empty())
-    throw InputError(where() +
-                     "no Dirichlet condition: the model is unconstrained (its 6 rigid-body modes "
-                     "make the stiffness singular); prescribe displacements on a boundary set");
-  for (const auto& d : p.dirichlet) {
-    find("Dirichlet condition", d.set);
-    if (!d.components[0] && !d.components[1] && !d.components[2])
-      throw InputError(where() + "Dirichlet condition on set '" + d.set + "' selects no component");
-    if (!d.value.allFinite())
-      throw InputError(where() + "Dirichlet value on set '" + d.set + "' is not finite");
-  }
-  for (const auto& t : p.tractions) {
-    const auto& s = find("surface traction", t.set);
-    if (s.faces.empty())
-      throw InputError(where() + "surface traction acts on boundary set '" + t.set +
-                       "', which has no faces");
-    if (!t.traction.allFinite())
-      throw InputError(where() + "traction on set '" + t.set + "' is not finite");
-  }
-  for (const auto& l : p.point_loads) {
-    const auto& s = find("point load", l.set);
-    if (s.nodes.empty())
-      throw InputError(where() + "point load acts on boundary set '" + l.set +
-                       "', which has no nodes");
-    if (!l.force.allFinite())
-      throw InputError(where() + "point load on set '" + l.set + "' is not finite");
-  }
-  // The prescribed (node, component) pairs must fix all six rigid-body modes, else the stiffness
-  // is singular (a direct solver may return garbage with a small residual). Modes at scaled,
-  // centred positions; rank test on the 6x6 Gram matrix. Face sets constrain at least their
-  // corner nodes, and the extra face DOFs cannot add rank beyond the faces' affine hull.
-  {
-    const Eigen::Vector3d lo = mesh.nodes.colwise().minCoeff(),
-                          hi = mesh.nodes.colwise().maxCoeff();
-    const Eigen::Vector3d centre = 0.5 * (lo + hi);
-    const double scale = std::max((hi - lo).norm(), 1e-300);
-    std::vector<std::array<bool, 3>> fixed(static_cast<size_t>(mesh.num_nodes()),
-                                           {false, false, false});
-    for (const auto& d : p.dirichlet)
-      for (int n : p.sets.at(d.set).nodes)
-        for (int c = 0; c < 3; ++c)
-          fixed[static_cast<size_t>(n)][static_cast<size_t>(c)] |=
-              d.components[static_cast<size_t>(c)];
-    Eigen::Matrix<double, 6, 6> gram = Eigen::Matrix<double, 6, 6>::Zero();
-    for (int n = 0; n < mesh.num_nodes(); ++n) {
-      const Eigen::Vector3d X = (mesh.nodes.row(n).transpose() - centre) / scale;
-      for (int c = 0; c < 3; ++c) {
-        if (!fixed[static_cast<size_t>(n)][static_cast<size_t>(c)]) continue;
-        Eigen::Matrix<double, 6, 1> r = Eigen::Matrix<double, 6, 1>::Zero();
-        r[c] = 1;
-        const Eigen::Vector3d rot[3] = {{0, -X.z(), X.y()}, {X.z(), 0, -X.x()}, {-X.y(), X.x(), 0}};
-        for (int k = 0; k < 3; ++k) r[3 + k] = rot[k][c];
-        gram += r * r.transpose();
-      }
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(gram);
-    if (eig.eigenvalues()[0] <= 1e-10 * std::max(eig.eigenvalues()[5], 1.0)) {
-      const Eigen::Matrix<double, 6, 1> v = eig.eigenvectors().col(0);
-      static const char* names[6] = {"x-translation", "y-translation", "z-translation",
-                                     "x-rotation",    "y-rotation",    "z-rotation"};
-      Eigen::Index k = 0;
-      v.cwiseAbs().maxCoeff(&k);
-      throw InputError(where() + "the Dirichlet conditions leave a rigid-body mode free (mostly " +
-                       names[k] + "): the stiffness is singular; constrain more components/nodes");
-    }
-  }
-  if (p.gravity && !p.gravity->allFinite()) throw InputError(where() + "gravity is not finite");
-  if (points.size() > 0 && !points.allFinite())
-    throw InputError(where() + "sample points are not finite");
-  mesh::validate(p);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Mesh conversion.
-
-struct BoundaryIds {
-  std::map<std::string, types::boundary_id> id_of_set;  // sets used by Dirichlet or traction
-};
-
-// Creates the coarse triangulation (one cell per brick, same vertices) with boundary ids of
-// the used face sets; returns the coarse cell of each brick.
-BoundaryIds build_triangulation(const mesh::Problem& p,
-                                parallel::distributed::Triangulation<dim>& tria) {
-  const auto& mesh = p.mesh;
-  std::vector<Point<dim>> vertices(static_cast<size_t>(mesh.num_nodes()));
-  for (int n = 0; n < mesh.num_nodes(); ++n)
-    vertices[static_cast<size_t>(n)] =
-        Point<dim>(mesh.nodes(n, 0), mesh.nodes(n, 1), mesh.nodes(n, 2));
-  std::vector<CellData<dim>> cells(static_cast<size_t>(mesh.num_bricks()));
-  for (int b = 0; b < mesh.num_bricks(); ++b) {
-    auto& c = cells[static_cast<size_t>(b)];
-    for (int a = 0; a < 8; ++a)  // a = sx + 2 sy + 4 sz is deal.II's lexicographic hex order
-      c.vertices[static_cast<unsigned>(a)] = static_cast<unsigned>(mesh.bricks(b, a));
-    c.material_id = 0;
-  }
-  try {
-    tria.create_triangulation(vertices, cells, SubCellData());
-  } catch (const std::exception& e) {
-    throw InputError(where() + "deal.II rejected the brick mesh: " + e.what());
-  }
-
-  // Coarse cells by brick: matched through their vertex indices (robust to any reordering).
-  std::map<std::array<unsigned, 8>, int> brick_of_key;
-  for (int b = 0; b < mesh.num_bricks(); ++b) {
-    std::array<unsigned, 8> key;
-    for (int a = 0; a < 8; ++a)
-      key[static_cast<size_t>(a)] = static_cast<unsigned>(mesh.bricks(b, a));
-    brick_of_key[key] = b;
-  }
-  std::vector<Triangulation<dim>::cell_iterator> cell_of_brick(
-      static_cast<size_t>(mesh.num_bricks()), tria.end());
-  for (auto cell = tria.begin(0); cell != tria.end(0); ++cell) {
-    std::array<unsigned, 8> key;
-    for (unsigned v = 0; v < 8; ++v) key[v] = cell->vertex_index(v);
-    auto it = brick_of_key.find(key);
-    if (it == brick_of_key.end())
-      throw SolverError(where() + "internal: coarse cell " + std::to_string(cell->index()) +
-                        " matches no brick");
-    cell_of_brick[static_cast<size_t>(it->second)] = cell;
-  }
-
-  BoundaryIds ids;
-  auto use = [&](const std::string& name) {
-    if (ids.id_of_set.count(name)) return;
-    const auto& s = p.sets.at(name);
-    if (s.faces.empty()) return;  // node-only set: no boundary id
-    const auto id = static_cast<types::boundary_id>(ids.id_of_set.size() + 1);
-    ids.id_of_set[name] = id;
-  };
-  for (const auto& d : p.dirichlet) use(d.set);
-  for (const auto& t : p.tractions) use(t.set);
-
-  std::map<std::pair<int, int>, std::string> owner;  // (brick, face) -> set name
-  for (const auto& [name, id] : ids.id_of_set) {
-    for (const auto& f : p.sets.at(name).faces) {
-      auto cell = cell_of_brick[static_cast<size_t>(f.brick)];
-      const unsigned face_no = static_cast<unsigned>(f.face);  // 2 axis + side = deal.II's
-      if (!cell->face(face_no)->at_boundary())
-        throw InputError(where() + "boundary set '" + name + "' has face " +
-                         std::to_string(f.face) + " of brick " + std::to_string(f.brick) +
-                         ", which is not on the mesh boundary");
-      auto [it, inserted] = owner.emplace(std::make_pair(f.brick, f.face), name);
-      if (!inserted && it->second != name)
-        throw InputError(where() + "face " + std::to_string(f.face) + " of brick " +
-                         std::to_string(f.brick) + " belongs to both boundary sets '" + it->second +
-                         "' and '" + name + "', which carry different conditions; split the sets");
-      cell->face(face_no)->set_boundary_id(id);
-    }
-  }
-  return ids;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -347,26 +142,97 @@ class FieldFunction : public Function<dim> {
 };
 
 // ---------------------------------------------------------------------------------------------
+// One solve, in the phases of deal.II step-8 / step-40 (ElasticProblem / LaplaceProblem):
+// make_grid, setup_system, assemble_system, solve, evaluate (sample points), output_results.
 
-FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen::MatrixX3d& pts,
-                       const std::string& vtu_path) {
-  const auto t_start = Clock::now();
-  const MPI_Comm comm = o.distributed ? MPI_COMM_WORLD : MPI_COMM_SELF;
-  const unsigned n_ranks = Utilities::MPI::n_mpi_processes(comm);
-  const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
-  const bool talk = o.verbose && root && Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  FemSolution sol;
+class ElasticityProblem {
+ public:
+  ElasticityProblem(const mesh::Problem& p, const FemOptions& o);
+  FemSolution run(const Eigen::MatrixX3d& pts, const std::string& vtu_path);
+
+ private:
+  void make_grid();     // coarse mesh, refinement, vertex_transform
+  void setup_system();  // DOFs (support-point-wise), hanging-node and Dirichlet constraints
+  std::map<types::global_dof_index, double> prescribed_values() const;
+  void assemble_system();  // K and f: body force, tractions, point loads
+  void add_point_loads();
+  void solve();  // dispatch, then residual check; sets `u`
+  void solve_umfpack(TrilinosWrappers::MPI::Vector& x);
+  void solve_amesos_klu(TrilinosWrappers::MPI::Vector& x);
+  void solve_amg_cg(TrilinosWrappers::MPI::Vector& x, double rhs_norm);
+  void evaluate(const Eigen::MatrixX3d& pts);  // u_at_points, max_abs_u, l2_error
+  void output_results(const std::string& vtu_path) const;
+
+  // Inputs and the communicator (MPI_COMM_SELF unless o.distributed).
+  const Clock::time_point t_start;
+  const mesh::Problem& p;
+  const FemOptions& o;
+  const MPI_Comm comm;
+  const unsigned n_ranks;
+  const bool root, talk;    // talk: progress on stderr (o.verbose, rank 0 of MPI_COMM_WORLD)
+  const double lambda, mu;  // Lame parameters from E, nu
+  // Discretisation: Q_p^3 on the (refined, transformed) brick mesh with a Q1 mapping.
+  parallel::distributed::Triangulation<dim> tria;
+  detail::BoundaryIds ids;
+  const MappingQ<dim> mapping;
+  const FESystem<dim> fe;
+  DoFHandler<dim> dof_handler;
+  IndexSet owned, relevant;
+  AffineConstraints<double> constraints;  // hanging nodes + inhomogeneous Dirichlet values
+  // Linear system (owned rows) and the ghosted solution.
+  TrilinosWrappers::SparseMatrix matrix;
+  TrilinosWrappers::MPI::Vector rhs;
+  TrilinosWrappers::MPI::Vector u;
+  FemSolution sol;  // the result, filled phase by phase
+};
+
+ElasticityProblem::ElasticityProblem(const mesh::Problem& p_, const FemOptions& o_)
+    : t_start(Clock::now()),
+      p(p_),
+      o(o_),
+      comm(o.distributed ? MPI_COMM_WORLD : MPI_COMM_SELF),
+      n_ranks(Utilities::MPI::n_mpi_processes(comm)),
+      root(Utilities::MPI::this_mpi_process(comm) == 0),
+      talk(o.verbose && root && Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0),
+      lambda(p.material.E * p.material.nu / ((1 + p.material.nu) * (1 - 2 * p.material.nu))),
+      mu(p.material.E / (2 * (1 + p.material.nu))),
+      tria(comm),
+      mapping(1),
+      fe(FE_Q<dim>(static_cast<unsigned>(o.degree)), dim),
+      dof_handler(tria) {
   sol.degree = o.degree;
   sol.refinements = o.refinements;
   sol.mpi_ranks = static_cast<int>(n_ranks);
+}
 
-  const double E = p.material.E, nu = p.material.nu;
-  const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
-  const double mu = E / (2 * (1 + nu));
+FemSolution ElasticityProblem::run(const Eigen::MatrixX3d& pts, const std::string& vtu_path) {
+  make_grid();
+  setup_system();
+  const auto t_asm = Clock::now();
+  sol.setup_s = seconds_since(t_start);
+  assemble_system();
+  sol.assemble_s = seconds_since(t_asm);
+  const auto t_solve = Clock::now();
+  solve();
+  sol.solve_s = seconds_since(t_solve);
+  if (talk)
+    std::cerr << where() << sol.solver << ": " << sol.iterations << " iterations, residual "
+              << sol.relative_residual << ", assembly " << sol.assemble_s << " s, solve "
+              << sol.solve_s << " s\n";
+  const auto t_eval = Clock::now();
+  evaluate(pts);
+  sol.evaluate_s = seconds_since(t_eval);
+  if (!vtu_path.empty()) {
+    const auto t_out = Clock::now();
+    output_results(vtu_path);
+    sol.output_s = seconds_since(t_out);
+  }
+  sol.total_s = seconds_since(t_start);
+  return sol;
+}
 
-  // --- mesh
-  parallel::distributed::Triangulation<dim> tria(comm);
-  const BoundaryIds ids = build_triangulation(p, tria);
+void ElasticityProblem::make_grid() {
+  ids = detail::build_triangulation(p, tria);
   if (o.refinements > 0) tria.refine_global(static_cast<unsigned>(o.refinements));
   if (o.vertex_transform) {
     GridTools::transform(
@@ -377,22 +243,38 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
         tria);
   }
   sol.cells = static_cast<long long>(tria.n_global_active_cells());
+}
 
-  const MappingQ<dim> mapping(1);
-  const FESystem<dim> fe(FE_Q<dim>(static_cast<unsigned>(o.degree)), dim);
-  DoFHandler<dim> dof_handler(tria);
+void ElasticityProblem::setup_system() {
   dof_handler.distribute_dofs(fe);
   // x, y, z of each support point consecutive: what ML's "PDE equations" = 3 expects.
   DoFRenumbering::support_point_wise(dof_handler);
   sol.dofs = static_cast<long long>(dof_handler.n_dofs());
-  const IndexSet owned = dof_handler.locally_owned_dofs();
-  IndexSet relevant;
+  owned = dof_handler.locally_owned_dofs();
   DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
   if (talk)
     std::cerr << where() << "Q" << o.degree << " r=" << o.refinements << ": " << sol.cells
               << " cells, " << sol.dofs << " DOFs on " << n_ranks << " rank(s)\n";
 
-  // --- Dirichlet conditions, in order (a later condition on the same DOF overrides)
+  const std::map<types::global_dof_index, double> prescribed = prescribed_values();
+  constraints.reinit(relevant);
+  DoFTools::make_hanging_node_constraints(dof_handler, constraints);
+  for (const auto& [dof, v] : prescribed) {
+    if (!relevant.is_element(dof)) continue;
+    constraints.add_line(dof);
+    constraints.set_inhomogeneity(dof, v);
+  }
+  constraints.close();
+  const double n_prescribed = Utilities::MPI::sum(
+      static_cast<double>(std::count_if(prescribed.begin(), prescribed.end(),
+                                        [&](const auto& e) { return owned.is_element(e.first); })),
+      comm);
+  if (n_prescribed < 1)
+    throw InputError(where() + "the Dirichlet conditions constrain no degree of freedom");
+}
+
+// Dirichlet values by DOF, conditions in order (a later condition on the same DOF overrides).
+std::map<types::global_dof_index, double> ElasticityProblem::prescribed_values() const {
   const int n_nodes = p.mesh.num_nodes();
   std::map<types::global_dof_index, double> prescribed;
   for (const auto& d : p.dirichlet) {
@@ -423,32 +305,18 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
       }
     }
   }
-  AffineConstraints<double> constraints;
-  constraints.reinit(relevant);
-  DoFTools::make_hanging_node_constraints(dof_handler, constraints);
-  for (const auto& [dof, v] : prescribed) {
-    if (!relevant.is_element(dof)) continue;
-    constraints.add_line(dof);
-    constraints.set_inhomogeneity(dof, v);
-  }
-  constraints.close();
-  const double n_prescribed = Utilities::MPI::sum(
-      static_cast<double>(std::count_if(prescribed.begin(), prescribed.end(),
-                                        [&](const auto& e) { return owned.is_element(e.first); })),
-      comm);
-  if (n_prescribed < 1)
-    throw InputError(where() + "the Dirichlet conditions constrain no degree of freedom");
+  return prescribed;
+}
 
-  // --- assembly
-  const auto t_asm = Clock::now();
-  sol.setup_s = seconds_since(t_start);
+// Stiffness K and load f, cell by cell as in step-8's assemble_system (with the scalar-gradient
+// products G below), copied to the global system by distribute_local_to_global.
+void ElasticityProblem::assemble_system() {
   TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
   DoFTools::make_sparsity_pattern(dof_handler, sp, constraints, false,
                                   Utilities::MPI::this_mpi_process(comm));
   sp.compress();
-  TrilinosWrappers::SparseMatrix matrix;
   matrix.reinit(sp);
-  TrilinosWrappers::MPI::Vector rhs(owned, comm);
+  rhs.reinit(owned, comm);
 
   Eigen::Vector3d body = Eigen::Vector3d::Zero();
   if (p.gravity) body = p.material.rho * *p.gravity;
@@ -480,13 +348,6 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
   }
   std::vector<Tensor<1, dim>> bgrad(nb);
   std::vector<double> G(static_cast<size_t>(nb) * nb * 9);
-  std::map<types::global_dof_index, double> point_force;  // owned, unconstrained DOFs
-  std::vector<Eigen::Vector3d> node_force;
-  if (!p.point_loads.empty()) {
-    node_force.assign(static_cast<size_t>(n_nodes), Eigen::Vector3d::Zero());
-    for (const auto& l : p.point_loads)
-      for (int n : p.sets.at(l.set).nodes) node_force[static_cast<size_t>(n)] += l.force;
-  }
 
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
@@ -542,17 +403,32 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
     }
     cell->get_dof_indices(local_dofs);
     constraints.distribute_local_to_global(cell_matrix, cell_rhs, local_dofs, matrix, rhs);
+  }
+  add_point_loads();
+  matrix.compress(VectorOperation::add);
+  rhs.compress(VectorOperation::add);
+}
 
-    if (!node_force.empty()) {
-      for (unsigned v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v) {
-        const unsigned vi = cell->vertex_index(v);
-        if (vi >= static_cast<unsigned>(n_nodes)) continue;
-        for (unsigned k = 0; k < fe.n_dofs_per_vertex(); ++k) {
-          const auto dof = cell->vertex_dof_index(v, k);
-          const unsigned c = fe.system_to_component_index(v * fe.n_dofs_per_vertex() + k).first;
-          if (owned.is_element(dof) && !constraints.is_constrained(dof))
-            point_force[dof] = node_force[vi][c];  // assignment: once per DOF
-        }
+// Point loads on the owned, unconstrained vertex DOFs of their nodes (added after the cells;
+// assignment, so a DOF shared by several cells gets its node force once).
+void ElasticityProblem::add_point_loads() {
+  if (p.point_loads.empty()) return;
+  const int n_nodes = p.mesh.num_nodes();
+  std::map<types::global_dof_index, double> point_force;  // owned, unconstrained DOFs
+  std::vector<Eigen::Vector3d> node_force;
+  node_force.assign(static_cast<size_t>(n_nodes), Eigen::Vector3d::Zero());
+  for (const auto& l : p.point_loads)
+    for (int n : p.sets.at(l.set).nodes) node_force[static_cast<size_t>(n)] += l.force;
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    for (unsigned v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v) {
+      const unsigned vi = cell->vertex_index(v);
+      if (vi >= static_cast<unsigned>(n_nodes)) continue;
+      for (unsigned k = 0; k < fe.n_dofs_per_vertex(); ++k) {
+        const auto dof = cell->vertex_dof_index(v, k);
+        const unsigned c = fe.system_to_component_index(v * fe.n_dofs_per_vertex() + k).first;
+        if (owned.is_element(dof) && !constraints.is_constrained(dof))
+          point_force[dof] = node_force[vi][c];  // assignment: once per DOF
       }
     }
   }
@@ -565,12 +441,11 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
     }
     rhs.add(idx, val);
   }
-  matrix.compress(VectorOperation::add);
-  rhs.compress(VectorOperation::add);
-  sol.assemble_s = seconds_since(t_asm);
+}
 
-  // --- solve
-  const auto t_solve = Clock::now();
+// Direct (UMFPACK on one rank, Amesos KLU when distributed) or AMG-CG (FemOptions::Solver),
+// then the constrained values and the residual check common to every solver.
+void ElasticityProblem::solve() {
   TrilinosWrappers::MPI::Vector x(owned, comm);
   const double rhs_norm = rhs.l2_norm();
   FemOptions::Solver which = o.solver;
@@ -579,99 +454,11 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
   if (rhs_norm == 0) {
     sol.solver = "none (zero load)";
   } else if (which == FemOptions::Solver::Direct && n_ranks == 1) {
-    sol.solver = "direct-umfpack";
-    DynamicSparsityPattern dsp(dof_handler.n_dofs());
-    DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
-    SparsityPattern spp;
-    spp.copy_from(dsp);
-    SparseMatrix<double> a(spp);
-    for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r)
-      for (auto e = matrix.begin(r); e != matrix.end(r); ++e) a.set(r, e->column(), e->value());
-    Vector<double> b(dof_handler.n_dofs());
-    for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r) b[r] = rhs[r];
-    SparseDirectUMFPACK umf;
-    try {
-      umf.initialize(a);
-      umf.solve(b);
-    } catch (const std::exception& e) {
-      throw SolverError(where() +
-                        "UMFPACK failed (singular stiffness: are the rigid-body "
-                        "modes constrained?): " +
-                        e.what());
-    }
-    for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r) x[r] = b[r];
-    x.compress(VectorOperation::insert);
+    solve_umfpack(x);
   } else if (which == FemOptions::Solver::Direct) {
-    sol.solver = "direct-amesos-klu";
-    SolverControl control(1, 0);
-    TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Klu");
-    TrilinosWrappers::SolverDirect direct(control, data);
-    try {
-      direct.solve(matrix, x, rhs);
-    } catch (const std::exception& e) {
-      throw SolverError(where() + "Amesos KLU failed (singular stiffness?): " + e.what());
-    }
+    solve_amesos_klu(x);
   } else {
-    sol.solver = "amg-cg";
-    // Six rigid-body modes (3 translations, 3 rotations about the mesh centroid) at the support
-    // points of the locally owned DOFs, in ML's layout (mode-major, local row order).
-    std::map<types::global_dof_index, Point<dim>> support;
-    DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
-    std::vector<IndexSet> comp_dofs;
-    for (unsigned c = 0; c < dim; ++c) {
-      std::vector<bool> bits(dim, false);
-      bits[c] = true;
-      comp_dofs.push_back(DoFTools::extract_dofs(dof_handler, ComponentMask(bits)));
-    }
-    const Eigen::Vector3d centre = p.mesh.nodes.colwise().mean();
-    const size_t n_local = owned.n_elements();
-    std::vector<double> modes(6 * n_local, 0.0);
-    for (size_t k = 0; k < n_local; ++k) {
-      const auto dof = owned.nth_index_in_set(k);
-      unsigned c = 0;
-      while (c < dim && !comp_dofs[c].is_element(dof)) ++c;
-      const auto& sp_pt = support.at(dof);
-      const double X = sp_pt[0] - centre[0], Y = sp_pt[1] - centre[1], Z = sp_pt[2] - centre[2];
-      modes[c * n_local + k] = 1;  // translation along c
-      // rotations about x: (0,-Z,Y); about y: (Z,0,-X); about z: (-Y,X,0)
-      const double rx[3] = {0, -Z, Y}, ry[3] = {Z, 0, -X}, rz[3] = {-Y, X, 0};
-      modes[3 * n_local + k] = rx[c];
-      modes[4 * n_local + k] = ry[c];
-      modes[5 * n_local + k] = rz[c];
-    }
-    TrilinosWrappers::PreconditionAMG::AdditionalData data;
-    data.elliptic = true;
-    data.higher_order_elements = o.degree > 1;
-    data.n_cycles = 1;
-    data.w_cycle = false;
-    data.aggregation_threshold = 1e-4;
-    data.smoother_sweeps = 2;  // Chebyshev degree
-    data.smoother_type = "Chebyshev";
-    data.coarse_type = "Amesos-KLU";
-    data.output_details = false;
-    DoFTools::extract_constant_modes(dof_handler, ComponentMask(dim, true), data.constant_modes);
-    Teuchos::ParameterList list;
-    std::unique_ptr<Epetra_MultiVector> constant_modes;
-    data.set_parameters(list, constant_modes, matrix);
-    list.set("PDE equations", 3);
-    list.set("null space: type", "pre-computed");
-    list.set("null space: dimension", 6);
-    list.set("null space: vectors", modes.data());
-    TrilinosWrappers::PreconditionAMG amg;
-    amg.initialize(matrix, list);
-
-    SolverControl control(static_cast<unsigned>(o.max_iterations), o.cg_rtol * rhs_norm);
-    SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
-    try {
-      cg.solve(matrix, x, rhs, amg);
-    } catch (const SolverControl::NoConvergence& e) {
-      std::ostringstream msg;
-      msg << where() << "AMG-CG did not converge within " << o.max_iterations
-          << " iterations (relative residual " << e.last_residual / rhs_norm << ", target "
-          << o.cg_rtol << ", " << sol.dofs << " DOFs, Q" << o.degree << ")";
-      throw SolverError(msg.str());
-    }
-    sol.iterations = static_cast<int>(control.last_step());
+    solve_amg_cg(x, rhs_norm);
   }
   constraints.distribute(x);
   {
@@ -691,17 +478,115 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
     throw SolverError(where() + sol.solver + " returned relative residual " +
                       std::to_string(sol.relative_residual) +
                       ": the stiffness is (nearly) singular; are the rigid-body modes fixed?");
-  sol.solve_s = seconds_since(t_solve);
-  if (talk)
-    std::cerr << where() << sol.solver << ": " << sol.iterations << " iterations, residual "
-              << sol.relative_residual << ", assembly " << sol.assemble_s << " s, solve "
-              << sol.solve_s << " s\n";
-
-  TrilinosWrappers::MPI::Vector u(owned, relevant, comm);
+  u.reinit(owned, relevant, comm);
   u = x;
+}
 
-  // --- point evaluation (every rank asks for all points, so every rank gets all values)
-  const auto t_eval = Clock::now();
+// Serial direct solve: the Trilinos matrix copied into a deal.II SparseMatrix for UMFPACK.
+void ElasticityProblem::solve_umfpack(TrilinosWrappers::MPI::Vector& x) {
+  sol.solver = "direct-umfpack";
+  DynamicSparsityPattern dsp(dof_handler.n_dofs());
+  DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
+  SparsityPattern spp;
+  spp.copy_from(dsp);
+  SparseMatrix<double> a(spp);
+  for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r)
+    for (auto e = matrix.begin(r); e != matrix.end(r); ++e) a.set(r, e->column(), e->value());
+  Vector<double> b(dof_handler.n_dofs());
+  for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r) b[r] = rhs[r];
+  SparseDirectUMFPACK umf;
+  try {
+    umf.initialize(a);
+    umf.solve(b);
+  } catch (const std::exception& e) {
+    throw SolverError(where() +
+                      "UMFPACK failed (singular stiffness: are the rigid-body "
+                      "modes constrained?): " +
+                      e.what());
+  }
+  for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r) x[r] = b[r];
+  x.compress(VectorOperation::insert);
+}
+
+void ElasticityProblem::solve_amesos_klu(TrilinosWrappers::MPI::Vector& x) {
+  sol.solver = "direct-amesos-klu";
+  SolverControl control(1, 0);
+  TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Klu");
+  TrilinosWrappers::SolverDirect direct(control, data);
+  try {
+    direct.solve(matrix, x, rhs);
+  } catch (const std::exception& e) {
+    throw SolverError(where() + "Amesos KLU failed (singular stiffness?): " + e.what());
+  }
+}
+
+// CG with Trilinos ML AMG (PreconditionAMG, as in step-40); the six rigid-body modes are ML's
+// near-null space ("null space: vectors").
+void ElasticityProblem::solve_amg_cg(TrilinosWrappers::MPI::Vector& x, const double rhs_norm) {
+  sol.solver = "amg-cg";
+  // Six rigid-body modes (3 translations, 3 rotations about the mesh centroid) at the support
+  // points of the locally owned DOFs, in ML's layout (mode-major, local row order).
+  std::map<types::global_dof_index, Point<dim>> support;
+  DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
+  std::vector<IndexSet> comp_dofs;
+  for (unsigned c = 0; c < dim; ++c) {
+    std::vector<bool> bits(dim, false);
+    bits[c] = true;
+    comp_dofs.push_back(DoFTools::extract_dofs(dof_handler, ComponentMask(bits)));
+  }
+  const Eigen::Vector3d centre = p.mesh.nodes.colwise().mean();
+  const size_t n_local = owned.n_elements();
+  std::vector<double> modes(6 * n_local, 0.0);
+  for (size_t k = 0; k < n_local; ++k) {
+    const auto dof = owned.nth_index_in_set(k);
+    unsigned c = 0;
+    while (c < dim && !comp_dofs[c].is_element(dof)) ++c;
+    const auto& sp_pt = support.at(dof);
+    const double X = sp_pt[0] - centre[0], Y = sp_pt[1] - centre[1], Z = sp_pt[2] - centre[2];
+    modes[c * n_local + k] = 1;  // translation along c
+    // rotations about x: (0,-Z,Y); about y: (Z,0,-X); about z: (-Y,X,0)
+    const double rx[3] = {0, -Z, Y}, ry[3] = {Z, 0, -X}, rz[3] = {-Y, X, 0};
+    modes[3 * n_local + k] = rx[c];
+    modes[4 * n_local + k] = ry[c];
+    modes[5 * n_local + k] = rz[c];
+  }
+  TrilinosWrappers::PreconditionAMG::AdditionalData data;
+  data.elliptic = true;
+  data.higher_order_elements = o.degree > 1;
+  data.n_cycles = 1;
+  data.w_cycle = false;
+  data.aggregation_threshold = 1e-4;
+  data.smoother_sweeps = 2;  // Chebyshev degree
+  data.smoother_type = "Chebyshev";
+  data.coarse_type = "Amesos-KLU";
+  data.output_details = false;
+  DoFTools::extract_constant_modes(dof_handler, ComponentMask(dim, true), data.constant_modes);
+  Teuchos::ParameterList list;
+  std::unique_ptr<Epetra_MultiVector> constant_modes;
+  data.set_parameters(list, constant_modes, matrix);
+  list.set("PDE equations", 3);
+  list.set("null space: type", "pre-computed");
+  list.set("null space: dimension", 6);
+  list.set("null space: vectors", modes.data());
+  TrilinosWrappers::PreconditionAMG amg;
+  amg.initialize(matrix, list);
+
+  SolverControl control(static_cast<unsigned>(o.max_iterations), o.cg_rtol * rhs_norm);
+  SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
+  try {
+    cg.solve(matrix, x, rhs, amg);
+  } catch (const SolverControl::NoConvergence& e) {
+    std::ostringstream msg;
+    msg << where() << "AMG-CG did not converge within " << o.max_iterations
+        << " iterations (relative residual " << e.last_residual / rhs_norm << ", target "
+        << o.cg_rtol << ", " << sol.dofs << " DOFs, Q" << o.degree << ")";
+    throw SolverError(msg.str());
+  }
+  sol.iterations = static_cast<int>(control.last_step());
+}
+
+// Point values (every rank asks for all points, so every rank gets all values) and the L2 error.
+void ElasticityProblem::evaluate(const Eigen::MatrixX3d& pts) {
   sol.u_at_points.setZero(pts.rows(), 3);
   if (pts.rows() > 0) {
     std::vector<Point<dim>> points(static_cast<size_t>(pts.rows()));
@@ -733,35 +618,31 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
                                       VectorTools::L2_norm);
     sol.l2_error = VectorTools::compute_global_error(tria, cellwise, VectorTools::L2_norm);
   }
-  sol.evaluate_s = seconds_since(t_eval);
+}
 
-  // --- VTK output
-  if (!vtu_path.empty()) {
-    const auto t_out = Clock::now();
-    StressPostprocessor stress(lambda, mu);
-    DataOut<dim> out;
-    out.attach_dof_handler(dof_handler);
-    std::vector<DataComponentInterpretation::DataComponentInterpretation> interp(
-        dim, DataComponentInterpretation::component_is_part_of_vector);
-    out.add_data_vector(u, std::vector<std::string>(dim, "displacement"),
-                        DataOut<dim>::type_dof_data, interp);
-    out.add_data_vector(u, stress);
-    Vector<float> subdomain(tria.n_active_cells());
-    subdomain = static_cast<float>(tria.locally_owned_subdomain());
-    out.add_data_vector(subdomain, "subdomain");
-    out.build_patches(mapping, static_cast<unsigned>(o.degree));
-    const std::string tmp = vtu_path + ".tmp";
-    out.write_vtu_in_parallel(tmp, comm);
-    MPI_Barrier(comm);
-    if (root && std::rename(tmp.c_str(), vtu_path.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw InputError(where() + "cannot write '" + vtu_path + "'");
-    }
-    MPI_Barrier(comm);
-    sol.output_s = seconds_since(t_out);
+// Displacement, stress and von Mises (StressPostprocessor) and the subdomain, as in step-40's
+// output_results; written to vtu_path.tmp, then renamed so readers never see a partial file.
+void ElasticityProblem::output_results(const std::string& vtu_path) const {
+  StressPostprocessor stress(lambda, mu);
+  DataOut<dim> out;
+  out.attach_dof_handler(dof_handler);
+  std::vector<DataComponentInterpretation::DataComponentInterpretation> interp(
+      dim, DataComponentInterpretation::component_is_part_of_vector);
+  out.add_data_vector(u, std::vector<std::string>(dim, "displacement"), DataOut<dim>::type_dof_data,
+                      interp);
+  out.add_data_vector(u, stress);
+  Vector<float> subdomain(tria.n_active_cells());
+  subdomain = static_cast<float>(tria.locally_owned_subdomain());
+  out.add_data_vector(subdomain, "subdomain");
+  out.build_patches(mapping, static_cast<unsigned>(o.degree));
+  const std::string tmp = vtu_path + ".tmp";
+  out.write_vtu_in_parallel(tmp, comm);
+  MPI_Barrier(comm);
+  if (root && std::rename(tmp.c_str(), vtu_path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError(where() + "cannot write '" + vtu_path + "'");
   }
-  sol.total_s = seconds_since(t_start);
-  return sol;
+  MPI_Barrier(comm);
 }
 
 }  // namespace
@@ -769,9 +650,9 @@ FemSolution solve_impl(const mesh::Problem& p, const FemOptions& o, const Eigen:
 FemSolution solve_fem(const mesh::Problem& problem, const FemOptions& options,
                       const Eigen::MatrixX3d& sample_points, const std::string& vtu_path) {
   ensure_mpi();
-  check_input(problem, options, sample_points);
+  detail::check_input(problem, options, sample_points);
   try {
-    return solve_impl(problem, options, sample_points, vtu_path);
+    return ElasticityProblem(problem, options).run(sample_points, vtu_path);
   } catch (const InputError&) {
     throw;
   } catch (const SolverError&) {
