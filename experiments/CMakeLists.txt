@@ -12,6 +12,7 @@ add_library(mssfem_experiments
   src/error_metrics.cpp
   src/fem_models.cpp
   src/model_list.cpp
+  src/parameter_sections.cpp
   src/parameter_text.cpp
   src/parameters.cpp
   src/poisson.cpp
@@ -33,7 +34,7 @@ target_link_libraries(mssfem_experiments
           VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
           VTK::RenderingFreeType VTK::RenderingAnnotation VTK::InteractionStyle VTK::IOImage
           VTK::FiltersCore)
-# parameters.cpp uses deal.II's ParameterHandler (base library only; libraries come through
+# parameter_sections.cpp uses deal.II's ParameterHandler (base library only; libraries come through
 # mssfem::fem_reference).
 find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II)
 target_include_directories(mssfem_experiments SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})

@@ -1,110 +1,58 @@
 // A user's own study from a deal.II parameter file (ParameterHandler: every key typed, with a
-// range and documentation; `mssfem run --print-parameters` prints the annotated defaults).
-// The only deal.II include outside fem_reference/, and only its parameter handler.
-#include <deal.II/base/parameter_handler.h>
-
+// range and documentation; `mssfem run --print-parameters` prints the annotated defaults). The
+// sections are the structs of parameter_sections.hpp (Study, StudyGeometry, Material, ...).
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
-#include "mssfem/experiments/model_list.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/surface.hpp"
+#include "parameter_sections.hpp"
 #include "parameter_text.hpp"
 
 namespace mssfem::experiments {
 namespace {
 
-using dealii::ParameterHandler;
-using dealii::Patterns::Anything;
-using dealii::Patterns::Bool;
-using dealii::Patterns::Double;
-using dealii::Patterns::FileName;
-using dealii::Patterns::Integer;
-using dealii::Patterns::Selection;
-
-void declare(ParameterHandler& prm) {
-  prm.enter_subsection("Study");
-  prm.declare_entry("Name", "my-study", Anything(), "Output stem: <Name>.csv, <Name>.json, ...");
-  std::string names;
-  for (const auto& n : model_registry().names()) names += (names.empty() ? "" : ", ") + n;
-  prm.declare_entry("Models", "", Anything(),
-                    "Comma-separated registered models (`mssfem models`); empty: all of " + names);
-  prm.declare_entry("Corrective rule", "deformation", Selection("deformation|trace|applied|none"),
-                    "Baudet corrective-force rule (model.md section 4)");
-  prm.declare_entry("Resolutions", "2x2x6, 4x4x12", Anything(),
-                    "Comma-separated bricks per axis NXxNYxNZ, coarsest first (box, l-shape)");
-  prm.declare_entry("Brick sizes", "", Anything(),
-                    "Comma-separated brick edge lengths in m, coarsest first (surface geometry)");
-  prm.declare_entry("Large load variant", "false", Bool(),
-                    "Also solve with loads scaled to max |u| = 20 % of the largest extent");
-  prm.leave_subsection();
-  prm.enter_subsection("Geometry");
-  prm.declare_entry("Type", "box", Selection("box|l-shape|voxel-mask|surface"),
-                    "box: [Lower, Upper]; l-shape: box minus [Notch x, Upper x] x [Notch y, Upper y]; "
-                    "voxel-mask: Mask file; surface: Surface file voxelized at Brick sizes");
-  prm.declare_entry("Lower corner", "0, 0, 0", Anything(), "x, y, z in m");
-  prm.declare_entry("Upper corner", "0.1, 0.1, 0.3", Anything(), "x, y, z in m");
-  prm.declare_entry("Notch x", "2", Double(), "l-shape: x where the notch starts, m");
-  prm.declare_entry("Notch y", "2", Double(), "l-shape: y where the notch starts, m");
-  prm.declare_entry("Mask file", "", FileName(), "voxel-mask: text file (mesh/geometry.hpp format)");
-  prm.declare_entry("Surface file", "", FileName(), "surface: OFF, STL, OBJ or PLY, m");
-  prm.leave_subsection();
-  prm.enter_subsection("Material");
-  prm.declare_entry("Young's modulus", "1", Double(0.0), "E in Pa, > 0");
-  prm.declare_entry("Poisson's ratio", "0.3", Double(-1.0, 0.5), "nu, -1 < nu < 0.5");
-  prm.declare_entry("Density", "0", Double(0.0), "rho in kg/m^3, >= 0");
-  prm.leave_subsection();
-  prm.enter_subsection("Boundary");
-  prm.declare_entry("Sets", "base: z=0; top: z=0.3", Anything(),
-                    "Named boundary face sets, 'name: axis=value; ...' with axis x, y or z "
-                    "(the boundary faces on that plane)");
-  prm.declare_entry("Clamped", "base", Anything(), "Comma-separated sets with u = 0");
-  prm.declare_entry("Prescribed displacement", "", Anything(),
-                    "'set: ux, uy, uz; ...' (m) prescribed on all three components");
-  prm.leave_subsection();
-  prm.enter_subsection("Loads");
-  prm.declare_entry("Traction resultant", "top: 2e-6, 0, 0", Anything(),
-                    "'set: Fx, Fy, Fz; ...' uniform traction whose resultant is F (N)");
-  prm.declare_entry("Gravity", "0, 0, 0", Anything(), "gx, gy, gz in m/s^2 (needs Density > 0)");
-  prm.leave_subsection();
-  prm.enter_subsection("Reference");
-  prm.declare_entry("Tolerance", "0.001", Double(1e-8, 0.5),
-                    "Converged when sampled u changes by less than this fraction of max |u|");
-  prm.declare_entry("Max DOFs", "1500000", Integer(1000), "Largest reference step attempted");
-  prm.leave_subsection();
-}
-
 using detail::split;
 using detail::vec3;
+using GeometryType = parameters::GeometryType;
 
-std::vector<std::pair<std::string, std::string>> named_items(const std::string& text, const std::string& key) {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& item : split(text, ';')) {
-    const auto colon = item.find(':');
-    if (colon == std::string::npos || colon == 0)
-      throw InputError("parameter '" + key + "': item '" + item + "' must be 'name: value'");
-    out.push_back({split(item.substr(0, colon), ' ').empty() ? "" : split(item.substr(0, colon), ' ')[0],
-                   item.substr(colon + 1)});
+/// Defaults of the run file's Material section.
+constexpr parameters::Material::Defaults kMaterialDefaults{"1", "0", "rho in kg/m^3, >= 0"};
+
+/// The sections of the run file, in the order they are read (and checked).
+struct RunSections {
+  parameters::Study study;
+  parameters::StudyGeometry geometry;
+  parameters::Material material;
+  parameters::StudyBoundary boundary;
+  parameters::Loads loads;
+  parameters::Reference reference;
+
+  static void declare_parameters(parameters::ParameterHandler& prm) {
+    parameters::Study::declare_parameters(prm);
+    parameters::StudyGeometry::declare_parameters(prm);
+    parameters::Material::declare_parameters(prm, kMaterialDefaults);
+    parameters::StudyBoundary::declare_parameters(prm);
+    parameters::Loads::declare_parameters(prm);
+    parameters::Reference::declare_parameters(prm);
   }
-  return out;
-}
+};
 
 }  // namespace
 
 void print_default_parameters() {
-  ParameterHandler prm;
-  declare(prm);
-  prm.print_parameters(std::cout, ParameterHandler::OutputStyle::PRM);
+  parameters::ParameterFile file;
+  RunSections::declare_parameters(file.prm());
+  file.print_prm(std::cout);
 }
 
 void run_parameter_file(const std::string& path, const CommonOptions& o) {
-  ParameterHandler prm;
-  declare(prm);
+  parameters::ParameterFile file;
+  RunSections::declare_parameters(file.prm());
   try {
-    prm.parse_input(path, "", /*skip_undefined=*/false);  // unknown keys are errors
+    file.parse(path);  // unknown keys are errors
   } catch (const std::exception& e) {
     std::string msg = e.what();
     // deal.II's messages carry a long stack header; keep the explanatory part, all of it (the
@@ -117,61 +65,55 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
     for (const auto& line : split(msg, '\n')) joined += (joined.empty() ? "" : " ") + line;
     throw InputError("parameter file '" + path + "': " + joined);
   }
-  StructuralSpec s;
-  prm.enter_subsection("Study");
-  s.name = prm.get("Name");
-  if (s.name.empty() || s.name.find('/') != std::string::npos)
-    throw InputError("parameter 'Study/Name' = '" + s.name + "': must be a non-empty file stem");
-  s.models = split(prm.get("Models"), ',');
-  check_models(s.models, "parameter 'Study/Models':");
-  s.corrective = prm.get("Corrective rule");
-  const auto grid_res = split(prm.get("Resolutions"), ',');
-  const auto brick_sizes = split(prm.get("Brick sizes"), ',');
-  const bool large = prm.get_bool("Large load variant");
-  prm.leave_subsection();
-  prm.enter_subsection("Geometry");
-  const std::string type = prm.get("Type");
-  const std::string lo_text = prm.get("Lower corner"), hi_text = prm.get("Upper corner");
-  const Eigen::Vector3d lo = vec3(lo_text, "Geometry/Lower corner");
-  const Eigen::Vector3d hi = vec3(hi_text, "Geometry/Upper corner");
-  const double xn = prm.get_double("Notch x"), yn = prm.get_double("Notch y");
-  const std::string mask_file = prm.get("Mask file"), surface_file = prm.get("Surface file");
-  prm.leave_subsection();
-  prm.enter_subsection("Material");
-  const mesh::Material mat{prm.get_double("Young's modulus"), prm.get_double("Poisson's ratio"),
-                           prm.get_double("Density")};
-  prm.leave_subsection();
+  // Read section by section; each refuses its own bad values in this order.
+  RunSections in;
+  in.study.parse_parameters(file.prm());
+  in.geometry.parse_parameters(file.prm());
+  in.material.parse_parameters(file.prm());
+  const mesh::Material mat = in.material.material();
   mesh::validate(mat);
+  in.boundary.parse_parameters(file.prm());
+  in.loads.parse_parameters(file.prm());
+  in.reference.parse_parameters(file.prm());
+
+  StructuralSpec s;
+  s.name = in.study.name;
+  s.models = in.study.models;
+  s.corrective = mss::to_string(in.study.corrective.rule);
   s.E = mat.E;
   s.nu = mat.nu;
-  prm.enter_subsection("Boundary");
-  const auto sets = named_items(prm.get("Sets"), "Boundary/Sets");
-  const auto clamped = split(prm.get("Clamped"), ',');
-  const auto prescribed = named_items(prm.get("Prescribed displacement"), "Boundary/Prescribed displacement");
-  prm.leave_subsection();
-  prm.enter_subsection("Loads");
-  const auto tractions = named_items(prm.get("Traction resultant"), "Loads/Traction resultant");
-  const Eigen::Vector3d gravity = vec3(prm.get("Gravity"), "Loads/Gravity");
-  prm.leave_subsection();
+  const auto& grid_res = in.study.resolutions;
+  const auto& brick_sizes = in.study.brick_sizes;
+  const GeometryType type = in.geometry.type;
+  const std::string& lo_text = in.geometry.lower_text;
+  const std::string& hi_text = in.geometry.upper_text;
+  const Eigen::Vector3d lo = in.geometry.lower, hi = in.geometry.upper;
+  const double xn = in.geometry.notch_x, yn = in.geometry.notch_y;
+  const std::string mask_file = in.geometry.mask_file, surface_file = in.geometry.surface_file;
+  const auto sets = in.boundary.sets;
+  const auto clamped = in.boundary.clamped;
+  const auto prescribed = in.boundary.prescribed;
+  const auto tractions = in.loads.tractions;
+  const Eigen::Vector3d gravity = in.loads.gravity;
   CommonOptions opts = o;
-  prm.enter_subsection("Reference");
-  opts.reference_tolerance = prm.get_double("Tolerance");
-  opts.reference_max_dofs = prm.get_integer("Max DOFs");
-  prm.leave_subsection();
-  opts.large_load = large;
+  opts.reference_tolerance = in.reference.tolerance;
+  opts.reference_max_dofs = in.reference.max_dofs;
+  opts.large_load = in.study.large_load;
 
-  if (type == "box" || type == "l-shape")
+  if (type == GeometryType::box || type == GeometryType::l_shape)
     for (int d = 0; d < 3; ++d)
       if (!(hi[d] > lo[d]))
         throw InputError("parameters 'Geometry/Lower corner' = '" + lo_text +
                          "' and 'Geometry/Upper corner' = '" + hi_text +
                          "': the upper corner must exceed the lower one along " + "xyz"[d]);
-  if (type == "voxel-mask") (void)mesh::read_voxel_mask(mask_file);  // refuse a bad mask now
+  if (type == GeometryType::voxel_mask)
+    (void)mesh::read_voxel_mask(mask_file);  // refuse a bad mask now
 
   // Geometry per resolution label.
   std::shared_ptr<mesh::TriangleSurface> surface;
-  if (type == "surface") {
-    if (brick_sizes.empty()) throw InputError("parameter 'Study/Brick sizes' must list at least one size for a surface");
+  if (type == GeometryType::surface) {
+    if (brick_sizes.empty())
+      throw InputError("parameter 'Study/Brick sizes' must list at least one size for a surface");
     for (const auto& b : brick_sizes) {
       double h = 0;
       size_t used = 0;
@@ -185,21 +127,23 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
     }
     surface = std::make_shared<mesh::TriangleSurface>(mesh::read_surface(surface_file));
     for (const auto& b : brick_sizes) s.resolutions.push_back("h=" + b);
-  } else if (type == "voxel-mask") {
+  } else if (type == GeometryType::voxel_mask) {
     s.resolutions = {"mask"};
   } else {
-    if (grid_res.empty()) throw InputError("parameter 'Study/Resolutions' must list at least one resolution");
+    if (grid_res.empty())
+      throw InputError("parameter 'Study/Resolutions' must list at least one resolution");
     for (const auto& r : grid_res) mesh::parse_resolution(r);  // validate now
     s.resolutions = grid_res;
   }
   s.characteristic_length = (hi - lo).maxCoeff();
   s.build = [=](const std::string& label) {
     mesh::Problem p;
-    if (type == "box") {
+    if (type == GeometryType::box) {
       p.mesh = mesh::build_hex_mesh(mesh::box_grid(lo, hi, mesh::parse_resolution(label)));
-    } else if (type == "l-shape") {
-      p.mesh = mesh::build_hex_mesh(mesh::l_shape_grid(lo, hi, xn, yn, mesh::parse_resolution(label)));
-    } else if (type == "voxel-mask") {
+    } else if (type == GeometryType::l_shape) {
+      p.mesh =
+          mesh::build_hex_mesh(mesh::l_shape_grid(lo, hi, xn, yn, mesh::parse_resolution(label)));
+    } else if (type == GeometryType::voxel_mask) {
       p.mesh = mesh::build_hex_mesh(mesh::read_voxel_mask(mask_file));
     } else {
       double h = 0;
@@ -207,45 +151,52 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
         h = std::stod(label.substr(2));
       } catch (...) {
       }
-      if (!(h > 0)) throw InputError("parameter 'Study/Brick sizes': '" + label.substr(2) + "' is not a size > 0");
+      if (!(h > 0))
+        throw InputError("parameter 'Study/Brick sizes': '" + label.substr(2) +
+                         "' is not a size > 0");
       try {
         p.mesh = mesh::build_hex_mesh(mesh::voxelize(*surface, Eigen::Vector3d::Constant(h)));
       } catch (const InputError& e) {
-        throw InputError("surface '" + surface_file + "' at brick size " + label.substr(2) + ": " + e.what());
+        throw InputError("surface '" + surface_file + "' at brick size " + label.substr(2) + ": " +
+                         e.what());
       }
     }
     p.material = mat;
     for (const auto& [name, plane] : sets) {
       const auto eq = plane.find('=');
-      const std::string axis = eq == std::string::npos ? "" : split(plane.substr(0, eq), ' ').front();
+      const std::string axis =
+          eq == std::string::npos ? "" : split(plane.substr(0, eq), ' ').front();
       if (eq == std::string::npos || (axis != "x" && axis != "y" && axis != "z"))
-        throw InputError("parameter 'Boundary/Sets': set '" + name + "' plane '" + plane + "' must be 'x=value', 'y=value' or 'z=value'");
+        throw InputError("parameter 'Boundary/Sets': set '" + name + "' plane '" + plane +
+                         "' must be 'x=value', 'y=value' or 'z=value'");
       double value = 0;
       try {
         value = std::stod(plane.substr(eq + 1));
       } catch (...) {
-        throw InputError("parameter 'Boundary/Sets': set '" + name + "' value '" + plane.substr(eq + 1) + "' is not a number");
+        throw InputError("parameter 'Boundary/Sets': set '" + name + "' value '" +
+                         plane.substr(eq + 1) + "' is not a number");
       }
       p.sets[name] = mesh::faces_on_plane(p.mesh, axis[0] - 'x', value);
     }
-    for (const auto& c : clamped) p.dirichlet.push_back({c, {true, true, true}, Eigen::Vector3d::Zero()});
+    for (const auto& c : clamped)
+      p.dirichlet.push_back({c, {true, true, true}, Eigen::Vector3d::Zero()});
     for (const auto& [name, v] : prescribed)
-      p.dirichlet.push_back({name, {true, true, true}, vec3(v, "Boundary/Prescribed displacement")});
+      p.dirichlet.push_back(
+          {name, {true, true, true}, vec3(v, "Boundary/Prescribed displacement")});
     for (const auto& [name, v] : tractions)
-      p.tractions.push_back({name, mesh::traction_for_resultant(p, name, vec3(v, "Loads/Traction resultant"))});
+      p.tractions.push_back(
+          {name, mesh::traction_for_resultant(p, name, vec3(v, "Loads/Traction resultant"))});
     if (gravity.norm() > 0) p.gravity = gravity;
     mesh::validate(p);
     return p;
   };
-  const std::string file = path;
-  s.describe = [file, type](nlohmann::json& j) {
-    j["parameter_file"] = file;
-    j["geometry_type"] = type;
+  const std::string type_name = parameters::to_string(type);
+  s.describe = [path, type_name](nlohmann::json& j) {
+    j["parameter_file"] = path;
+    j["geometry_type"] = type_name;
   };
   // The fully resolved parameters go into the record.
-  std::ostringstream resolved;
-  prm.print_parameters(resolved, ParameterHandler::OutputStyle::ShortJSON);
-  const std::string resolved_text = resolved.str();
+  const std::string resolved_text = file.short_json();
   s.finish = [resolved_text](const std::string&, nlohmann::json& j) {
     j["parameters"] = nlohmann::json::parse(resolved_text, nullptr, false);
   };
