@@ -163,3 +163,28 @@ TEST(Studies, CantileverConvergesWithNeutralAxisAndLargeLoad) {
   for (size_t r = 0; r < large.rows.size(); ++r)
     EXPECT_TRUE(model_registry().at(large.rows[r].at("model")).geometrically_nonlinear);
 }
+
+TEST(Studies, PoissonShowsVolumetricLockingOfQ1Only) {
+  CommonOptions o = quick("poisson");
+  run_poisson(o);
+  const auto t = read_csv(o.out + "/poisson.csv");
+  ASSERT_EQ(t.header, (std::vector<std::string>{"study", "nu", "model", "resolution", "nodes", "mean_rel",
+                                                "sd_rel", "max_rel", "mean_nrm", "sd_nrm", "max_nrm", "solve_s"}));
+  // quick: nu in {0.3, 0.49} x (cantilever 4x1x1, 8x2x2; shear beam 2x2x6) x every model.
+  EXPECT_EQ(t.rows.size(), 2 * 3 * mssfem::experiments::model_registry().entries().size());
+  auto err = [&](const std::string& model, const std::string& nu) {
+    for (size_t r = 0; r < t.rows.size(); ++r)
+      if (t.rows[r].at("study") == "cantilever" && t.rows[r].at("resolution") == "8x2x2" &&
+          t.rows[r].at("model") == model && t.rows[r].at("nu") == nu)
+        return t.num(r, "mean_nrm");
+    ADD_FAILURE() << model << " at nu = " << nu << " missing";
+    return 1.0;
+  };
+  // From nu = 0.3 to 0.49 lambda / mu grows from 1.5 to 49: Q1's eight dilatation constraints per
+  // brick lock it (measured 3.5x its error), B-bar's one mean dilatation does not (1.15x), and
+  // the spring brick has no incompressibility constraint at all (0.94x).
+  EXPECT_GT(err("fem-q1", "0.49"), 2.0 * err("fem-q1", "0.3"));
+  EXPECT_LT(err("fem-q1-bbar", "0.49"), 1.5 * err("fem-q1-bbar", "0.3"));
+  EXPECT_LT(err("springs-volume", "0.49"), 1.2 * err("springs-volume", "0.3"));
+  EXPECT_TRUE(std::filesystem::exists(o.out + "/poisson.json"));
+}
