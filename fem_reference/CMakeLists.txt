@@ -5,7 +5,8 @@ include(MssfemDealII)
 add_library(mssfem_fem_reference
   src/elasticity.cpp
   src/problem_input.cpp
-  src/convergence.cpp)
+  src/convergence.cpp
+  src/modal.cpp)
 add_library(mssfem::fem_reference ALIAS mssfem_fem_reference)
 target_include_directories(mssfem_fem_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 mssfem_setup_dealii_target(mssfem_fem_reference)

@@ -8,6 +8,7 @@ add_library(mssfem_mss
   src/lattice_soa.cpp
   src/explicit_stepper.cpp
   src/modes.cpp
+  src/modal.cpp
   src/reduced.cpp
   src/multigrid.cpp
   src/static_solver.cpp

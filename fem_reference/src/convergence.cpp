@@ -81,4 +81,60 @@ ConvergedReference converged_reference(const mesh::Problem& problem,
   return ref;
 }
 
+std::string ConvergedModes::table_text() const {
+  std::ostringstream s;
+  s << "  p  r        DOFs     change  seconds  f_1 .. f_n (Hz)\n";
+  for (const auto& r : table) {
+    char line[200];
+    std::snprintf(line, sizeof line, "  %d  %d  %10lld  %9.3e  %7.2f ", r.degree, r.refinements,
+                  r.dofs, r.change, r.seconds);
+    s << line;
+    for (Eigen::Index k = 0; k < r.frequency_hz.size(); ++k) s << " " << r.frequency_hz[k];
+    s << "\n";
+  }
+  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change << ")\n";
+  return s.str();
+}
+
+ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
+                               const Eigen::MatrixX3d& sample_points,
+                               const ConvergenceOptions& options) {
+  if (options.steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
+  if (!(options.tolerance > 0))
+    throw InputError("fem_reference: convergence tolerance must be > 0");
+  ConvergedModes ref;
+  for (const auto& step : options.steps) {
+    if (!ref.table.empty() && estimated_dofs(problem, step) > options.max_dofs) continue;
+    FemOptions o = options.fem;
+    o.degree = step.degree;
+    o.refinements = step.refinements;
+    FemModes m = solve_fem_modes(problem, o, modes, sample_points);
+    ModalConvergenceRow row;
+    row.degree = step.degree;
+    row.refinements = step.refinements;
+    row.dofs = m.dofs;
+    row.frequency_hz = m.frequency_hz;
+    row.seconds = m.seconds;
+    if (!ref.table.empty()) {
+      const Eigen::VectorXd& prev = ref.table.back().frequency_hz;
+      row.change = ((m.frequency_hz - prev).array().abs() / m.frequency_hz.array()).maxCoeff();
+      ref.final_change = row.change;
+    }
+    ref.modes = std::move(m);
+    ref.table.push_back(row);
+    if (options.fem.verbose)
+      std::cerr << "fem_reference: modal step Q" << row.degree << " r" << row.refinements << ": "
+                << row.dofs << " DOFs, change " << row.change << "\n";
+    if (row.change >= 0 && row.change < options.tolerance) {
+      ref.converged = true;
+      break;
+    }
+  }
+  if (!ref.converged && options.require_converged)
+    throw SolverError("fem_reference: modal reference not converged to " +
+                      std::to_string(options.tolerance) + " within max_dofs " +
+                      std::to_string(options.max_dofs) + ":\n" + ref.table_text());
+  return ref;
+}
+
 }  // namespace mssfem::fem_reference

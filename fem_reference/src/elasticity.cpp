@@ -48,22 +48,11 @@
 #include "mssfem/mesh/error.hpp"
 #include "postprocessing.hpp"
 #include "problem_input.hpp"
+#include "assembly_kernels.hpp"
 
 namespace mssfem::fem_reference {
 
-namespace {
-
-using namespace dealii;
-using detail::FieldFunction;
-using detail::StressPostprocessor;
-using detail::where;
-constexpr int dim = 3;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
+namespace detail {
 void ensure_mpi() {
   int initialized = 0;
   MPI_Initialized(&initialized);
@@ -82,6 +71,22 @@ void ensure_mpi() {
   static char** argv = args;
   static Utilities::MPI::MPI_InitFinalize session(argc, argv, 1);
 }
+}  // namespace detail
+
+namespace {
+
+using namespace dealii;
+using detail::FieldFunction;
+using detail::StressPostprocessor;
+using detail::where;
+using detail::ensure_mpi;
+constexpr int dim = 3;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
 
 // ---------------------------------------------------------------------------------------------
 // One solve, in the phases of deal.II step-8 / step-40 (ElasticProblem / LaplaceProblem):
@@ -215,45 +220,8 @@ void ElasticityProblem::setup_system() {
     throw InputError(where() + "the Dirichlet conditions constrain no degree of freedom");
 }
 
-// Dirichlet values by DOF, conditions in order (a later condition on the same DOF overrides).
 std::map<types::global_dof_index, double> ElasticityProblem::prescribed_values() const {
-  const int n_nodes = p.mesh.num_nodes();
-  std::map<types::global_dof_index, double> prescribed;
-  for (const auto& d : p.dirichlet) {
-    const auto& set = p.sets.at(d.set);
-    std::vector<bool> mask_bits(dim);
-    for (unsigned c = 0; c < dim; ++c) mask_bits[c] = d.components[c];
-    const ComponentMask mask(mask_bits);
-    if (auto it = ids.id_of_set.find(d.set); it != ids.id_of_set.end()) {
-      std::map<types::global_dof_index, double> bv;
-      Vector<double> value(dim);
-      for (unsigned c = 0; c < dim; ++c) value[c] = d.value[c];
-      if (d.field)
-        VectorTools::interpolate_boundary_values(mapping, dof_handler, it->second,
-                                                 FieldFunction(d.field), bv, mask);
-      else
-        VectorTools::interpolate_boundary_values(
-            mapping, dof_handler, it->second, Functions::ConstantFunction<dim>(value), bv, mask);
-      for (const auto& [dof, v] : bv) prescribed[dof] = v;
-    }
-    // Nodes of the set (all of a node-only set; for a face set these are the face corners).
-    std::vector<char> in_set(static_cast<size_t>(n_nodes), 0);
-    for (int n : set.nodes) in_set[static_cast<size_t>(n)] = 1;
-    for (const auto& cell : dof_handler.active_cell_iterators()) {
-      if (cell->is_artificial()) continue;
-      for (unsigned v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v) {
-        const unsigned vi = cell->vertex_index(v);  // coarse vertices keep their index
-        if (vi >= static_cast<unsigned>(n_nodes) || !in_set[vi]) continue;
-        const Eigen::Vector3d value =
-            d.field ? d.field(p.mesh.nodes.row(vi).transpose()) : d.value;
-        for (unsigned k = 0; k < fe.n_dofs_per_vertex(); ++k) {
-          const unsigned c = fe.system_to_component_index(v * fe.n_dofs_per_vertex() + k).first;
-          if (d.components[c]) prescribed[cell->vertex_dof_index(v, k)] = value[c];
-        }
-      }
-    }
-  }
-  return prescribed;
+  return detail::prescribed_values(p, ids, mapping, dof_handler);
 }
 
 // Stiffness K and load f, cell by cell as in step-8's assemble_system (with the scalar-gradient
@@ -291,59 +259,22 @@ void ElasticityProblem::assemble_system() {
   FullMatrix<double> cell_matrix(ndpc, ndpc);
   Vector<double> cell_rhs(ndpc);
   std::vector<types::global_dof_index> local_dofs(ndpc);
-  std::vector<unsigned> comp(ndpc);
-  for (unsigned i = 0; i < ndpc; ++i) comp[i] = fe.system_to_component_index(i).first;
-  const unsigned nb = fe.base_element(0).n_dofs_per_cell();  // scalar Q_p functions
-  std::vector<unsigned> base(ndpc), rep(nb, 0);
-  for (unsigned i = 0; i < ndpc; ++i) {
-    base[i] = fe.system_to_component_index(i).second;
-    if (comp[i] == 0) rep[base[i]] = i;  // a system DOF carrying base function base[i]
-  }
-  std::vector<Tensor<1, dim>> bgrad(nb);
-  std::vector<double> G(static_cast<size_t>(nb) * nb * 9);
+  detail::IsotropicStiffness kernel(fe);
 
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fev.reinit(cell);
-    cell_matrix = 0;
+    kernel.cell_matrix(fev, lambda, mu, cell_matrix);
     cell_rhs = 0;
-    // G_ab^{kl} = sum_q dN_a/dx_k dN_b/dx_l JxW over the scalar base functions (a <= b), then
-    // K_ij = lambda G^{ci cj} + mu G^{cj ci} + delta_{ci cj} mu tr G: 9x fewer flops than
-    // looping over all vector-valued shape-function pairs.
-    std::fill(G.begin(), G.end(), 0.0);
     for (unsigned q = 0; q < nq; ++q) {
-      const double jxw = fev.JxW(q);
-      for (unsigned b = 0; b < nb; ++b) bgrad[b] = fev.shape_grad(rep[b], q);
-      for (unsigned a = 0; a < nb; ++a) {
-        const Tensor<1, dim> ga = bgrad[a] * jxw;
-        for (unsigned b = a; b < nb; ++b) {
-          double* g = &G[(a * nb + b) * 9];
-          const Tensor<1, dim>& gb = bgrad[b];
-          for (unsigned k = 0; k < dim; ++k)
-            for (unsigned l = 0; l < dim; ++l) g[3 * k + l] += ga[k] * gb[l];
-        }
-      }
       Eigen::Vector3d f = body;
       if (o.extra_body_force || p.body_force) {
         const auto& x = fev.quadrature_point(q);
         if (o.extra_body_force) f += o.extra_body_force(Eigen::Vector3d(x[0], x[1], x[2]));
         if (p.body_force) f += p.body_force(Eigen::Vector3d(x[0], x[1], x[2]));
       }
-      for (unsigned i = 0; i < ndpc; ++i) cell_rhs(i) += fev.shape_value(i, q) * f[comp[i]] * jxw;
-    }
-    for (unsigned i = 0; i < ndpc; ++i) {
-      const unsigned ci = comp[i], a = base[i];
-      for (unsigned j = i; j < ndpc; ++j) {
-        const unsigned cj = comp[j], b = base[j];
-        // G_ab^{kl} for a > b is G_ba^{lk}
-        auto g = [&](unsigned k, unsigned l) {
-          return a <= b ? G[(a * nb + b) * 9 + 3 * k + l] : G[(b * nb + a) * 9 + 3 * l + k];
-        };
-        double v = lambda * g(ci, cj) + mu * g(cj, ci);
-        if (ci == cj) v += mu * (g(0, 0) + g(1, 1) + g(2, 2));
-        cell_matrix(i, j) = v;
-        cell_matrix(j, i) = v;
-      }
+      for (unsigned i = 0; i < ndpc; ++i)
+        cell_rhs(i) += fev.shape_value(i, q) * f[kernel.component(i)] * fev.JxW(q);
     }
 
     for (unsigned fno = 0; fno < GeometryInfo<dim>::faces_per_cell; ++fno) {
@@ -359,7 +290,7 @@ void ElasticityProblem::assemble_system() {
           for (const auto& field : fields->second) t += field(Eigen::Vector3d(x[0], x[1], x[2]));
         }
         for (unsigned i = 0; i < ndpc; ++i)
-          cell_rhs(i) += fefv.shape_value(i, q) * t[comp[i]] * fefv.JxW(q);
+          cell_rhs(i) += fefv.shape_value(i, q) * t[kernel.component(i)] * fefv.JxW(q);
       }
     }
     cell->get_dof_indices(local_dofs);

@@ -8,3 +8,4 @@ mssfem_add_test(mss_bad_input SOURCES test_bad_input.cpp LIBS mssfem::mss LABELS
 mssfem_add_test(mss_finite_strain SOURCES test_finite_strain.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_multigrid SOURCES test_multigrid.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_springs_volume SOURCES test_springs_volume.cpp LIBS mssfem::mss LABELS unit)
+mssfem_add_test(mss_modal SOURCES test_modal.cpp LIBS mssfem::mss LABELS unit)

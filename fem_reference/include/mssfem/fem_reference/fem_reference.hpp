@@ -108,6 +108,55 @@ ConvergedReference converged_reference(const mesh::Problem& problem,
                                        const Eigen::MatrixX3d& sample_points,
                                        const ConvergenceOptions& options = {});
 
+/// The lowest natural modes of the reference (K phi = omega^2 M phi, consistent mass of Q_p,
+/// density problem.material.rho), the Dirichlet DOFs held at zero.
+struct FemModes {
+  Eigen::VectorXd omega2;        ///< #modes eigenvalues, (rad/s)^2, ascending
+  Eigen::VectorXd frequency_hz;  ///< #modes sqrt(omega^2) / (2 pi), Hz
+  /// One #P by 3 matrix per mode: the M-normalised shape (phi^T M phi = 1, kg^-1/2) at each
+  /// sample point; each mode's largest-magnitude DOF is positive.
+  std::vector<Eigen::MatrixX3d> shapes_at_points;
+  long long dofs = 0;
+  long long cells = 0;
+  int degree = 1;
+  int refinements = 0;
+  int iterations = 0;  ///< ARPACK iterations
+  double seconds = 0;  ///< wall time
+  std::string solver;  ///< "arpack-shift-invert/umfpack"
+};
+
+/// The `modes` lowest modes by ARPACK shift-invert Lanczos (deal.II's ArpackSolver) on a
+/// SparseDirectUMFPACK factorization of K, on one rank (options.degree and .refinements;
+/// solver settings are not used). Throws InputError for what solve_fem refuses, rho <= 0,
+/// modes < 1 or above the free DOFs, distributed = true, and SolverError when ARPACK fails.
+FemModes solve_fem_modes(const mesh::Problem& problem, const FemOptions& options, int modes,
+                         const Eigen::MatrixX3d& sample_points);
+
+/// One step of a converged modal reference.
+struct ModalConvergenceRow {
+  int degree = 0;
+  int refinements = 0;
+  long long dofs = 0;
+  Eigen::VectorXd frequency_hz;
+  double change = -1;  ///< max_k |f_k - f_k(previous)| / f_k (-1 for the first row)
+  double seconds = 0;
+};
+
+struct ConvergedModes {
+  FemModes modes;  ///< the finest step's modes (the reference)
+  std::vector<ModalConvergenceRow> table;
+  bool converged = false;
+  double final_change = -1;
+  std::string table_text() const;  ///< human-readable table
+};
+
+/// Refines along options.steps until the `modes` lowest frequencies change by less than
+/// options.tolerance (relative, each mode); options.fem gives the remaining settings. Like
+/// converged_reference, never returns an unconverged reference silently.
+ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
+                               const Eigen::MatrixX3d& sample_points,
+                               const ConvergenceOptions& options);
+
 /// RAII wrapper around deal.II's MPI_InitFinalize (also initialises p4est and Trilinos); create
 /// one at the top of main() in programs run under mpirun. One thread per rank.
 class MpiSession {

@@ -73,6 +73,11 @@ class LinearBrickModel final : public mss::ForceModel {
   int element_evaluations_ = 0;
 };
 
+/// The Q1 consistent mass matrix, 3N by 3N, kg: M_(3a+r)(3b+r) = int rho N_a N_b dV (2x2x2
+/// Gauss, exact). Each row sums to the brick-corner share int rho N_a dV of the lumped mass.
+/// Throws InputError for rho <= 0 or an inverted brick.
+mss::SparseMatrix q1_consistent_mass(const mesh::HexMesh& mesh, double rho);
+
 /// Validates the material (mesh::validate) and builds a LinearBrickModel.
 std::unique_ptr<mss::ForceModel> make_brick_fem_model(const mesh::HexMesh& mesh,
                                                       const mesh::Material& material,
