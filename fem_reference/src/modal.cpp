@@ -45,8 +45,7 @@ class PointSampler {
   PointSampler(const Triangulation<dim>& tria, const Mapping<dim>& mapping,
                const DoFHandler<dim>& dofs, const Eigen::MatrixX3d& pts)
       : dofs_(dofs), n_(pts.rows()), vertex_dofs_(static_cast<size_t>(pts.rows())) {
-    const Eigen::Vector3d lo = pts.colwise().minCoeff(), hi = pts.colwise().maxCoeff();
-    const double tol = 1e-9 * std::max((hi - lo).norm(), 1e-300);
+    const double tol = 1e-9 * GridTools::diameter(tria);  // > 0: validated bricks
     auto key = [tol](const Point<dim>& x) {
       return std::array<long long, 3>{std::llround(x[0] / tol), std::llround(x[1] / tol),
                                       std::llround(x[2] / tol)};
@@ -166,8 +165,8 @@ FemModes run_modes(const mesh::Problem& p, const FemOptions& o, int n_modes,
 
   SparseDirectUMFPACK inverse;
   inverse.initialize(K);
-  const unsigned ncv = static_cast<unsigned>(
-      std::min<long long>(n_free, std::max(2 * n_modes + 2, 40)));
+  // Lanczos runs on all n DOFs (the constrained ones sit far above): nev < ncv <= n.
+  const unsigned ncv = std::min(n, static_cast<unsigned>(std::max(2 * n_modes + 2, 40)));
   SolverControl control(1000, 1e-11);
   ArpackSolver solver(control,
                       ArpackSolver::AdditionalData(ncv, ArpackSolver::largest_magnitude, true));

@@ -11,3 +11,5 @@ add_test(NAME fem_reference_mpi_np2
                  $<TARGET_FILE:test_fem_mpi>
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(fem_reference_mpi_np2 PROPERTIES LABELS "mpi;dealii" TIMEOUT 300)
+mssfem_add_test(test_fem_modal SOURCES test_fem_modal.cpp
+                LIBS mssfem::fem_reference mssfem::models LABELS dealii)
