@@ -9,6 +9,8 @@ add_library(mssfem_experiments
   src/element_studies.cpp
   src/error_metrics.cpp
   src/fem_models.cpp
+  src/modal_shapes.cpp
+  src/modal_study.cpp
   src/model_list.cpp
   src/parameter_sections.cpp
   src/parameter_text.cpp

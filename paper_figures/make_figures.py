@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import modal  # noqa: E402
 import ranking  # noqa: E402
 import work_precision  # noqa: E402
 
@@ -253,6 +254,7 @@ def main():
     comparison(a.results, out)
     ranking.ranking(a.results, out, save)
     ranking.poisson(a.results, out, save)
+    modal.modal(a.results, out, save)
     try:
         work_precision.work_precision(a.results, out, save, skip_missing=True)
     except work_precision.InputError as e:

@@ -13,6 +13,7 @@
 #include "mssfem/experiments/runtime_info.hpp"
 #include "mssfem/experiments/simulate.hpp"
 #include "mssfem/experiments/studies.hpp"
+#include "mssfem/experiments/modal.hpp"
 #include "mssfem/experiments/verification.hpp"
 #include "mssfem/mesh/error.hpp"
 
@@ -85,6 +86,9 @@ int cli_main(int argc, const char* const* argv) {
       {"verification",
        "Patch tests, manufactured-solution convergence orders, MacNeal-Harder and Cook's "
        "membrane for every model"},
+      {"modal",
+       "Natural frequencies, mode shapes (MAC) and spurious modes of every model on the "
+       "cantilever against a converged deal.II modal reference"},
       {"reproduce", "Every study above"},
   };
   for (const auto& c : cmds)
@@ -165,6 +169,8 @@ int cli_main(int argc, const char* const* argv) {
       run_poisson(o);
     else if (cmd == "verification")
       run_verification(o);
+    else if (cmd == "modal")
+      run_modal(o);
     else if (cmd == "bench")
       bench::run_bench(bo);
     else if (cmd == "reproduce")

@@ -1,6 +1,7 @@
 // Registry entries of the deal.II finite elements on the study's own bricks (fem_reference/):
 // the same mesh, sets and loads as every other model, displacements read at the brick corners.
 #include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/registry.hpp"
 
 namespace mssfem::models {
@@ -19,6 +20,29 @@ ModelEntry deal_ii_fe_q(int degree, std::string name, std::string description) {
     StaticRun r;
     r.u = s.u_at_points;
     r.info = {{"solver", s.solver}, {"dofs", s.dofs}, {"iterations", s.iterations}};
+    return r;
+  };
+  // Consistent mass: deal.II's ARPACK modal analysis of the same Q_p; lumped (Q1 only, the
+  // fair comparison for the point masses of a mass-spring system): the identical Q1 stiffness
+  // of models::LinearBrickModel with the bricks' lumped masses.
+  e.masses = {MassKind::consistent};
+  if (degree == 1) e.masses.push_back(MassKind::lumped);
+  e.modal = [degree](const mesh::Problem& p, const ModelSettings&, MassKind mass, int modes) {
+    if (mass == MassKind::lumped) {
+      const auto q1 = make_brick_fem_model(p.mesh, p.material, BrickFormulation::q1);
+      return modal_of_force_model(*q1, p, MassKind::lumped, modes);
+    }
+    fem_reference::FemOptions fo;
+    fo.degree = degree;
+    const fem_reference::FemModes m = fem_reference::solve_fem_modes(p, fo, modes, p.mesh.nodes);
+    ModalRun r;
+    r.frequency_hz = m.frequency_hz;
+    r.shapes.resize(3 * p.mesh.num_nodes(), modes);
+    for (int j = 0; j < modes; ++j)
+      for (int n = 0; n < p.mesh.num_nodes(); ++n)
+        r.shapes.block<3, 1>(3 * n, j) = m.shapes_at_points[static_cast<size_t>(j)].row(n).transpose();
+    r.info = {{"solver", m.solver}, {"dofs", m.dofs}, {"arpack_iterations", m.iterations},
+              {"mass", "consistent"}};
     return r;
   };
   return e;

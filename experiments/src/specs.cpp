@@ -10,6 +10,7 @@
 
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/studies.hpp"
+#include "mssfem/experiments/modal.hpp"
 #include "mssfem/experiments/verification.hpp"
 
 namespace mssfem::experiments {
@@ -202,6 +203,7 @@ void run_reproduce(const CommonOptions& o, bool force) {
       {"cantilever", [&] { run_structural(cantilever_spec(o), o); }},
       {"poisson", [&] { run_poisson(o); }},
       {"verification", [&] { run_verification(o); }},
+      {"modal", [&] { run_modal(o); }},
   };
   for (const auto& [name, run] : studies) {
     if (!force && up_to_date(o.out + "/" + name + ".json", o)) {

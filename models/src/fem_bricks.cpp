@@ -11,6 +11,7 @@ ModelEntry linear_brick(BrickFormulation f, std::string name, std::string descri
   e.description = std::move(description);
   e.geometrically_nonlinear = false;
   e.passes_patch_test = true;
+  e.masses = {MassKind::lumped, MassKind::consistent};  // trilinear displacements: Q1 mass
   e.make = [f](const mesh::Problem& p, const ModelSettings&) {
     return make_brick_fem_model(p.mesh, p.material, f);
   };

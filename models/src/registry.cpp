@@ -1,9 +1,12 @@
 // The model registry (registry.hpp).
 #include "mssfem/models/registry.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/models/brick_fem.hpp"
+#include "mssfem/mss/modal.hpp"
 #include "mssfem/mss/static_solver.hpp"
 
 namespace mssfem::models {
@@ -90,6 +93,46 @@ StaticRun Registry::solve_linear(const std::string& name, const mesh::Problem& p
   StaticRun r = static_run(s, 1);
   r.info["response"] = "linear";
   return r;
+}
+
+ModalRun modal_of_force_model(const mss::ForceModel& model, const mesh::Problem& problem,
+                              MassKind mass, int modes) {
+  std::vector<int> fixed;
+  for (const auto& d : mesh::dirichlet_dofs(problem)) fixed.push_back(d.first);
+  mss::ModalOptions o;
+  o.modes = modes;
+  mss::SparseMatrix M;
+  if (mass == MassKind::consistent) M = q1_consistent_mass(problem.mesh, problem.material.rho);
+  const mss::ModalResult m =
+      mss::modal_analysis(model, fixed, o, mass == MassKind::consistent ? &M : nullptr);
+  ModalRun r;
+  r.frequency_hz = m.frequency_hz;
+  r.shapes = m.shapes;
+  r.info = {{"solver", m.solver},
+            {"free_dofs", m.free_dofs},
+            {"antisymmetry", m.antisymmetry},
+            {"lanczos_restarts", m.iterations},
+            {"mass", to_string(mass)}};
+  return r;
+}
+
+std::string to_string(MassKind m) {
+  return m == MassKind::lumped ? "lumped" : "consistent";
+}
+
+ModalRun Registry::modal(const std::string& name, const mesh::Problem& problem,
+                         const ModelSettings& settings, MassKind mass, int modes) const {
+  const ModelEntry& e = at(name);
+  require_accepts(e, problem.mesh);
+  if (std::find(e.masses.begin(), e.masses.end(), mass) == e.masses.end())
+    throw InputError("model '" + name + "' offers no " + to_string(mass) + " mass matrix");
+  if (!(problem.material.rho > 0))
+    throw InputError("modal analysis of model '" + name + "': density rho = " +
+                     std::to_string(problem.material.rho) + " must be > 0");
+  if (e.modal) return e.modal(problem, settings, mass, modes);
+  mesh::validate(problem);
+  std::unique_ptr<mss::ForceModel> model = e.make(problem, settings);
+  return modal_of_force_model(*model, problem, mass, modes);
 }
 
 StaticRun Registry::solve(const std::string& name, const mesh::Problem& problem,

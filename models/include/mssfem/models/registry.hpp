@@ -45,6 +45,19 @@ struct StaticRun {
   nlohmann::json info = nlohmann::json::object();
 };
 
+/// The mass matrix of a modal analysis: the model's lumped point masses (every model built by
+/// make()), or the consistent mass of its displacement interpolation (finite elements).
+enum class MassKind { lumped, consistent };
+std::string to_string(MassKind m);  ///< "lumped", "consistent"
+
+/// A model's lowest natural modes about rest: K phi = omega^2 M phi with the problem's
+/// Dirichlet DOFs held at zero.
+struct ModalRun {
+  Eigen::VectorXd frequency_hz;  ///< #k ascending, Hz
+  Eigen::MatrixXd shapes;        ///< 3N by #k at the mesh nodes (flat, node-major), M-normalised
+  nlohmann::json info = nlohmann::json::object();  ///< solver, DOFs, antisymmetry of K
+};
+
 struct ModelEntry {
   std::string name;         ///< e.g. "baudet": the --model value and the figures' legend
   std::string description;  ///< one line, shown by `mssfem models`
@@ -64,6 +77,11 @@ struct ModelEntry {
   /// Static equilibrium under the problem's loads and Dirichlet sets in `load_steps` equal
   /// steps. Empty: make() then solve_with_force_model().
   std::function<StaticRun(const mesh::Problem&, const ModelSettings&, int load_steps)> solve;
+  /// The mass matrices its modal analysis offers, in the order the modal study lists them.
+  std::vector<MassKind> masses = {MassKind::lumped};
+  /// The `modes` lowest modes with the given mass. Empty: make() + mss::modal_analysis with the
+  /// model's lumped masses, or (consistent) the Q1 consistent mass of its bricks.
+  std::function<ModalRun(const mesh::Problem&, const ModelSettings&, MassKind, int modes)> modal;
 };
 
 /// Whether the entry takes the mesh: every model takes box meshes, box_bricks_only ones no other.
@@ -80,6 +98,11 @@ StaticRun static_run(const mss::StaticResult& result, int load_steps);
 /// Dirichlet sets (mss::solve_static with default options and `load_steps` steps).
 StaticRun solve_with_force_model(mss::ForceModel& model, const mesh::Problem& problem,
                                  int load_steps);
+
+/// Modes of a built force model: mss::modal_analysis with its lumped masses, or (consistent)
+/// the Q1 consistent mass of the problem's bricks; the Dirichlet DOFs of the problem fixed.
+ModalRun modal_of_force_model(const mss::ForceModel& model, const mesh::Problem& problem,
+                              MassKind mass, int modes);
 
 /// An ordered list of entries, names unique.
 class Registry {
@@ -105,6 +128,11 @@ class Registry {
   /// After require_accepts.
   StaticRun solve_linear(const std::string& name, const mesh::Problem& problem,
                          const ModelSettings& settings) const;
+  /// The named model's `modes` lowest natural modes (entry.modal, or make + mss::modal_analysis)
+  /// after require_accepts. Throws InputError for a mass kind the entry does not offer,
+  /// rho <= 0, or more modes than free DOFs.
+  ModalRun modal(const std::string& name, const mesh::Problem& problem,
+                 const ModelSettings& settings, MassKind mass, int modes) const;
 
  private:
   std::vector<ModelEntry> entries_;
