@@ -70,6 +70,9 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
       if (!std::binary_search(fixed.begin(), fixed.end(), d)) x(d) = X(d);
   };
 
+  if (opt.integrator == Integrator::newmark)
+    throw InputError("simulate_driven: integrator newmark is not available for prescribed "
+                     "motions; use velocity_verlet or implicit_euler");
   detail::DofMasses masses = detail::dof_masses(model, rs, "simulate_driven");
   const bool expl = opt.integrator != Integrator::implicit_euler;
   DrivenResult res;
@@ -183,6 +186,8 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
           if (!std::binary_search(fixed.begin(), fixed.end(), d)) v(d) = 0;
         break;
       }
+      case Integrator::newmark:  // refused above
+        break;
     }
     f = f1;
   };

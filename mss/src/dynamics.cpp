@@ -20,8 +20,9 @@ Integrator parse_integrator(const std::string& name) {
   if (name == "symplectic_euler") return Integrator::symplectic_euler;
   if (name == "velocity_verlet" || name == "verlet") return Integrator::velocity_verlet;
   if (name == "implicit_euler") return Integrator::implicit_euler;
+  if (name == "newmark") return Integrator::newmark;
   throw InputError("integrator '" + name +
-                   "' is unknown; expected symplectic_euler, velocity_verlet or implicit_euler");
+                   "' is unknown; expected symplectic_euler, velocity_verlet, implicit_euler or newmark");
 }
 
 namespace {
@@ -137,20 +138,26 @@ Eigen::VectorXd TimeLoop::accel(const Eigen::VectorXd& x, const Eigen::VectorXd&
 Eigen::VectorXd TimeLoop::implicit_euler(Eigen::VectorXd& x, const Eigen::VectorXd& xo,
                                          const Eigen::VectorXd& vo, const Eigen::VectorXd& f1,
                                          const std::function<void(Eigen::VectorXd&)>& constrain,
-                                         const std::string& where) {
+                                         const std::string& where, const Eigen::VectorXd* a0) {
   const ImplicitEulerOptions& o = implicit_;
   const double dt = dt_;
+  // Implicit Euler: a1 = (x1 - x0 - dt v0) / dt^2, v1 = (x1 - x0) / dt. Newmark average
+  // acceleration (a0 given): a1 = 4 (x1 - x0 - dt v0) / dt^2 - a0, v1 = 2 (x1 - x0) / dt - v0.
+  const double c = a0 ? 4.0 : 1.0, dvdx = a0 ? 2 / dt : 1 / dt;
   x = xo + dt * vo;
+  if (a0) x += 0.25 * dt * dt * *a0;
   constrain(x);
+  const std::string scheme = a0 ? "Newmark" : "implicit Euler";
   step_iterations_ = 0;
   bool conv = false;
   double r_prev = 0;
   Eigen::VectorXd R;
   for (int it = 0; it < o.max_iterations || (o.test_after_last_update && it == o.max_iterations);
        ++it) {
-    const Eigen::VectorXd vv = (x - xo) / dt;
+    const Eigen::VectorXd vv = a0 ? Eigen::VectorXd(2 * (x - xo) / dt - vo) : Eigen::VectorXd((x - xo) / dt);
     const Eigen::VectorXd fint = model_.forces(x);
-    const Eigen::VectorXd inertia = masses_.M.cwiseProduct(x - xo - dt * vo) / (dt * dt);
+    Eigen::VectorXd inertia = masses_.M.cwiseProduct(c * (x - xo - dt * vo) / (dt * dt));
+    if (a0) inertia -= masses_.M.cwiseProduct(*a0);
     R = inertia - fint - f1;
     if (damped()) R += damping(vv);
     const Eigen::VectorXd r = rs_.gather(R);
@@ -159,7 +166,7 @@ Eigen::VectorXd TimeLoop::implicit_euler(Eigen::VectorXd& x, const Eigen::Vector
     const double scale =
         rs_.gather(inertia).norm() + rs_.gather(fint).norm() + rs_.gather(f1).norm() + 1e-300;
     if (!std::isfinite(rn))
-      throw SolverError(o.caller + ": implicit Euler " + where + ": residual is NaN or Inf" +
+      throw SolverError(o.caller + ": " + scheme + " " + where + ": residual is NaN or Inf" +
                         o.nan_hint);
     if (rn <= o.rtol * scale || rn <= o.r_floor) {
       conv = true;
@@ -170,21 +177,21 @@ Eigen::VectorXd TimeLoop::implicit_euler(Eigen::VectorXd& x, const Eigen::Vector
     const bool slow = it > 0 && rn > o.reuse_factor_rate * r_prev;
     if (!have_factor_ || o.reuse_factor_rate <= 0 || slow) {
       SparseMatrix J = model_.tangent(x);
-      if (beta_ > 0) J += (beta_ / dt) * K0_;
+      if (beta_ > 0) J += (beta_ * dvdx) * K0_;
       SparseMatrix Jff = rs_.extract_ff(J);
       for (int i = 0; i < rs_.num_free(); ++i)
-        Jff.coeffRef(i, i) += Mfree_(i) * (1 / (dt * dt) + alpha_ / dt);
-      lin_->factor(Jff, "implicit Euler " + where);
+        Jff.coeffRef(i, i) += Mfree_(i) * (c / (dt * dt) + alpha_ * dvdx);
+      lin_->factor(Jff, scheme + " " + where);
       have_factor_ = true;
       ++factorizations_;
     }
     r_prev = rn;
-    x -= rs_.scatter(lin_->solve(r, "implicit Euler " + where));
+    x -= rs_.scatter(lin_->solve(r, scheme + " " + where));
     ++step_iterations_;
     ++newton_iterations_;
   }
   if (!conv)
-    throw SolverError(o.caller + ": implicit Euler " + where + ": Newton did not converge in " +
+    throw SolverError(o.caller + ": " + scheme + " " + where + ": Newton did not converge in " +
                       std::to_string(o.max_iterations) + " iterations" + o.newton_hint);
   return R;
 }
@@ -219,14 +226,15 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
                      "; must be in [0, 1)");
   const Setup su = setup(model, dirichlet);
   ReducedSystem rs(n, su.fixed);
-  const bool expl = opt.integrator != Integrator::implicit_euler;
+  const bool expl =
+      opt.integrator != Integrator::implicit_euler && opt.integrator != Integrator::newmark;
   DynamicsResult res;
   const Eigen::VectorXd& X = model.rest_positions();
   detail::DofMasses masses = detail::dof_masses(model, rs, "simulate");
   res.stable_dt = stable_time_step(model, su.fixed, opt.alpha, opt.beta);
   double dt = opt.dt;
   if (dt == 0) {
-    if (!expl) throw InputError("simulate: implicit Euler needs an explicit dt > 0");
+    if (!expl) throw InputError("simulate: an implicit scheme needs an explicit dt > 0");
     dt = opt.safety * res.stable_dt;
   }
   if (!(dt > 0) || !std::isfinite(dt))
@@ -302,7 +310,7 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
     return opt.callback ? opt.callback(st) : true;
   };
   Eigen::VectorXd a;
-  hooks.start = [&] { a = loop.accel(x, v, f_ext); };  // a(0), for velocity Verlet
+  hooks.start = [&] { a = loop.accel(x, v, f_ext); };  // a(0), for velocity Verlet and Newmark
   hooks.advance = [&](int step, double) {
     switch (opt.integrator) {
       case Integrator::symplectic_euler:
@@ -326,6 +334,20 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
             },
             "step " + std::to_string(step));
         v = mask((x - xo) / dt);
+        break;
+      }
+      case Integrator::newmark: {
+        // Average acceleration (trapezoidal rule): unconditionally stable, no numerical
+        // damping; conserves the energy of a linear undamped system exactly.
+        const Eigen::VectorXd xo = x, vo = v, ao = a;
+        loop.implicit_euler(
+            x, xo, vo, f_ext,
+            [&](Eigen::VectorXd& y) {
+              for (int d : su.fixed) y(d) = xo(d);
+            },
+            "step " + std::to_string(step), &ao);
+        a = mask(4 * (x - xo - dt * vo) / (dt * dt) - ao);
+        v = mask(vo + 0.5 * dt * (ao + a));
         break;
       }
     }

@@ -80,11 +80,14 @@ class TimeLoop {
   /// the Jacobian K(x1) + beta K0 / dt + M (1 / dt^2 + alpha / dt), from the predictor
   /// xo + dt vo whose fixed DOFs `constrain` sets (they stay there). Returns R at x1: on the
   /// fixed DOFs the reactions. `where` names the step in errors ("step 3", "step 3 (t = ...)").
+  /// With a0 (the acceleration at xo): Newmark average acceleration instead,
+  ///   R(x1) = M (4 (x1 - xo - dt vo) / dt^2 - a0) - f(x1) - f1 + C (2 (x1 - xo) / dt - vo),
+  /// Jacobian K(x1) + 2 beta K0 / dt + M (4 / dt^2 + 2 alpha / dt), predictor + dt^2 a0 / 4.
   /// Throws SolverError on a NaN/Inf residual or no convergence.
   Eigen::VectorXd implicit_euler(Eigen::VectorXd& x, const Eigen::VectorXd& xo,
                                  const Eigen::VectorXd& vo, const Eigen::VectorXd& f1,
                                  const std::function<void(Eigen::VectorXd&)>& constrain,
-                                 const std::string& where);
+                                 const std::string& where, const Eigen::VectorXd* a0 = nullptr);
   /// Newton updates of the last implicit_euler step and of all steps; numeric factorizations.
   int step_iterations() const { return step_iterations_; }
   long long newton_iterations() const { return newton_iterations_; }

@@ -1,8 +1,8 @@
 #pragma once
 // The paper's simulation loop (section 5.2): forces -> accelerations -> integration, with
-// symplectic Euler, velocity Verlet or implicit Euler (Newton per step), optional Rayleigh damping
-// C = alpha M + beta K0 (K0 the reduced rest tangent), a Gershgorin stable-step estimate and damped
-// (kinetic) dynamic relaxation to equilibrium.
+// symplectic Euler, velocity Verlet, implicit Euler or Newmark average acceleration (Newton per
+// step), optional Rayleigh damping C = alpha M + beta K0 (K0 the reduced rest tangent), a
+// Gershgorin stable-step estimate and damped (kinetic) dynamic relaxation to equilibrium.
 #include <Eigen/Core>
 #include <functional>
 #include <map>
@@ -13,7 +13,9 @@
 
 namespace mssfem::mss {
 
-enum class Integrator { symplectic_euler, velocity_verlet, implicit_euler };
+/// newmark: average acceleration (trapezoidal rule, beta = 1/4, gamma = 1/2), implicit with
+/// Newton per step like implicit_euler, unconditionally stable and free of numerical damping.
+enum class Integrator { symplectic_euler, velocity_verlet, implicit_euler, newmark };
 Integrator parse_integrator(const std::string& name);
 
 struct DynamicsState {
