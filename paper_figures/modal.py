@@ -3,6 +3,7 @@
 Reads RESULTS/modal.csv and RESULTS/modal_reference.csv (written by `mssfem modal`).
 """
 import csv
+import json
 import os
 from collections import defaultdict
 
@@ -38,7 +39,17 @@ def modal(results, out, save):
         v = (r["model"], r["mass"])
         if v not in variants:
             variants.append(v)
-    style = ranking.styles([f"{m} ({k})" for m, k in variants])
+    cmap = plt.get_cmap("tab20")
+    style = {f"{m} ({k})": (cmap(i % 20), ranking.MARKERS[i % len(ranking.MARKERS)])
+             for i, (m, k) in enumerate(variants)}
+    # The reference's own accuracy (its last refinement's change, %): errors below it are
+    # drawn at it with open markers.
+    floor = 1e-3
+    try:
+        with open(os.path.join(results, "modal.json")) as f:
+            floor = max(abs(json.load(f)["reference"]["final_change"]) * 100, 1e-6)
+    except (OSError, KeyError, ValueError):
+        pass
     # (variant, ref_mode, res) -> (mac, |error| %): the model mode of highest MAC per ref mode.
     best = {}
     spurious = defaultdict(int)
@@ -63,12 +74,16 @@ def modal(results, out, save):
             for res in resolutions:
                 if (v, mode, res) in best:
                     xs.append(_elements_along_x(res))
-                    ys.append(max(best[(v, mode, res)][1], 1e-4))
+                    ys.append(best[(v, mode, res)][1])
             if xs:
                 color, marker = style[name]
-                ax.loglog(xs, ys, color=color, marker=marker, label=name)
+                ranking.plot_floored(ax, xs, ys, [floor] * len(ys), color, marker, name)
+                ax.set_xscale("log")
         ax.set_title(f"first {fam} mode (reference mode {mode}, {f_ref:.3g} Hz)")
-        ax.set_xlabel("bricks along the beam")
+        ax.set_xticks([_elements_along_x(r) for r in resolutions])
+        ax.set_xticklabels(resolutions)
+        ax.minorticks_off()
+        ax.set_xlabel("resolution")
         ax.set_ylabel("|frequency error| (%)")
         ax.grid(True, which="both", alpha=0.3)
     ax = axes.flat[4]
