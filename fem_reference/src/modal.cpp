@@ -1,6 +1,7 @@
-// Natural modes of the deal.II reference: K phi = omega^2 M phi with the consistent mass
-// matrix of Q_p, the Dirichlet DOFs eliminated, the lowest modes by ARPACK's shift-invert
-// Lanczos (deal.II's ArpackSolver, mode 3) on a SparseDirectUMFPACK factorization of K.
+// Dynamics of the deal.II reference with the consistent mass matrix of Q_p, the Dirichlet DOFs
+// held at zero: natural modes K phi = omega^2 M phi by ARPACK's shift-invert Lanczos (deal.II's
+// ArpackSolver, mode 3) on a SparseDirectUMFPACK factorization of K, and the transient
+// response to suddenly applied body loads by Newmark average acceleration.
 #include <deal.II/base/mpi_remote_point_evaluation.h>
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -104,64 +105,100 @@ class PointSampler {
   mutable Utilities::MPI::RemotePointEvaluation<dim> rpe_{1e-8};
 };
 
+// K, M and the body-force load f of Q_p on the problem's mesh, one rank, the Dirichlet DOFs
+// homogeneous: their rows keep a diagonal entry, K's moved 1e8 times above the largest free
+// K_ii / M_ii, so that they sit far above the spectrum (modes) and stay at ~0 (transient; set
+// to exactly 0 by `constraints`).
+struct MassStiffness {
+  parallel::distributed::Triangulation<dim> tria{MPI_COMM_SELF};
+  const MappingQ<dim> mapping{1};
+  FESystem<dim> fe;
+  DoFHandler<dim> dof_handler{tria};
+  AffineConstraints<double> constraints;
+  SparsityPattern sp;
+  SparseMatrix<double> K, M;
+  Vector<double> f;  // int N (rho g + body force) dV, N
+  unsigned n = 0;
+  long long n_free = 0;
+
+  MassStiffness(const mesh::Problem& p, const FemOptions& o)
+      : fe(FE_Q<dim>(static_cast<unsigned>(o.degree)), dim) {
+    const detail::BoundaryIds ids = detail::build_triangulation(p, tria);
+    if (o.refinements > 0) tria.refine_global(static_cast<unsigned>(o.refinements));
+    if (o.vertex_transform)
+      GridTools::transform(
+          [&](const Point<dim>& x) {
+            const Eigen::Vector3d y = o.vertex_transform(Eigen::Vector3d(x[0], x[1], x[2]));
+            return Point<dim>(y[0], y[1], y[2]);
+          },
+          tria);
+    dof_handler.distribute_dofs(fe);
+    n = dof_handler.n_dofs();
+    DoFTools::make_hanging_node_constraints(dof_handler, constraints);
+    const auto prescribed = detail::prescribed_values(p, ids, mapping, dof_handler);
+    for (const auto& entry : prescribed) constraints.add_line(entry.first);  // held at 0
+    constraints.close();
+    n_free = static_cast<long long>(n) - static_cast<long long>(prescribed.size());
+
+    DynamicSparsityPattern dsp(n);
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
+    sp.copy_from(dsp);
+    K.reinit(sp);
+    M.reinit(sp);
+    f.reinit(n);
+    const double nu = p.material.nu, E = p.material.E;
+    const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+    const Eigen::Vector3d gravity = p.gravity ? Eigen::Vector3d(p.material.rho * *p.gravity)
+                                              : Eigen::Vector3d::Zero();
+    const QGauss<dim> quad(static_cast<unsigned>(o.degree + 1));
+    FEValues<dim> fev(mapping, fe, quad,
+                      update_values | update_gradients | update_JxW_values |
+                          update_quadrature_points);
+    const unsigned ndpc = fe.n_dofs_per_cell();
+    FullMatrix<double> ck(ndpc, ndpc), cm(ndpc, ndpc);
+    Vector<double> cf(ndpc);
+    std::vector<types::global_dof_index> local(ndpc);
+    detail::IsotropicStiffness kernel(fe);
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      fev.reinit(cell);
+      kernel.cell_matrix(fev, lambda, mu, ck);
+      kernel.cell_mass(fev, p.material.rho, cm);
+      cf = 0;
+      for (unsigned q = 0; q < quad.size(); ++q) {
+        Eigen::Vector3d b = gravity;
+        if (p.body_force) {
+          const auto& x = fev.quadrature_point(q);
+          b += p.body_force(Eigen::Vector3d(x[0], x[1], x[2]));
+        }
+        for (unsigned i = 0; i < ndpc; ++i)
+          cf(i) += fev.shape_value(i, q) * b[kernel.component(i)] * fev.JxW(q);
+      }
+      cell->get_dof_indices(local);
+      constraints.distribute_local_to_global(ck, local, K);
+      constraints.distribute_local_to_global(cm, local, M);
+      constraints.distribute_local_to_global(cf, local, f);
+    }
+    double ratio = 0;
+    for (unsigned i = 0; i < n; ++i)
+      if (!constraints.is_constrained(i)) ratio = std::max(ratio, K.diag_element(i) / M.diag_element(i));
+    for (unsigned i = 0; i < n; ++i)
+      if (constraints.is_constrained(i)) K.set(i, i, 1e8 * ratio * M.diag_element(i));
+  }
+};
+
 FemModes run_modes(const mesh::Problem& p, const FemOptions& o, int n_modes,
                    const Eigen::MatrixX3d& pts) {
   const auto t0 = Clock::now();
-  parallel::distributed::Triangulation<dim> tria(MPI_COMM_SELF);
-  const detail::BoundaryIds ids = detail::build_triangulation(p, tria);
-  if (o.refinements > 0) tria.refine_global(static_cast<unsigned>(o.refinements));
-  if (o.vertex_transform)
-    GridTools::transform(
-        [&](const Point<dim>& x) {
-          const Eigen::Vector3d y = o.vertex_transform(Eigen::Vector3d(x[0], x[1], x[2]));
-          return Point<dim>(y[0], y[1], y[2]);
-        },
-        tria);
-  const MappingQ<dim> mapping(1);
-  const FESystem<dim> fe(FE_Q<dim>(static_cast<unsigned>(o.degree)), dim);
-  DoFHandler<dim> dof_handler(tria);
-  dof_handler.distribute_dofs(fe);
-  const unsigned n = dof_handler.n_dofs();
-
-  AffineConstraints<double> constraints;
-  DoFTools::make_hanging_node_constraints(dof_handler, constraints);
-  const auto prescribed = detail::prescribed_values(p, ids, mapping, dof_handler);
-  for (const auto& entry : prescribed) constraints.add_line(entry.first);  // phi = 0 there
-  constraints.close();
-  const long long n_free = static_cast<long long>(n) - static_cast<long long>(prescribed.size());
+  MassStiffness sys(p, o);
+  const unsigned n = sys.n;
+  const long long n_free = sys.n_free;
   if (n_modes > n_free)
     throw InputError(where() + std::to_string(n_modes) + " modes requested, but Q" +
                      std::to_string(o.degree) + " r=" + std::to_string(o.refinements) +
                      " has only " + std::to_string(n_free) + " free DOFs");
-
-  DynamicSparsityPattern dsp(n);
-  DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
-  SparsityPattern sp;
-  sp.copy_from(dsp);
-  SparseMatrix<double> K(sp), M(sp);
-  const double nu = p.material.nu, E = p.material.E;
-  const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
-  const QGauss<dim> quad(static_cast<unsigned>(o.degree + 1));
-  FEValues<dim> fev(mapping, fe, quad, update_values | update_gradients | update_JxW_values);
-  const unsigned ndpc = fe.n_dofs_per_cell();
-  FullMatrix<double> ck(ndpc, ndpc), cm(ndpc, ndpc);
-  std::vector<types::global_dof_index> local(ndpc);
-  detail::IsotropicStiffness kernel(fe);
-  for (const auto& cell : dof_handler.active_cell_iterators()) {
-    fev.reinit(cell);
-    kernel.cell_matrix(fev, lambda, mu, ck);
-    kernel.cell_mass(fev, p.material.rho, cm);
-    cell->get_dof_indices(local);
-    constraints.distribute_local_to_global(ck, local, K);
-    constraints.distribute_local_to_global(cm, local, M);
-  }
-  // A constrained DOF keeps a diagonal entry in K and M: its eigenvalue K_ii / M_ii is moved
-  // 1e8 times above the largest diagonal ratio, out of reach of the shift-invert iteration.
-  double ratio = 0;
-  for (unsigned i = 0; i < n; ++i)
-    if (!constraints.is_constrained(i)) ratio = std::max(ratio, K.diag_element(i) / M.diag_element(i));
-  for (unsigned i = 0; i < n; ++i)
-    if (constraints.is_constrained(i)) K.set(i, i, 1e8 * ratio * M.diag_element(i));
+  const SparseMatrix<double>& K = sys.K;
+  const SparseMatrix<double>& M = sys.M;
+  AffineConstraints<double>& constraints = sys.constraints;
 
   SparseDirectUMFPACK inverse;
   inverse.initialize(K);
@@ -181,13 +218,13 @@ FemModes run_modes(const mesh::Problem& p, const FemOptions& o, int n_modes,
             [&](size_t a, size_t b) { return lambdas[a].real() < lambdas[b].real(); });
   FemModes r;
   r.dofs = n;
-  r.cells = static_cast<long long>(tria.n_active_cells());
+  r.cells = static_cast<long long>(sys.tria.n_active_cells());
   r.degree = o.degree;
   r.refinements = o.refinements;
   r.solver = "arpack-shift-invert/umfpack";
   r.omega2.resize(n_modes);
   r.frequency_hz.resize(n_modes);
-  const PointSampler sampler(tria, mapping, dof_handler, pts);
+  const PointSampler sampler(sys.tria, sys.mapping, sys.dof_handler, pts);
   Vector<double> Mv(n);
   for (int j = 0; j < n_modes; ++j) {
     const size_t k = order[static_cast<size_t>(j)];
@@ -214,6 +251,72 @@ FemModes run_modes(const mesh::Problem& p, const FemOptions& o, int n_modes,
   return r;
 }
 
+FemTransient run_transient(const mesh::Problem& p, const FemOptions& o, const TransientOptions& to,
+                           const Eigen::MatrixX3d& pts) {
+  const auto t0 = Clock::now();
+  MassStiffness sys(p, o);
+  const double dt = to.dt;
+  // Newmark average acceleration: (K + 4/dt^2 M) u1 = f + M (4/dt^2 u0 + 4/dt v0 + a0),
+  // a1 = 4/dt^2 (u1 - u0) - 4/dt v0 - a0, v1 = v0 + dt/2 (a0 + a1); from rest, a0 = M^-1 f.
+  SparseMatrix<double> A(sys.sp);
+  A.copy_from(sys.K);
+  A.add(4 / (dt * dt), sys.M);
+  SparseDirectUMFPACK solveA, solveM;
+  solveA.initialize(A);
+  solveM.initialize(sys.M);
+  const unsigned n = sys.n;
+  Vector<double> u(n), v(n), a(n), u1(n), rhs(n), tmp(n), Ku(n), Mv(n);
+  solveM.vmult(a, sys.f);
+  sys.constraints.set_zero(a);
+  const PointSampler sampler(sys.tria, sys.mapping, sys.dof_handler, pts);
+  const int records = to.steps / to.record_every + 1;
+  FemTransient r;
+  r.time.resize(records);
+  r.u_at_points.resize(records, 3 * pts.rows());
+  r.energy.resize(records);
+  int k = 0;
+  auto record = [&](int step) {
+    const Eigen::MatrixX3d s = sampler.sample(u);
+    r.time(k) = step * dt;
+    for (Eigen::Index i = 0; i < pts.rows(); ++i) r.u_at_points.block<1, 3>(k, 3 * i) = s.row(i);
+    sys.K.vmult(Ku, u);
+    sys.M.vmult(Mv, v);
+    r.energy(k) = 0.5 * (v * Mv) + 0.5 * (u * Ku) - (sys.f * u);
+    if (!std::isfinite(r.energy(k)))
+      throw SolverError(where() + "transient: non-finite state at step " + std::to_string(step));
+    ++k;
+  };
+  record(0);
+  const double c0 = 4 / (dt * dt), c1 = 4 / dt;
+  for (int step = 1; step <= to.steps; ++step) {
+    tmp = u;
+    tmp *= c0;
+    tmp.add(c1, v);
+    tmp += a;
+    sys.M.vmult(rhs, tmp);
+    rhs += sys.f;
+    sys.constraints.set_zero(rhs);
+    solveA.vmult(u1, rhs);
+    sys.constraints.set_zero(u1);
+    // a1 = c0 (u1 - u) - c1 v - a, v1 = v + dt/2 (a + a1)
+    tmp = u1;
+    tmp -= u;
+    tmp *= c0;
+    tmp.add(-c1, v);
+    tmp -= a;
+    v.add(0.5 * dt, a);
+    v.add(0.5 * dt, tmp);
+    a = tmp;
+    u = u1;
+    if (step % to.record_every == 0) record(step);
+  }
+  r.dofs = n;
+  r.degree = o.degree;
+  r.refinements = o.refinements;
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
 }  // namespace
 
 FemModes solve_fem_modes(const mesh::Problem& problem, const FemOptions& options, int modes,
@@ -234,6 +337,41 @@ FemModes solve_fem_modes(const mesh::Problem& problem, const FemOptions& options
     throw;
   } catch (const std::exception& e) {
     throw SolverError(where() + "deal.II/ARPACK failure in the modal analysis: " + e.what());
+  }
+}
+
+FemTransient solve_fem_transient(const mesh::Problem& problem, const FemOptions& options,
+                                 const TransientOptions& transient,
+                                 const Eigen::MatrixX3d& sample_points) {
+  detail::ensure_mpi();
+  detail::check_input(problem, options, sample_points);
+  if (!(problem.material.rho > 0))
+    throw InputError(where() + "density rho = " + std::to_string(problem.material.rho) +
+                     " must be > 0 for a transient analysis");
+  if (!(transient.dt > 0) || !std::isfinite(transient.dt))
+    throw InputError(where() + "transient time step dt = " + std::to_string(transient.dt) +
+                     " s must be > 0");
+  if (transient.steps < 0 || transient.record_every < 1)
+    throw InputError(where() + "transient steps = " + std::to_string(transient.steps) +
+                     " must be >= 0 and record_every = " + std::to_string(transient.record_every) +
+                     " >= 1");
+  if (!problem.tractions.empty() || !problem.point_loads.empty())
+    throw InputError(where() + "the transient reference takes body loads only (gravity, body "
+                               "force): the problem has surface tractions or point loads");
+  for (const auto& d : problem.dirichlet)
+    if (d.field || !d.value.isZero())
+      throw InputError(where() + "the transient reference holds the Dirichlet set '" + d.set +
+                       "' at zero; it has a non-zero prescribed value");
+  if (options.distributed)
+    throw InputError(where() + "the transient reference runs on one rank (distributed = false)");
+  try {
+    return run_transient(problem, options, transient, sample_points);
+  } catch (const InputError&) {
+    throw;
+  } catch (const SolverError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw SolverError(where() + "deal.II failure in the transient analysis: " + e.what());
   }
 }
 

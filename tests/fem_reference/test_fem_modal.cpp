@@ -103,6 +103,63 @@ TEST(FemModal, DealiiQ1AgreesWithEigenQ1OnASkewedBlock) {
   EXPECT_NEAR(rows.sum() / 3, p.material.rho * total, 1e-12 * p.material.rho * total);
 }
 
+// Tip displacement of the 1D bar (clamped at 0, free at L) under a body force b applied at t = 0:
+// u(L, t) = b L^2 / (2E) - sum_k 2 b / (E L beta_k^3) (-1)^(k+1) cos(beta_k c t),
+// beta_k = (2k - 1) pi / (2L), c = sqrt(E / rho) (modal expansion of u_s = b (L x - x^2/2) / E).
+double bar_tip(double b, double t) {
+  const double c = std::sqrt(kE / kRho);
+  double u = b * kL * kL / (2 * kE);
+  for (int k = 1; k <= 2000; ++k) {
+    const double beta = (2 * k - 1) * std::numbers::pi / (2 * kL);
+    u -= 2 * b / (kE * kL * beta * beta * beta) * (k % 2 ? 1.0 : -1.0) * std::cos(beta * c * t);
+  }
+  return u;
+}
+
+TEST(FemModal, TransientBarUnderSuddenBodyForce) {
+  mesh::Problem p = bar();
+  const double b = 1.0;  // N/m^3 along x, as rho g with g = (1, 0, 0)
+  p.gravity = Eigen::Vector3d(b / kRho, 0, 0);
+  const double T1 = 4 * kL / std::sqrt(kE / kRho);
+  Eigen::MatrixX3d tip(1, 3);
+  tip << kL, 0, 0;
+  const double u_static = b * kL * kL / (2 * kE);
+  std::vector<double> l2;
+  for (int r = 0; r <= 1; ++r) {
+    FemOptions o;
+    o.degree = 2;
+    o.refinements = r;
+    TransientOptions to;
+    to.steps = 200 << r;
+    to.dt = T1 / to.steps;  // one period of the first mode
+    const FemTransient h = solve_fem_transient(p, o, to, tip);
+    ASSERT_EQ(h.time.size(), to.steps + 1);
+    double peak = 0, strain_peak = 0, mean = 0, err2 = 0, ref2 = 0;
+    for (Eigen::Index k = 0; k < h.time.size(); ++k) {
+      const double u = h.u_at_points(k, 0), e = bar_tip(b, h.time(k));
+      peak = std::max(peak, u);
+      // Trapezoidal time average over the period.
+      const double w = (k == 0 || k + 1 == h.time.size()) ? 0.5 : 1.0;
+      mean += w * u / to.steps;
+      err2 += w * (u - e) * (u - e);
+      ref2 += w * e * e;
+      strain_peak = std::max(strain_peak, std::abs(h.u_at_points(k, 1)) + std::abs(h.u_at_points(k, 2)));
+      EXPECT_NEAR(h.energy(k), 0.0, 1e-10 * b * u_static * 0.125) << "step " << k;
+    }
+    // nu = 0: no lateral motion at all.
+    EXPECT_LT(strain_peak, 1e-10 * u_static);  // round-off only
+    // The response oscillates about the static deflection and peaks at twice it (the step
+    // load's dynamic amplification): measured within 1.1e-4 / 1.8e-3 of them on the coarse run.
+    EXPECT_NEAR(mean, u_static, 1e-3 * u_static) << "r" << r;
+    EXPECT_NEAR(peak, 2 * u_static, 5e-3 * u_static) << "r" << r;
+    l2.push_back(std::sqrt(err2 / ref2));
+  }
+  // Halving h and dt together: second order in time (Newmark) and better in space (Q2), so the
+  // history's L2 error falls about 4x (measured 1.8e-3 -> 4.2e-4).
+  EXPECT_LT(l2[1], 0.35 * l2[0]);
+  EXPECT_LT(l2[1], 1e-3);
+}
+
 TEST(FemModal, ConvergedModesAndBadInput) {
   mesh::Problem p = bar();
   ConvergenceOptions co;
@@ -135,6 +192,13 @@ TEST(FemModal, ConvergedModesAndBadInput) {
   Eigen::MatrixX3d outside(1, 3);
   outside << 2.0, 0.1, 0.1;
   EXPECT_THROW(solve_fem_modes(p, o, 2, outside), InputError);
+  TransientOptions to;
+  to.steps = 4;
+  EXPECT_THROW(solve_fem_transient(p, o, to, p.mesh.nodes), InputError);  // dt = 0
+  to.dt = 1e-3;
+  EXPECT_NO_THROW(solve_fem_transient(p, o, to, p.mesh.nodes));
+  p.dirichlet.front().value = Eigen::Vector3d(1e-3, 0, 0);
+  EXPECT_THROW(solve_fem_transient(p, o, to, p.mesh.nodes), InputError);
 }
 
 }  // namespace

@@ -132,6 +132,34 @@ struct FemModes {
 FemModes solve_fem_modes(const mesh::Problem& problem, const FemOptions& options, int modes,
                          const Eigen::MatrixX3d& sample_points);
 
+/// Newmark average-acceleration time stepping of the reference (no numerical damping).
+struct TransientOptions {
+  double dt = 0;         ///< time step, s (> 0)
+  int steps = 0;         ///< number of steps
+  int record_every = 1;  ///< sample the points every this many steps (and at t = 0)
+};
+
+struct FemTransient {
+  Eigen::VectorXd time;         ///< #R recorded times, s, t = 0 first
+  Eigen::MatrixXd u_at_points;  ///< #R by 3P: displacement (x, y, z) of each sample point, m
+  /// #R total energy 1/2 v'Mv + 1/2 u'Ku - f'u, J: constant up to round-off (the scheme
+  /// conserves it for this linear, undamped system).
+  Eigen::VectorXd energy;
+  long long dofs = 0;
+  int degree = 1;
+  int refinements = 0;
+  double seconds = 0;
+};
+
+/// The response from rest to the problem's body loads (gravity, body_force) applied at t = 0
+/// and held: M a + K u = f, consistent mass, Dirichlet sets held at zero, Newmark average
+/// acceleration with one UMFPACK factorization of K + 4 M / dt^2. Throws InputError for what
+/// solve_fem refuses, rho <= 0, dt <= 0, surface tractions or point loads, a non-zero Dirichlet
+/// value, distributed = true.
+FemTransient solve_fem_transient(const mesh::Problem& problem, const FemOptions& options,
+                                 const TransientOptions& transient,
+                                 const Eigen::MatrixX3d& sample_points);
+
 /// One step of a converged modal reference.
 struct ModalConvergenceRow {
   int degree = 0;
