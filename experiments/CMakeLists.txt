@@ -24,6 +24,7 @@ add_library(mssfem_experiments
   src/simulate_parameters.cpp
   src/specs.cpp
   src/structural.cpp
+  src/transient_study.cpp
   src/verification.cpp
   src/verification_problems.cpp
   ${_git_cpp})

@@ -9,6 +9,7 @@ add_library(mssfem_mss
   src/explicit_stepper.cpp
   src/modes.cpp
   src/modal.cpp
+  src/linearized.cpp
   src/reduced.cpp
   src/multigrid.cpp
   src/static_solver.cpp

@@ -255,6 +255,7 @@ def main():
     ranking.ranking(a.results, out, save)
     ranking.poisson(a.results, out, save)
     modal.modal(a.results, out, save)
+    modal.transient(a.results, out, save)
     try:
         work_precision.work_precision(a.results, out, save, skip_missing=True)
     except work_precision.InputError as e:

@@ -103,3 +103,47 @@ def modal(results, out, save):
     fig.suptitle("Natural frequencies of the cantilever against the converged deal.II modal reference")
     fig.tight_layout()
     save(fig, os.path.join(out, "modal_frequency_error.png"))
+
+
+def transient(results, out, save):
+    """Tip histories u_y(t) at the finest resolution against the reference: every model with
+    Newmark (left), one model with each integrator (right)."""
+    path = os.path.join(results, "transient.csv")
+    ref_path = os.path.join(results, "transient_reference.csv")
+    if not (os.path.exists(path) and os.path.exists(ref_path)):
+        print("skipped transient figure: no transient.csv / transient_reference.csv in", results)
+        return
+    rows = _read(path)
+    ref = _read(ref_path)
+    finest = max({r["resolution"] for r in rows}, key=_elements_along_x)
+    fig, axes = plt.subplots(1, 2, figsize=(15, 5.5))
+    t_ref = [float(r["t"]) for r in ref]
+    uy_ref = [float(r["uy"]) * 1e3 for r in ref]
+    cmap = plt.get_cmap("tab20")
+    missing = 0
+    for ax, pick in ((axes[0], lambda r: r["integrator"] == "newmark"),
+                     (axes[1], lambda r: r["model"] == "baudet")):
+        ax.plot(t_ref, uy_ref, color="black", lw=2.5, label="reference (deal.II, consistent mass)")
+        chosen = [r for r in rows if r["resolution"] == finest and pick(r)]
+        for i, r in enumerate(chosen):
+            # The file name carries the mass only for models with several mass matrices.
+            hist = os.path.join(results, f"transient_{r['model']}-{r['mass']}_{finest}_{r['integrator']}.csv")
+            if not os.path.exists(hist):
+                hist = os.path.join(results, f"transient_{r['model']}_{finest}_{r['integrator']}.csv")
+            if not os.path.exists(hist):
+                missing += 1
+                continue
+            h = _read(hist)
+            ax.plot([float(x["t"]) for x in h], [float(x["uy"]) * 1e3 for x in h], color=cmap(i % 20),
+                    lw=1.2, label=f"{r['model']} ({r['mass']}, {r['integrator']})")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("tip u_y (mm)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    axes[0].set_title(f"every model, Newmark, {finest}")
+    axes[1].set_title(f"baudet, three integrators, {finest}")
+    if missing:
+        print(f"transient figure: {missing} history files missing (run without --no-node-files)")
+    fig.suptitle("The cantilever released under sudden gravity: tip history")
+    fig.tight_layout()
+    save(fig, os.path.join(out, "transient_tip_history.png"))

@@ -14,6 +14,7 @@
 #include "mssfem/experiments/simulate.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/experiments/modal.hpp"
+#include "mssfem/experiments/transient.hpp"
 #include "mssfem/experiments/verification.hpp"
 #include "mssfem/mesh/error.hpp"
 
@@ -89,6 +90,9 @@ int cli_main(int argc, const char* const* argv) {
       {"modal",
        "Natural frequencies, mode shapes (MAC) and spurious modes of every model on the "
        "cantilever against a converged deal.II modal reference"},
+      {"transient",
+       "The cantilever released under sudden gravity: every model's tip history, three "
+       "integrators, against a converged Newmark FEM reference"},
       {"reproduce", "Every study above"},
   };
   for (const auto& c : cmds)
@@ -171,6 +175,8 @@ int cli_main(int argc, const char* const* argv) {
       run_verification(o);
     else if (cmd == "modal")
       run_modal(o);
+    else if (cmd == "transient")
+      run_transient(o);
     else if (cmd == "bench")
       bench::run_bench(bo);
     else if (cmd == "reproduce")

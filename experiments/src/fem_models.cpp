@@ -1,6 +1,9 @@
 // Registry entries of the deal.II finite elements on the study's own bricks (fem_reference/):
 // the same mesh, sets and loads as every other model, displacements read at the brick corners.
+#include <cmath>
+
 #include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/mesh/error.hpp"
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/registry.hpp"
 
@@ -43,6 +46,33 @@ ModelEntry deal_ii_fe_q(int degree, std::string name, std::string description) {
         r.shapes.block<3, 1>(3 * n, j) = m.shapes_at_points[static_cast<size_t>(j)].row(n).transpose();
     r.info = {{"solver", m.solver}, {"dofs", m.dofs}, {"arpack_iterations", m.iterations},
               {"mass", "consistent"}};
+    return r;
+  };
+  // Lumped (Q1): the Eigen Q1 model through the mass-spring integrators; consistent: deal.II's
+  // Newmark on the same Q_p (the only integrator with a consistent mass matrix here).
+  e.transient = [degree](const mesh::Problem& p, const ModelSettings&, const TransientRequest& q) {
+    if (q.mass == MassKind::lumped) {
+      const auto q1 = make_brick_fem_model(p.mesh, p.material, BrickFormulation::q1);
+      return transient_of_force_model(*q1, p, q);
+    }
+    if (q.integrator != mss::Integrator::newmark || !(q.dt > 0))
+      throw InputError("transient: the consistent-mass run integrates with Newmark and a dt > 0");
+    fem_reference::FemOptions fo;
+    fo.degree = degree;
+    fem_reference::TransientOptions to;
+    to.dt = q.dt;
+    to.steps = static_cast<int>(std::ceil(q.duration / q.dt - 1e-9));
+    Eigen::MatrixX3d pts(static_cast<Eigen::Index>(q.nodes.size()), 3);
+    for (size_t i = 0; i < q.nodes.size(); ++i) pts.row(static_cast<Eigen::Index>(i)) = p.mesh.nodes.row(q.nodes[i]);
+    const fem_reference::FemTransient h = fem_reference::solve_fem_transient(p, fo, to, pts);
+    TransientRun r;
+    r.time = h.time;
+    r.u = h.u_at_points;
+    r.energy = h.energy;
+    r.strain = h.strain_energy;
+    r.dt = q.dt;
+    r.info = {{"integrator", "newmark"}, {"dt", q.dt}, {"steps", to.steps}, {"mass", "consistent"},
+              {"dofs", h.dofs}, {"solver", "deal.II newmark/umfpack"}};
     return r;
   };
   return e;

@@ -1,5 +1,6 @@
 // Converged reference: refine (degree, refinements) until the sampled field stops changing.
 // No deal.II here.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -134,6 +135,70 @@ ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
     throw SolverError("fem_reference: modal reference not converged to " +
                       std::to_string(options.tolerance) + " within max_dofs " +
                       std::to_string(options.max_dofs) + ":\n" + ref.table_text());
+  return ref;
+}
+
+std::string ConvergedTransient::table_text() const {
+  std::ostringstream s;
+  s << "  p  r  steps/period        DOFs     change  seconds\n";
+  for (const auto& r : table) {
+    char line[160];
+    std::snprintf(line, sizeof line, "  %d  %d  %12d  %10lld  %9.3e  %7.2f\n", r.step.degree,
+                  r.step.refinements, r.step.steps_per_period, r.dofs, r.change, r.seconds);
+    s << line;
+  }
+  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change << ")\n";
+  return s.str();
+}
+
+ConvergedTransient converged_transient(const mesh::Problem& problem,
+                                       const Eigen::MatrixX3d& points, double period,
+                                       double duration, const std::vector<TransientStep>& steps,
+                                       double tolerance, bool require_converged) {
+  if (steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
+  if (!(tolerance > 0)) throw InputError("fem_reference: convergence tolerance must be > 0");
+  if (!(period > 0) || !(duration > 0))
+    throw InputError("fem_reference: transient period and duration must be > 0");
+  ConvergedTransient ref;
+  for (const auto& st : steps) {
+    FemOptions o;
+    o.degree = st.degree;
+    o.refinements = st.refinements;
+    TransientOptions to;
+    to.dt = period / st.steps_per_period;
+    to.steps = static_cast<int>(std::ceil(duration / to.dt - 1e-9));
+    FemTransient h = solve_fem_transient(problem, o, to, points);
+    TransientConvergenceRow row;
+    row.step = st;
+    row.dofs = h.dofs;
+    row.seconds = h.seconds;
+    if (!ref.table.empty()) {
+      // The previous history at the new times (linear interpolation; exact where they coincide).
+      const FemTransient& prev = ref.history;
+      double diff = 0;
+      for (Eigen::Index k = 0; k < h.time.size(); ++k) {
+        const double t = h.time(k);
+        Eigen::Index j = std::min<Eigen::Index>(
+            static_cast<Eigen::Index>(t / (prev.time(1) - prev.time(0))), prev.time.size() - 2);
+        j = std::max<Eigen::Index>(j, 0);
+        const double w = std::clamp((t - prev.time(j)) / (prev.time(j + 1) - prev.time(j)), 0.0, 1.0);
+        const Eigen::RowVectorXd p = (1 - w) * prev.u_at_points.row(j) + w * prev.u_at_points.row(j + 1);
+        diff = std::max(diff, (h.u_at_points.row(k) - p).cwiseAbs().maxCoeff());
+      }
+      const double scale = h.u_at_points.cwiseAbs().maxCoeff();
+      row.change = diff / (scale > 0 ? scale : 1.0);
+      ref.final_change = row.change;
+    }
+    ref.history = std::move(h);
+    ref.table.push_back(row);
+    if (row.change >= 0 && row.change < tolerance) {
+      ref.converged = true;
+      break;
+    }
+  }
+  if (!ref.converged && require_converged)
+    throw SolverError("fem_reference: transient reference not converged to " +
+                      std::to_string(tolerance) + ":\n" + ref.table_text());
   return ref;
 }
 

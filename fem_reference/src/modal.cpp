@@ -274,6 +274,7 @@ FemTransient run_transient(const mesh::Problem& p, const FemOptions& o, const Tr
   r.time.resize(records);
   r.u_at_points.resize(records, 3 * pts.rows());
   r.energy.resize(records);
+  r.strain_energy.resize(records);
   int k = 0;
   auto record = [&](int step) {
     const Eigen::MatrixX3d s = sampler.sample(u);
@@ -281,7 +282,8 @@ FemTransient run_transient(const mesh::Problem& p, const FemOptions& o, const Tr
     for (Eigen::Index i = 0; i < pts.rows(); ++i) r.u_at_points.block<1, 3>(k, 3 * i) = s.row(i);
     sys.K.vmult(Ku, u);
     sys.M.vmult(Mv, v);
-    r.energy(k) = 0.5 * (v * Mv) + 0.5 * (u * Ku) - (sys.f * u);
+    r.strain_energy(k) = 0.5 * (u * Ku);
+    r.energy(k) = 0.5 * (v * Mv) + r.strain_energy(k) - (sys.f * u);
     if (!std::isfinite(r.energy(k)))
       throw SolverError(where() + "transient: non-finite state at step " + std::to_string(step));
     ++k;

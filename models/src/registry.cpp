@@ -2,10 +2,13 @@
 #include "mssfem/models/registry.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/models/brick_fem.hpp"
+#include "mssfem/mss/linearized.hpp"
 #include "mssfem/mss/modal.hpp"
 #include "mssfem/mss/static_solver.hpp"
 
@@ -114,6 +117,77 @@ ModalRun modal_of_force_model(const mss::ForceModel& model, const mesh::Problem&
             {"lanczos_restarts", m.iterations},
             {"mass", to_string(mass)}};
   return r;
+}
+
+TransientRun transient_of_force_model(const mss::ForceModel& model, const mesh::Problem& problem,
+                                      const TransientRequest& q) {
+  if (q.mass != MassKind::lumped)
+    throw InputError("transient: the mass-spring time integrators use lumped masses only");
+  if (!(q.duration > 0) || !std::isfinite(q.duration))
+    throw InputError("transient: duration = " + std::to_string(q.duration) + " s must be > 0");
+  for (int n : q.nodes)
+    if (n < 0 || n >= model.num_nodes())
+      throw InputError("transient: node " + std::to_string(n) + " is not a mesh node");
+  mss::LinearizedModel lin(model);
+  mss::DynamicsOptions o;
+  o.integrator = q.integrator;
+  o.dt = q.dt;
+  if (o.dt == 0 && q.integrator != mss::Integrator::velocity_verlet)
+    throw InputError("transient: an implicit integrator needs dt > 0");
+  const std::vector<int> fixed = [&] {
+    std::vector<int> f;
+    for (const auto& d : mesh::dirichlet_dofs(problem)) f.push_back(d.first);
+    return f;
+  }();
+  const double dt = o.dt > 0 ? o.dt : 0.9 * mss::stable_time_step(lin, fixed);
+  o.dt = dt;
+  o.steps = static_cast<int>(std::ceil(q.duration / dt - 1e-9));
+  TransientRun r;
+  r.dt = dt;
+  r.time.resize(o.steps + 1);
+  r.u.resize(o.steps + 1, 3 * static_cast<Eigen::Index>(q.nodes.size()));
+  r.energy.resize(o.steps + 1);
+  r.strain.resize(o.steps + 1);
+  const Eigen::VectorXd& X = lin.rest_positions();
+  o.callback = [&](const mss::DynamicsState& st) {
+    r.time(st.step) = st.time;
+    r.energy(st.step) = st.total_energy;
+    r.strain(st.step) = st.spring_energy;
+    for (size_t i = 0; i < q.nodes.size(); ++i)
+      r.u.block<1, 3>(st.step, 3 * static_cast<Eigen::Index>(i)) =
+          (st.x->segment<3>(3 * q.nodes[i]) - X.segment<3>(3 * q.nodes[i])).transpose();
+    return true;
+  };
+  std::map<int, double> dirichlet;
+  for (int d : fixed) dirichlet[d] = 0.0;
+  const mss::DynamicsResult res = mss::simulate(
+      lin, mss::flatten(mesh::consistent_nodal_loads(problem)), dirichlet, o);
+  r.info = {{"integrator", q.integrator == mss::Integrator::newmark          ? "newmark"
+                           : q.integrator == mss::Integrator::velocity_verlet ? "velocity_verlet"
+                           : q.integrator == mss::Integrator::implicit_euler  ? "implicit_euler"
+                                                                              : "symplectic_euler"},
+            {"dt", dt},
+            {"stable_dt", res.stable_dt},
+            {"steps", res.steps},
+            {"mass", "lumped"},
+            {"antisymmetry", lin.antisymmetry()},
+            {"factorizations", res.factorizations}};
+  return r;
+}
+
+TransientRun Registry::transient(const std::string& name, const mesh::Problem& problem,
+                                 const ModelSettings& settings, const TransientRequest& q) const {
+  const ModelEntry& e = at(name);
+  require_accepts(e, problem.mesh);
+  if (std::find(e.masses.begin(), e.masses.end(), q.mass) == e.masses.end())
+    throw InputError("model '" + name + "' offers no " + to_string(q.mass) + " mass matrix");
+  if (!(problem.material.rho > 0))
+    throw InputError("transient run of model '" + name + "': density rho = " +
+                     std::to_string(problem.material.rho) + " must be > 0");
+  if (e.transient) return e.transient(problem, settings, q);
+  mesh::validate(problem);
+  std::unique_ptr<mss::ForceModel> model = e.make(problem, settings);
+  return transient_of_force_model(*model, problem, q);
 }
 
 std::string to_string(MassKind m) {

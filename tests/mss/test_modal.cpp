@@ -10,6 +10,7 @@
 
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mss/linearized.hpp"
 #include "mssfem/mss/modal.hpp"
 #include "mssfem/mss/modes.hpp"
 
@@ -121,6 +122,33 @@ TEST(Modal, DeformationRuleRestTangentIsSymmetric) {
   const SparseMatrix Kx = model->tangent(x);
   EXPECT_GT((Kx - SparseMatrix(Kx.transpose())).norm(), 1e-6 * Kx.norm());  // deformed: not
   EXPECT_TRUE(r.omega2.allFinite());
+}
+
+TEST(Modal, LinearizedModelIsTheRestTangentsQuadraticForm) {
+  const mesh::Material mat{1000.0, 0.3, 1.0};
+  ModelOptions mo;
+  mo.rule = CorrectiveRule::deformation;
+  auto model = make_model(block(2, 2, 1, Eigen::Vector3d(1.0, 0.8, 1.3)), mat, mo);
+  const LinearizedModel lin(*model);
+  EXPECT_LT(lin.antisymmetry(), 1e-13);
+  const Eigen::VectorXd& X = lin.rest_positions();
+  Eigen::VectorXd x = X;
+  for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += 1e-3 * std::cos(0.9 * static_cast<double>(i));
+  const SparseMatrix K = model->tangent(X);
+  const Eigen::VectorXd u = x - X;
+  // forces = -K0 u exactly; energy = 1/2 u'K0 u; the gradient is the energy's by central
+  // differences (exact for a quadratic, up to round-off).
+  EXPECT_LT((lin.forces(x) + K * u).norm(), 1e-12 * (K * u).norm());
+  EXPECT_NEAR(lin.energy(x), 0.5 * u.dot(K * u), 1e-12 * std::abs(u.dot(K * u)));
+  const Eigen::VectorXd g = lin.energy_gradient(x);
+  for (int i : {0, 5, 17}) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(x.size());
+    e(i) = 1e-4;
+    const double fd = (lin.energy(x + e) - lin.energy(x - e)) / 2e-4;
+    EXPECT_NEAR(fd, g(i), 1e-8 * g.cwiseAbs().maxCoeff()) << i;
+  }
+  EXPECT_EQ(lin.masses(), model->masses());
+  EXPECT_THROW(lin.forces(Eigen::VectorXd::Zero(3)), InputError);
 }
 
 TEST(Modal, AssuranceCriterion) {

@@ -145,6 +145,7 @@ struct FemTransient {
   /// #R total energy 1/2 v'Mv + 1/2 u'Ku - f'u, J: constant up to round-off (the scheme
   /// conserves it for this linear, undamped system).
   Eigen::VectorXd energy;
+  Eigen::VectorXd strain_energy;  ///< #R 1/2 u'Ku, J
   long long dofs = 0;
   int degree = 1;
   int refinements = 0;
@@ -159,6 +160,34 @@ struct FemTransient {
 FemTransient solve_fem_transient(const mesh::Problem& problem, const FemOptions& options,
                                  const TransientOptions& transient,
                                  const Eigen::MatrixX3d& sample_points);
+
+/// One step of a converged transient reference: Q_p, r refinements, steps_per_period Newmark
+/// steps per `period`.
+struct TransientStep {
+  int degree = 2;
+  int refinements = 0;
+  int steps_per_period = 100;
+};
+struct TransientConvergenceRow {
+  TransientStep step;
+  long long dofs = 0;
+  double change = -1;  ///< max |u_k - u_{k-1}| / max |u_k| over the histories (-1 first)
+  double seconds = 0;
+};
+struct ConvergedTransient {
+  FemTransient history;  ///< the finest step's (the reference)
+  std::vector<TransientConvergenceRow> table;
+  bool converged = false;
+  double final_change = -1;
+  std::string table_text() const;
+};
+/// Runs `steps` in order over `duration` (s) with dt = period / steps_per_period until the
+/// sampled histories change by less than `tolerance` (the previous history interpolated
+/// linearly at the new times); SolverError with the table if none does and require_converged.
+ConvergedTransient converged_transient(const mesh::Problem& problem,
+                                       const Eigen::MatrixX3d& sample_points, double period,
+                                       double duration, const std::vector<TransientStep>& steps,
+                                       double tolerance, bool require_converged = true);
 
 /// One step of a converged modal reference.
 struct ModalConvergenceRow {

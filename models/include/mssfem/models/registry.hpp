@@ -22,6 +22,7 @@
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/mode_corrected.hpp"
 #include "mssfem/mss/corrective.hpp"
+#include "mssfem/mss/dynamics.hpp"
 #include "mssfem/mss/force_model.hpp"
 #include "mssfem/mss/springs.hpp"
 #include "mssfem/mss/static_solver.hpp"
@@ -58,6 +59,25 @@ struct ModalRun {
   nlohmann::json info = nlohmann::json::object();  ///< solver, DOFs, antisymmetry of K
 };
 
+/// A transient run: released from rest at the rest configuration, the problem's body loads
+/// (gravity, body force) applied at t = 0 and held, Dirichlet sets held at zero; the model in
+/// its linear response (mss::LinearizedModel).
+struct TransientRequest {
+  MassKind mass = MassKind::lumped;
+  mss::Integrator integrator = mss::Integrator::newmark;
+  double dt = 0;           ///< s; 0: 0.9 of the stable step (velocity Verlet only)
+  double duration = 0;     ///< s, > 0
+  std::vector<int> nodes;  ///< mesh nodes whose displacement history is recorded
+};
+struct TransientRun {
+  Eigen::VectorXd time;    ///< #R recorded times, s, t = 0 first (every step)
+  Eigen::MatrixXd u;       ///< #R by 3 x nodes: (u_x, u_y, u_z) of each requested node, m
+  Eigen::VectorXd energy;  ///< #R total energy 1/2 v'Mv + W - f.u, J
+  Eigen::VectorXd strain;  ///< #R strain energy W, J
+  double dt = 0;           ///< the step used, s
+  nlohmann::json info = nlohmann::json::object();
+};
+
 struct ModelEntry {
   std::string name;         ///< e.g. "baudet": the --model value and the figures' legend
   std::string description;  ///< one line, shown by `mssfem models`
@@ -82,6 +102,9 @@ struct ModelEntry {
   /// The `modes` lowest modes with the given mass. Empty: make() + mss::modal_analysis with the
   /// model's lumped masses, or (consistent) the Q1 consistent mass of its bricks.
   std::function<ModalRun(const mesh::Problem&, const ModelSettings&, MassKind, int modes)> modal;
+  /// A transient run. Empty: make() + mss::simulate of its linearisation (lumped mass only).
+  std::function<TransientRun(const mesh::Problem&, const ModelSettings&, const TransientRequest&)>
+      transient;
 };
 
 /// Whether the entry takes the mesh: every model takes box meshes, box_bricks_only ones no other.
@@ -103,6 +126,12 @@ StaticRun solve_with_force_model(mss::ForceModel& model, const mesh::Problem& pr
 /// the Q1 consistent mass of the problem's bricks; the Dirichlet DOFs of the problem fixed.
 ModalRun modal_of_force_model(const mss::ForceModel& model, const mesh::Problem& problem,
                               MassKind mass, int modes);
+
+/// A transient run of a built force model: mss::simulate of mss::LinearizedModel(model) with
+/// its lumped masses. Throws InputError for a consistent-mass request, duration <= 0, a node
+/// out of range, or what mss::simulate refuses.
+TransientRun transient_of_force_model(const mss::ForceModel& model, const mesh::Problem& problem,
+                                      const TransientRequest& request);
 
 /// An ordered list of entries, names unique.
 class Registry {
@@ -133,6 +162,10 @@ class Registry {
   /// rho <= 0, or more modes than free DOFs.
   ModalRun modal(const std::string& name, const mesh::Problem& problem,
                  const ModelSettings& settings, MassKind mass, int modes) const;
+  /// The named model's transient run (entry.transient, or make + transient_of_force_model)
+  /// after require_accepts. Throws InputError for a mass kind the entry does not offer.
+  TransientRun transient(const std::string& name, const mesh::Problem& problem,
+                         const ModelSettings& settings, const TransientRequest& request) const;
 
  private:
   std::vector<ModelEntry> entries_;
