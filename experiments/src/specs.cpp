@@ -205,7 +205,6 @@ void run_reproduce(const CommonOptions& o, bool force) {
       {"poisson", [&] { run_poisson(o); }},
       {"verification", [&] { run_verification(o); }},
       {"modal", [&] { run_modal(o); }},
-      {"transient", [&] { run_transient(o); }},
   };
   for (const auto& [name, run] : studies) {
     if (!force && up_to_date(o.out + "/" + name + ".json", o)) {

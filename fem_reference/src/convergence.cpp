@@ -167,6 +167,7 @@ ConvergedTransient converged_transient(const mesh::Problem& problem,
     TransientOptions to;
     to.dt = period / st.steps_per_period;
     to.steps = static_cast<int>(std::ceil(duration / to.dt - 1e-9));
+    to.energy = false;
     FemTransient h = solve_fem_transient(problem, o, to, points);
     TransientConvergenceRow row;
     row.step = st;

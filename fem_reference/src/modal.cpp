@@ -273,19 +273,23 @@ FemTransient run_transient(const mesh::Problem& p, const FemOptions& o, const Tr
   FemTransient r;
   r.time.resize(records);
   r.u_at_points.resize(records, 3 * pts.rows());
-  r.energy.resize(records);
-  r.strain_energy.resize(records);
+  if (to.energy) {
+    r.energy.resize(records);
+    r.strain_energy.resize(records);
+  }
   int k = 0;
   auto record = [&](int step) {
     const Eigen::MatrixX3d s = sampler.sample(u);
     r.time(k) = step * dt;
     for (Eigen::Index i = 0; i < pts.rows(); ++i) r.u_at_points.block<1, 3>(k, 3 * i) = s.row(i);
-    sys.K.vmult(Ku, u);
-    sys.M.vmult(Mv, v);
-    r.strain_energy(k) = 0.5 * (u * Ku);
-    r.energy(k) = 0.5 * (v * Mv) + r.strain_energy(k) - (sys.f * u);
-    if (!std::isfinite(r.energy(k)))
+    if (!s.allFinite())
       throw SolverError(where() + "transient: non-finite state at step " + std::to_string(step));
+    if (to.energy) {
+      sys.K.vmult(Ku, u);
+      sys.M.vmult(Mv, v);
+      r.strain_energy(k) = 0.5 * (u * Ku);
+      r.energy(k) = 0.5 * (v * Mv) + r.strain_energy(k) - (sys.f * u);
+    }
     ++k;
   };
   record(0);

@@ -137,6 +137,7 @@ struct TransientOptions {
   double dt = 0;         ///< time step, s (> 0)
   int steps = 0;         ///< number of steps
   int record_every = 1;  ///< sample the points every this many steps (and at t = 0)
+  bool energy = true;    ///< compute the energies at the recorded steps (two matrix products)
 };
 
 struct FemTransient {
@@ -144,8 +145,8 @@ struct FemTransient {
   Eigen::MatrixXd u_at_points;  ///< #R by 3P: displacement (x, y, z) of each sample point, m
   /// #R total energy 1/2 v'Mv + 1/2 u'Ku - f'u, J: constant up to round-off (the scheme
   /// conserves it for this linear, undamped system).
-  Eigen::VectorXd energy;
-  Eigen::VectorXd strain_energy;  ///< #R 1/2 u'Ku, J
+  Eigen::VectorXd energy;          ///< (empty unless TransientOptions::energy)
+  Eigen::VectorXd strain_energy;  ///< #R 1/2 u'Ku, J (empty unless TransientOptions::energy)
   long long dofs = 0;
   int degree = 1;
   int refinements = 0;
