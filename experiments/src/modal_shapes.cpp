@@ -8,6 +8,7 @@
 #include <map>
 
 #include "mssfem/experiments/modal.hpp"
+#include "mssfem/experiments/model_list.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mss/modal.hpp"
 
@@ -20,6 +21,26 @@ mesh::Problem modal_cantilever(const mesh::Resolution& n, double E, double nu) {
   p.sets["clamped_end"] = mesh::faces_on_plane(p.mesh, 0, 0.0);
   p.dirichlet.push_back({"clamped_end", {true, true, true}, Eigen::Vector3d::Zero()});
   return p;
+}
+
+CantileverStudyInputs cantilever_study_inputs(const CommonOptions& o) {
+  CantileverStudyInputs in;
+  in.E = o.E.value_or(1000.0);
+  in.nu = o.nu.value_or(0.3);
+  in.settings.rule = o.corrective.empty() ? mss::CorrectiveRule::deformation
+                                          : mss::parse_corrective_rule(o.corrective.front());
+  in.settings.mc_base = models::parse_mc_base(o.mc_base);
+  in.models = o.models.empty() ? model_registry().names() : o.models;
+  check_models(in.models, "--model");
+  in.resolutions = o.resolutions;
+  if (in.resolutions.empty())
+    in.resolutions = o.quick ? std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}}
+                             : std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}, {16, 4, 4}, {32, 8, 8}};
+  return in;
+}
+
+std::string resolution_label(const mesh::Resolution& r) {
+  return std::to_string(r[0]) + "x" + std::to_string(r[1]) + "x" + std::to_string(r[2]);
 }
 
 void align_degenerate_modes(const Eigen::VectorXd& f, Eigen::MatrixXd& shapes, double rel_gap) {

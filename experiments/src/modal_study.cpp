@@ -23,10 +23,6 @@
 namespace mssfem::experiments {
 namespace {
 
-std::string label(const mesh::Resolution& r) {
-  return std::to_string(r[0]) + "x" + std::to_string(r[1]) + "x" + std::to_string(r[2]);
-}
-
 // The reference's shapes at one mesh's nodes: rows [offset, offset + N) of every sampled mode.
 Eigen::MatrixXd reference_at(const fem_reference::FemModes& ref, Eigen::Index offset, int nodes) {
   Eigen::MatrixXd s(3 * nodes, static_cast<Eigen::Index>(ref.shapes_at_points.size()));
@@ -61,17 +57,11 @@ std::string percent(double v) {
 
 void run_modal(const CommonOptions& o) {
   std::filesystem::create_directories(o.out);
-  const double E = o.E.value_or(1000.0), nu = o.nu.value_or(0.3);
-  models::ModelSettings settings;
-  settings.rule = o.corrective.empty() ? mss::CorrectiveRule::deformation
-                                       : mss::parse_corrective_rule(o.corrective.front());
-  settings.mc_base = models::parse_mc_base(o.mc_base);
-  const std::vector<std::string> names = o.models.empty() ? model_registry().names() : o.models;
-  check_models(names, "--model");
-  std::vector<mesh::Resolution> resolutions = o.resolutions;
-  if (resolutions.empty())
-    resolutions = o.quick ? std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}}
-                          : std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}, {16, 4, 4}, {32, 8, 8}};
+  const CantileverStudyInputs in = cantilever_study_inputs(o);
+  const double E = in.E, nu = in.nu;
+  const models::ModelSettings& settings = in.settings;
+  const std::vector<std::string>& names = in.models;
+  const std::vector<mesh::Resolution>& resolutions = in.resolutions;
 
   // Reference: every resolution's nodes sampled at once.
   std::vector<mesh::Problem> problems;
@@ -131,7 +121,7 @@ void run_modal(const CommonOptions& o) {
   nlohmann::json runs = nlohmann::json::array();
   for (size_t ri = 0; ri < resolutions.size(); ++ri) {
     const mesh::Problem& p = problems[ri];
-    const std::string res = label(resolutions[ri]);
+    const std::string res = resolution_label(resolutions[ri]);
     Eigen::MatrixXd R = reference_at(ref.modes, offsets[ri], p.mesh.num_nodes());
     align_degenerate_modes(f_ref, R);
     for (const auto& m : names) {
@@ -265,7 +255,7 @@ void run_modal(const CommonOptions& o) {
                                                           row.frequency_hz.data() + row.frequency_hz.size())}});
   j["reference"] = {{"degree", ref.modes.degree},
                     {"refinements", ref.modes.refinements},
-                    {"coarse_mesh", label(coarse)},
+                    {"coarse_mesh", resolution_label(coarse)},
                     {"dofs", ref.modes.dofs},
                     {"solver", ref.modes.solver},
                     {"converged", ref.converged},

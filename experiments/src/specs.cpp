@@ -11,7 +11,6 @@
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/experiments/modal.hpp"
-#include "mssfem/experiments/transient.hpp"
 #include "mssfem/experiments/verification.hpp"
 
 namespace mssfem::experiments {

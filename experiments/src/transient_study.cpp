@@ -44,10 +44,6 @@ Eigen::RowVectorXd interpolate_history(const Eigen::VectorXd& t, const Eigen::Ma
 
 namespace {
 
-std::string label(const mesh::Resolution& r) {
-  return std::to_string(r[0]) + "x" + std::to_string(r[1]) + "x" + std::to_string(r[2]);
-}
-
 const char* integrator_name(mss::Integrator i) {
   switch (i) {
     case mss::Integrator::velocity_verlet:
@@ -78,17 +74,11 @@ int tip_node(const mesh::HexMesh& m) {
 
 void run_transient(const CommonOptions& o) {
   std::filesystem::create_directories(o.out);
-  const double E = o.E.value_or(1000.0), nu = o.nu.value_or(0.3);
-  models::ModelSettings settings;
-  settings.rule = o.corrective.empty() ? mss::CorrectiveRule::deformation
-                                       : mss::parse_corrective_rule(o.corrective.front());
-  settings.mc_base = models::parse_mc_base(o.mc_base);
-  const std::vector<std::string> names = o.models.empty() ? model_registry().names() : o.models;
-  check_models(names, "--model");
-  std::vector<mesh::Resolution> resolutions = o.resolutions;
-  if (resolutions.empty())
-    resolutions = o.quick ? std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}}
-                          : std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}, {16, 4, 4}, {32, 8, 8}};
+  const CantileverStudyInputs in = cantilever_study_inputs(o);
+  const double E = in.E, nu = in.nu;
+  const models::ModelSettings& settings = in.settings;
+  const std::vector<std::string>& names = in.models;
+  const std::vector<mesh::Resolution>& resolutions = in.resolutions;
   const int periods = o.quick ? 1 : 3;
 
   // The first period from a modal solve of Q2 on 16x4x4 (0.1 % from the converged frequency);
@@ -140,7 +130,7 @@ void run_transient(const CommonOptions& o) {
       mss::Integrator::velocity_verlet, mss::Integrator::newmark, mss::Integrator::implicit_euler};
   for (const auto& res_n : resolutions) {
     const mesh::Problem p = transient_cantilever(res_n, E, nu);
-    const std::string res = label(res_n);
+    const std::string res = resolution_label(res_n);
     const int node = tip_node(p.mesh);
     for (const auto& m : names) {
       const models::ModelEntry& e = model_registry().at(m);
@@ -244,7 +234,7 @@ void run_transient(const CommonOptions& o) {
                      {"seconds", row.seconds}});
   j["reference"] = {{"degree", ref.history.degree},
                     {"refinements", ref.history.refinements},
-                    {"coarse_mesh", label(coarse)},
+                    {"coarse_mesh", resolution_label(coarse)},
                     {"dofs", ref.history.dofs},
                     {"period_s", T_ref},
                     {"converged", ref.converged},

@@ -12,9 +12,12 @@
 #include <deal.II/numerics/vector_tools.h>
 
 #include <algorithm>
+#include <exception>
 #include <map>
+#include <string>
 #include <vector>
 
+#include "mssfem/mesh/error.hpp"
 #include "postprocessing.hpp"
 #include "problem_input.hpp"
 
@@ -22,6 +25,21 @@ namespace mssfem::fem_reference::detail {
 
 /// Initialises MPI (and deal.II's vector pools before it) if the caller has not.
 void ensure_mpi();
+
+/// Runs f(); InputError and SolverError pass through, any other exception (deal.II, Trilinos,
+/// ARPACK) becomes a SolverError "fem_reference: <failure>: <what>".
+template <class F>
+auto translating_errors(const std::string& failure, F&& f) {
+  try {
+    return f();
+  } catch (const InputError&) {
+    throw;
+  } catch (const SolverError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw SolverError(where() + failure + ": " + e.what());
+  }
+}
 
 /// Dirichlet values by DOF, conditions in order (a later condition on the same DOF overrides):
 /// the faces of face sets (interpolated) and the nodes of every set (coarse vertices keep their

@@ -565,15 +565,9 @@ FemSolution solve_fem(const mesh::Problem& problem, const FemOptions& options,
                       const Eigen::MatrixX3d& sample_points, const std::string& vtu_path) {
   ensure_mpi();
   detail::check_input(problem, options, sample_points);
-  try {
+  return detail::translating_errors("deal.II/Trilinos failure", [&] {
     return ElasticityProblem(problem, options).run(sample_points, vtu_path);
-  } catch (const InputError&) {
-    throw;
-  } catch (const SolverError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw SolverError(where() + "deal.II/Trilinos failure: " + e.what());
-  }
+  });
 }
 
 struct MpiSession::Impl {

@@ -323,37 +323,32 @@ FemTransient run_transient(const mesh::Problem& p, const FemOptions& o, const Tr
   return r;
 }
 
+// What both dynamic analyses require beyond solve_fem's checks: a mass, and one rank.
+void check_dynamics_input(const mesh::Problem& p, const FemOptions& o,
+                          const Eigen::MatrixX3d& points, const std::string& what) {
+  detail::ensure_mpi();
+  detail::check_input(p, o, points);
+  if (!(p.material.rho > 0))
+    throw InputError(where() + "density rho = " + std::to_string(p.material.rho) +
+                     " must be > 0 for a " + what);
+  if (o.distributed)
+    throw InputError(where() + "the " + what + " runs on one rank (distributed = false)");
+}
+
 }  // namespace
 
 FemModes solve_fem_modes(const mesh::Problem& problem, const FemOptions& options, int modes,
                          const Eigen::MatrixX3d& sample_points) {
-  detail::ensure_mpi();
-  detail::check_input(problem, options, sample_points);
-  if (!(problem.material.rho > 0))
-    throw InputError(where() + "density rho = " + std::to_string(problem.material.rho) +
-                     " must be > 0 for a modal analysis");
+  check_dynamics_input(problem, options, sample_points, "modal analysis");
   if (modes < 1) throw InputError(where() + "modes = " + std::to_string(modes) + " must be >= 1");
-  if (options.distributed)
-    throw InputError(where() + "the modal analysis runs on one rank (distributed = false)");
-  try {
-    return run_modes(problem, options, modes, sample_points);
-  } catch (const InputError&) {
-    throw;
-  } catch (const SolverError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw SolverError(where() + "deal.II/ARPACK failure in the modal analysis: " + e.what());
-  }
+  return detail::translating_errors("deal.II/ARPACK failure in the modal analysis",
+                                    [&] { return run_modes(problem, options, modes, sample_points); });
 }
 
 FemTransient solve_fem_transient(const mesh::Problem& problem, const FemOptions& options,
                                  const TransientOptions& transient,
                                  const Eigen::MatrixX3d& sample_points) {
-  detail::ensure_mpi();
-  detail::check_input(problem, options, sample_points);
-  if (!(problem.material.rho > 0))
-    throw InputError(where() + "density rho = " + std::to_string(problem.material.rho) +
-                     " must be > 0 for a transient analysis");
+  check_dynamics_input(problem, options, sample_points, "transient analysis");
   if (!(transient.dt > 0) || !std::isfinite(transient.dt))
     throw InputError(where() + "transient time step dt = " + std::to_string(transient.dt) +
                      " s must be > 0");
@@ -368,17 +363,9 @@ FemTransient solve_fem_transient(const mesh::Problem& problem, const FemOptions&
     if (d.field || !d.value.isZero())
       throw InputError(where() + "the transient reference holds the Dirichlet set '" + d.set +
                        "' at zero; it has a non-zero prescribed value");
-  if (options.distributed)
-    throw InputError(where() + "the transient reference runs on one rank (distributed = false)");
-  try {
+  return detail::translating_errors("deal.II failure in the transient analysis", [&] {
     return run_transient(problem, options, transient, sample_points);
-  } catch (const InputError&) {
-    throw;
-  } catch (const SolverError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw SolverError(where() + "deal.II failure in the transient analysis: " + e.what());
-  }
+  });
 }
 
 }  // namespace mssfem::fem_reference

@@ -14,6 +14,7 @@
 
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/models/registry.hpp"
 
 namespace mssfem::experiments {
 
@@ -22,6 +23,19 @@ inline constexpr double kMinMac = 0.5;      ///< below this a model mode matches
 
 /// The cantilever [0,0.4]x[0,0.1]x[0,0.1] m in n bricks, x = 0 clamped, no load, rho = 1.
 mesh::Problem modal_cantilever(const mesh::Resolution& n, double E, double nu);
+
+/// What the modal and transient studies read from the common options.
+struct CantileverStudyInputs {
+  double E = 1000.0, nu = 0.3;  ///< Pa, dimensionless (--E, --nu)
+  models::ModelSettings settings;  ///< --corrective (first rule), --mc-base
+  std::vector<std::string> models;  ///< --model, checked; default every registered model
+  /// --resolutions; default 4x1x1, 8x2x2, 16x4x4, 32x8x8 (--quick: the first two)
+  std::vector<mesh::Resolution> resolutions;
+};
+CantileverStudyInputs cantilever_study_inputs(const CommonOptions& o);
+
+/// "8x2x2".
+std::string resolution_label(const mesh::Resolution& r);
 
 /// Rotates each cluster of degenerate modes (frequencies within rel_gap of the cluster's first)
 /// to the orthonormal basis that diagonalises its y-displacement content sum_n phi_a,y phi_b,y:
