@@ -92,7 +92,7 @@ int cli_main(int argc, const char* const* argv) {
        "cantilever against a converged deal.II modal reference"},
       {"transient",
        "The cantilever released under sudden gravity: every model's tip history, three "
-       "integrators, against a converged Newmark FEM reference"},
+       "integrators, against a converged FEM reference exact in time (mode acceleration)"},
       {"reproduce", "Every study above"},
   };
   for (const auto& c : cmds)

@@ -72,7 +72,7 @@ ModelEntry deal_ii_fe_q(int degree, std::string name, std::string description) {
     r.strain = h.strain_energy;
     r.dt = q.dt;
     r.info = {{"integrator", "newmark"}, {"dt", q.dt}, {"steps", to.steps}, {"mass", "consistent"},
-              {"dofs", h.dofs}, {"solver", "deal.II newmark/umfpack"}};
+              {"dofs", h.dofs}, {"solver", "deal.II newmark/cholmod"}};
     return r;
   };
   return e;

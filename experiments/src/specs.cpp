@@ -11,6 +11,7 @@
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/experiments/modal.hpp"
+#include "mssfem/experiments/transient.hpp"
 #include "mssfem/experiments/verification.hpp"
 
 namespace mssfem::experiments {
@@ -204,6 +205,7 @@ void run_reproduce(const CommonOptions& o, bool force) {
       {"poisson", [&] { run_poisson(o); }},
       {"verification", [&] { run_verification(o); }},
       {"modal", [&] { run_modal(o); }},
+      {"transient", [&] { run_transient(o); }},
   };
   for (const auto& [name, run] : studies) {
     if (!force && up_to_date(o.out + "/" + name + ".json", o)) {

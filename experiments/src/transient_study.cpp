@@ -1,5 +1,5 @@
 // The transient study (transient.hpp): every model's tip history against a converged
-// consistent-mass Newmark reference.
+// consistent-mass FEM reference, exact in time by mode acceleration.
 #include "mssfem/experiments/transient.hpp"
 
 #include <algorithm>
@@ -34,15 +34,11 @@ double history_period(const Eigen::VectorXd& t, const Eigen::VectorXd& u) {
   return 2 * (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
 }
 
-Eigen::RowVectorXd interpolate_history(const Eigen::VectorXd& t, const Eigen::MatrixXd& v,
-                                       double s) {
-  const auto it = std::upper_bound(t.data(), t.data() + t.size(), s);
-  Eigen::Index j = std::clamp<Eigen::Index>((it - t.data()) - 1, 0, t.size() - 2);
-  const double w = std::clamp((s - t(j)) / (t(j + 1) - t(j)), 0.0, 1.0);
-  return (1 - w) * v.row(j) + w * v.row(j + 1);
-}
-
 namespace {
+
+// Modes kept by the reference (up to about 600 Hz, 190 f1): its truncation estimate, the
+// change from keeping half of them, is in the convergence table.
+constexpr int kTransientModes = 48;
 
 const char* integrator_name(mss::Integrator i) {
   switch (i) {
@@ -81,10 +77,10 @@ void run_transient(const CommonOptions& o) {
   const std::vector<mesh::Resolution>& resolutions = in.resolutions;
   const int periods = o.quick ? 1 : 3;
 
-  // The first period from a modal solve of Q2 on 16x4x4 (0.1 % from the converged frequency);
-  // it only sets the window and the time steps. The reference refines dt on Q3 r1 (32x8x8 Q3),
-  // whose 12 lowest frequencies are within 6e-5 of Q2 r2's (the modal study's convergence
-  // table): a phase error of 1e-3 rad after 3 periods, below the 0.2 % tolerance.
+  // The first period from a modal solve of Q2 on 16x4x4 (0.1 % from the converged frequency)
+  // sets the window and the models' time steps. The reference is the semi-discrete FEM
+  // response, exact in time (mode acceleration), refined in h and p, its modal truncation
+  // checked by halving the modes kept.
   const mesh::Resolution coarse = o.quick ? mesh::Resolution{4, 1, 1} : mesh::Resolution{8, 2, 2};
   const mesh::Problem ref_problem = transient_cantilever(coarse, E, nu);
   fem_reference::FemOptions fo;
@@ -95,18 +91,18 @@ void run_transient(const CommonOptions& o) {
   const double T1 = 1 / f1, duration = periods * T1;
   Eigen::MatrixX3d tip(1, 3);
   tip << 0.4, 0, 0;
-  const std::vector<fem_reference::TransientStep> steps =
-      o.quick ? std::vector<fem_reference::TransientStep>{{2, 0, 50}, {2, 1, 100}}
-              : std::vector<fem_reference::TransientStep>{{3, 1, 200}, {3, 1, 400}};
-  // The sudden load sends waves whose fronts make the corner's history non-smooth: its max norm
-  // converges at about first order in dt (0.80 % from T1/100 to T1/200, 0.31 % to T1/400), so
-  // the reference is accepted at 0.5 % (T1/800 would take another 10 minutes).
-  const double tolerance = o.quick ? 0.2 : 5e-3;
+  const int samples = 400 * periods;  // the reference's history on T1/400
+  const Eigen::VectorXd t_ref = Eigen::VectorXd::LinSpaced(samples + 1, 0.0, duration);
+  std::vector<fem_reference::TransientStep> steps;
+  if (o.quick)
+    steps = {{2, 0, 12}, {2, 1, 12}};
+  else
+    steps = {{2, 1, kTransientModes}, {3, 1, kTransientModes}, {2, 2, kTransientModes}};
+  const double tolerance = o.quick ? 0.2 : 2e-3;
   Progress progress("transient", 1 + static_cast<int>(resolutions.size() * names.size()));
   const fem_reference::ConvergedTransient ref =
-      fem_reference::converged_transient(ref_problem, tip, T1, duration, steps, tolerance);
+      fem_reference::converged_transient(ref_problem, tip, t_ref, steps, tolerance);
   progress.step("reference, " + std::to_string(ref.history.dofs) + " DOFs");
-  const Eigen::VectorXd& t_ref = ref.history.time;
   const Eigen::MatrixXd& u_ref = ref.history.u_at_points;
   const double T_ref = history_period(t_ref, u_ref.col(1));
   const double amp_ref = u_ref.col(1).maxCoeff() - u_ref.col(1).minCoeff();
@@ -119,9 +115,11 @@ void run_transient(const CommonOptions& o) {
         "gravity (-y, 9.81 m/s^2, rho = 1 kg/m^3) applied at t = 0, "
      << periods << " periods of the first mode (T1 = " << T1
      << " s); every model in its linear response. Tip corner (0.4, 0, 0). Reference: deal.II Q"
-     << ref.history.degree << " r" << ref.history.refinements << ", consistent mass, Newmark ("
-     << ref.history.dofs << " DOFs), converged to " << ref.final_change * 100
-     << " % of max |u|. Errors in %: period of u_y, peak-to-peak amplitude of u_y, max-norm "
+     << ref.history.degree << " r" << ref.history.refinements << " (" << ref.history.dofs
+     << " DOFs), consistent mass, exact in time by mode acceleration on its "
+     << ref.modes.omega2.size() << " lowest modes; converged to " << ref.final_change * 100
+     << " % of max |u| in h and p, modal truncation " << ref.final_truncation * 100
+     << " %. Errors in %: period of u_y, peak-to-peak amplitude of u_y, max-norm "
         "of the tip history against the reference's max |u|; energy drift: max |E(t) - E(0)| / "
         "max strain energy.\n\n| model | mass | resolution | integrator | period | amplitude | "
         "max | energy drift |\n|---|---|---|---|---|---|---|---|\n";
@@ -163,9 +161,7 @@ void run_transient(const CommonOptions& o) {
             runs.push_back(run);
             continue;
           }
-          Eigen::MatrixXd r_at(r.time.size(), 3);
-          for (Eigen::Index k = 0; k < r.time.size(); ++k)
-            r_at.row(k) = interpolate_history(t_ref, u_ref, std::min(r.time(k), t_ref(t_ref.size() - 1)));
+          const Eigen::MatrixXd r_at = fem_reference::mode_acceleration_history(ref.modes, r.time);
           const double period_error = (history_period(r.time, r.u.col(1)) - T_ref) / T_ref;
           const double amplitude_error =
               (r.u.col(1).maxCoeff() - r.u.col(1).minCoeff()) / amp_ref - 1;
@@ -228,17 +224,23 @@ void run_transient(const CommonOptions& o) {
   for (const auto& row : ref.table)
     table.push_back({{"degree", row.step.degree},
                      {"refinements", row.step.refinements},
-                     {"steps_per_period", row.step.steps_per_period},
+                     {"modes", row.step.modes},
+                     {"highest_frequency_hz", row.highest_hz},
                      {"dofs", row.dofs},
                      {"change", row.change},
+                     {"truncation", row.truncation},
                      {"seconds", row.seconds}});
   j["reference"] = {{"degree", ref.history.degree},
                     {"refinements", ref.history.refinements},
                     {"coarse_mesh", resolution_label(coarse)},
                     {"dofs", ref.history.dofs},
+                    {"method", "mode acceleration (exact in time), consistent mass"},
+                    {"modes", ref.modes.omega2.size()},
                     {"period_s", T_ref},
+                    {"tolerance", tolerance},
                     {"converged", ref.converged},
                     {"final_change", ref.final_change},
+                    {"final_truncation", ref.final_truncation},
                     {"convergence", table}};
   j["runs"] = runs;
   write_json(o.out + "/transient.json", j);

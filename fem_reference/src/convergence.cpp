@@ -138,61 +138,99 @@ ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
   return ref;
 }
 
+Eigen::MatrixXd mode_acceleration_history(const FemModes& m, const Eigen::VectorXd& times, int n) {
+  const auto total = static_cast<int>(m.omega2.size());
+  if (n < 0) n = total;
+  if (n > total)
+    throw InputError("fem_reference: mode acceleration on " + std::to_string(n) +
+                     " modes, but only " + std::to_string(total) + " were computed");
+  const Eigen::Index P = m.static_at_points.rows();
+  if (P == 0 || m.participation.size() != total)
+    throw InputError("fem_reference: mode acceleration needs the modes' static response and "
+                     "participations (solve_fem_modes)");
+  Eigen::RowVectorXd u_static(3 * P);
+  for (Eigen::Index i = 0; i < P; ++i) u_static.segment<3>(3 * i) = m.static_at_points.row(i);
+  Eigen::MatrixXd u = u_static.replicate(times.size(), 1);
+  for (int k = 0; k < n; ++k) {
+    if (!(m.omega2(k) > 0))
+      throw SolverError("fem_reference: mode acceleration needs omega^2 > 0; mode " +
+                        std::to_string(k) + " has " + std::to_string(m.omega2(k)));
+    const double omega = std::sqrt(m.omega2(k)), q = m.participation(k) / m.omega2(k);
+    const Eigen::MatrixX3d& s = m.shapes_at_points[static_cast<size_t>(k)];
+    Eigen::RowVectorXd shape(3 * P);
+    for (Eigen::Index i = 0; i < P; ++i) shape.segment<3>(3 * i) = s.row(i);
+    for (Eigen::Index t = 0; t < times.size(); ++t)
+      u.row(t) -= (q * std::cos(omega * times(t))) * shape;
+  }
+  return u;
+}
+
 std::string ConvergedTransient::table_text() const {
   std::ostringstream s;
-  s << "  p  r  steps/period        DOFs     change  seconds\n";
+  s << "  p  r  modes  highest Hz        DOFs     change  truncation  seconds\n";
   for (const auto& r : table) {
-    char line[160];
-    std::snprintf(line, sizeof line, "  %d  %d  %12d  %10lld  %9.3e  %7.2f\n", r.step.degree,
-                  r.step.refinements, r.step.steps_per_period, r.dofs, r.change, r.seconds);
+    char line[200];
+    std::snprintf(line, sizeof line, "  %d  %d  %5d  %10.2f  %10lld  %9.3e  %10.3e  %7.2f\n",
+                  r.step.degree, r.step.refinements, r.step.modes, r.highest_hz, r.dofs, r.change,
+                  r.truncation, r.seconds);
     s << line;
   }
-  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change << ")\n";
+  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change
+    << ", truncation " << final_truncation << ")\n";
   return s.str();
 }
 
 ConvergedTransient converged_transient(const mesh::Problem& problem,
-                                       const Eigen::MatrixX3d& points, double period,
-                                       double duration, const std::vector<TransientStep>& steps,
-                                       double tolerance, bool require_converged) {
+                                       const Eigen::MatrixX3d& points, const Eigen::VectorXd& times,
+                                       const std::vector<TransientStep>& steps, double tolerance,
+                                       bool require_converged) {
   if (steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
   if (!(tolerance > 0)) throw InputError("fem_reference: convergence tolerance must be > 0");
-  if (!(period > 0) || !(duration > 0))
-    throw InputError("fem_reference: transient period and duration must be > 0");
+  if (times.size() == 0 || !times.allFinite() || times(0) < 0)
+    throw InputError("fem_reference: transient times must be finite, >= 0 and at least one");
+  for (Eigen::Index k = 1; k < times.size(); ++k)
+    if (!(times(k) > times(k - 1)))
+      throw InputError("fem_reference: transient times must be ascending (time " +
+                       std::to_string(k) + ")");
+  // What the mode-acceleration response assumes: body loads only, held sets at zero.
+  if (!problem.tractions.empty() || !problem.point_loads.empty())
+    throw InputError("fem_reference: the transient reference takes body loads only (gravity, "
+                     "body force): the problem has surface tractions or point loads");
+  for (const auto& d : problem.dirichlet)
+    if (d.field || !d.value.isZero())
+      throw InputError("fem_reference: the transient reference holds the Dirichlet set '" +
+                       d.set + "' at zero; it has a non-zero prescribed value");
   ConvergedTransient ref;
   for (const auto& st : steps) {
+    if (st.modes < 2)
+      throw InputError("fem_reference: a transient step needs >= 2 modes (its truncation "
+                       "estimate compares n with n/2); got " + std::to_string(st.modes));
     FemOptions o;
     o.degree = st.degree;
     o.refinements = st.refinements;
-    TransientOptions to;
-    to.dt = period / st.steps_per_period;
-    to.steps = static_cast<int>(std::ceil(duration / to.dt - 1e-9));
-    to.energy = false;
-    FemTransient h = solve_fem_transient(problem, o, to, points);
+    FemModes m = solve_fem_modes(problem, o, st.modes, points);
+    const Eigen::MatrixXd u = mode_acceleration_history(m, times);
+    const Eigen::MatrixXd u_half = mode_acceleration_history(m, times, st.modes / 2);
+    const double max_u = u.cwiseAbs().maxCoeff(), scale = max_u > 0 ? max_u : 1.0;
     TransientConvergenceRow row;
     row.step = st;
-    row.dofs = h.dofs;
-    row.seconds = h.seconds;
-    if (!ref.table.empty()) {
-      // The previous history at the new times (linear interpolation; exact where they coincide).
-      const FemTransient& prev = ref.history;
-      double diff = 0;
-      for (Eigen::Index k = 0; k < h.time.size(); ++k) {
-        const double t = h.time(k);
-        Eigen::Index j = std::min<Eigen::Index>(
-            static_cast<Eigen::Index>(t / (prev.time(1) - prev.time(0))), prev.time.size() - 2);
-        j = std::max<Eigen::Index>(j, 0);
-        const double w = std::clamp((t - prev.time(j)) / (prev.time(j + 1) - prev.time(j)), 0.0, 1.0);
-        const Eigen::RowVectorXd p = (1 - w) * prev.u_at_points.row(j) + w * prev.u_at_points.row(j + 1);
-        diff = std::max(diff, (h.u_at_points.row(k) - p).cwiseAbs().maxCoeff());
-      }
-      const double scale = h.u_at_points.cwiseAbs().maxCoeff();
-      row.change = diff / (scale > 0 ? scale : 1.0);
-      ref.final_change = row.change;
-    }
-    ref.history = std::move(h);
+    row.dofs = m.dofs;
+    row.seconds = m.seconds;
+    row.highest_hz = m.frequency_hz(m.frequency_hz.size() - 1);
+    row.truncation = (u - u_half).cwiseAbs().maxCoeff() / scale;
+    if (!ref.table.empty())
+      row.change = (u - ref.history.u_at_points).cwiseAbs().maxCoeff() / scale;
+    ref.final_change = row.change;
+    ref.final_truncation = row.truncation;
+    ref.history.time = times;
+    ref.history.u_at_points = u;
+    ref.history.dofs = m.dofs;
+    ref.history.degree = st.degree;
+    ref.history.refinements = st.refinements;
+    ref.history.seconds = m.seconds;
+    ref.modes = std::move(m);
     ref.table.push_back(row);
-    if (row.change >= 0 && row.change < tolerance) {
+    if (row.change >= 0 && row.change < tolerance && row.truncation < tolerance) {
       ref.converged = true;
       break;
     }

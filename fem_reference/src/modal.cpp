@@ -1,7 +1,8 @@
 // Dynamics of the deal.II reference with the consistent mass matrix of Q_p, the Dirichlet DOFs
 // held at zero: natural modes K phi = omega^2 M phi by ARPACK's shift-invert Lanczos (deal.II's
-// ArpackSolver, mode 3) on a SparseDirectUMFPACK factorization of K, and the transient
-// response to suddenly applied body loads by Newmark average acceleration.
+// ArpackSolver, mode 3) on a CHOLMOD factorization of K, with the static response and modal
+// participations of the body loads, and the transient response to suddenly applied body loads
+// by Newmark average acceleration.
 #include <deal.II/base/mpi_remote_point_evaluation.h>
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -12,11 +13,12 @@
 #include <deal.II/lac/arpack_solver.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/solver_control.h>
-#include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/numerics/vector_tools_evaluate.h>
 
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -103,6 +105,32 @@ class PointSampler {
   std::vector<std::array<types::global_dof_index, 3>> vertex_dofs_;
   std::vector<Eigen::Index> others_;
   mutable Utilities::MPI::RemotePointEvaluation<dim> rpe_{1e-8};
+};
+
+// Sparse Cholesky factorization (CHOLMOD supernodal, through Eigen) of a symmetric positive
+// definite deal.II matrix, as the inverse operator deal.II's solvers take (vmult).
+class CholmodInverse {
+ public:
+  CholmodInverse(const SparseMatrix<double>& A, const std::string& what) {
+    std::vector<Eigen::Triplet<double>> lower;
+    lower.reserve(A.n_nonzero_elements() / 2 + A.m());
+    for (unsigned i = 0; i < A.m(); ++i)
+      for (auto it = A.begin(i); it != A.end(i); ++it)
+        if (it->column() <= i) lower.emplace_back(static_cast<int>(i), static_cast<int>(it->column()), it->value());
+    Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(A.m()), static_cast<Eigen::Index>(A.n()));
+    a.setFromTriplets(lower.begin(), lower.end());
+    llt_.compute(a);
+    if (llt_.info() != Eigen::Success)
+      throw SolverError(where() + "CHOLMOD could not factorize " + what +
+                        ": it is not positive definite (is the body held by a Dirichlet set?)");
+  }
+  void vmult(Vector<double>& x, const Vector<double>& b) const {
+    const Eigen::Map<const Eigen::VectorXd> bb(b.begin(), static_cast<Eigen::Index>(b.size()));
+    Eigen::Map<Eigen::VectorXd>(x.begin(), static_cast<Eigen::Index>(x.size())) = llt_.solve(bb);
+  }
+
+ private:
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt_;
 };
 
 // K, M and the body-force load f of Q_p on the problem's mesh, one rank, the Dirichlet DOFs
@@ -200,8 +228,7 @@ FemModes run_modes(const mesh::Problem& p, const FemOptions& o, int n_modes,
   const SparseMatrix<double>& M = sys.M;
   AffineConstraints<double>& constraints = sys.constraints;
 
-  SparseDirectUMFPACK inverse;
-  inverse.initialize(K);
+  const CholmodInverse inverse(K, "the stiffness matrix");
   // Lanczos runs on all n DOFs (the constrained ones sit far above): nev < ncv <= n.
   const unsigned ncv = std::min(n, static_cast<unsigned>(std::max(2 * n_modes + 2, 40)));
   SolverControl control(1000, 1e-11);
@@ -221,10 +248,15 @@ FemModes run_modes(const mesh::Problem& p, const FemOptions& o, int n_modes,
   r.cells = static_cast<long long>(sys.tria.n_active_cells());
   r.degree = o.degree;
   r.refinements = o.refinements;
-  r.solver = "arpack-shift-invert/umfpack";
+  r.solver = "arpack-shift-invert/cholmod";
   r.omega2.resize(n_modes);
   r.frequency_hz.resize(n_modes);
+  r.participation.resize(n_modes);
   const PointSampler sampler(sys.tria, sys.mapping, sys.dof_handler, pts);
+  Vector<double> u_static(n);
+  inverse.vmult(u_static, sys.f);
+  constraints.distribute(u_static);
+  r.static_at_points = sampler.sample(u_static);
   Vector<double> Mv(n);
   for (int j = 0; j < n_modes; ++j) {
     const size_t k = order[static_cast<size_t>(j)];
@@ -242,6 +274,7 @@ FemModes run_modes(const mesh::Problem& p, const FemOptions& o, int n_modes,
         if (std::abs(v[i]) > std::abs(v[imax])) imax = i;
       if (v[imax] < 0) v *= -1.0;
     }
+    r.participation[j] = v * sys.f;
     r.omega2[j] = lambdas[k].real();
     r.frequency_hz[j] = std::sqrt(std::max(r.omega2[j], 0.0)) / (2 * std::numbers::pi);
     r.shapes_at_points.push_back(sampler.sample(v));
@@ -261,9 +294,8 @@ FemTransient run_transient(const mesh::Problem& p, const FemOptions& o, const Tr
   SparseMatrix<double> A(sys.sp);
   A.copy_from(sys.K);
   A.add(4 / (dt * dt), sys.M);
-  SparseDirectUMFPACK solveA, solveM;
-  solveA.initialize(A);
-  solveM.initialize(sys.M);
+  const CholmodInverse solveA(A, "the Newmark matrix K + 4 M / dt^2");
+  const CholmodInverse solveM(sys.M, "the mass matrix");
   const unsigned n = sys.n;
   Vector<double> u(n), v(n), a(n), u1(n), rhs(n), tmp(n), Ku(n), Mv(n);
   solveM.vmult(a, sys.f);
@@ -341,7 +373,7 @@ FemModes solve_fem_modes(const mesh::Problem& problem, const FemOptions& options
                          const Eigen::MatrixX3d& sample_points) {
   check_dynamics_input(problem, options, sample_points, "modal analysis");
   if (modes < 1) throw InputError(where() + "modes = " + std::to_string(modes) + " must be >= 1");
-  return detail::translating_errors("deal.II/ARPACK failure in the modal analysis",
+  return detail::translating_errors("deal.II/ARPACK/CHOLMOD failure in the modal analysis",
                                     [&] { return run_modes(problem, options, modes, sample_points); });
 }
 

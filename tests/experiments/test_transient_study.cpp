@@ -1,4 +1,4 @@
-// The transient study's measures (period, interpolation), the registry's transient runs
+// The transient study's period measure, the registry's transient runs
 // (energy conservation, mass/integrator refusals) and a quick study run.
 #include <gtest/gtest.h>
 
@@ -16,7 +16,7 @@
 namespace mssfem::experiments {
 namespace {
 
-TEST(TransientStudy, PeriodAndInterpolation) {
+TEST(TransientStudy, Period) {
   const double T = 0.37;
   Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(2001, 0.0, 3.1 * T), u(2001);
   for (Eigen::Index k = 0; k < t.size(); ++k)
@@ -25,13 +25,6 @@ TEST(TransientStudy, PeriodAndInterpolation) {
   // offset from -0.2 over 3.1 periods: 0.5 % of T.
   EXPECT_NEAR(history_period(t, u), T, 5e-3 * T);
   EXPECT_TRUE(std::isnan(history_period(t.head(10), u.head(10))));
-  Eigen::MatrixXd v(3, 2);
-  v << 0, 1, 2, 3, 4, 7;
-  const Eigen::VectorXd tt = (Eigen::VectorXd(3) << 0.0, 1.0, 3.0).finished();
-  const Eigen::RowVectorXd mid = interpolate_history(tt, v, 2.0);
-  EXPECT_DOUBLE_EQ(mid(0), 3.0);
-  EXPECT_DOUBLE_EQ(mid(1), 5.0);
-  EXPECT_DOUBLE_EQ(interpolate_history(tt, v, 5.0)(1), 7.0);  // clamped at the ends
 }
 
 mesh::Problem loaded(const mesh::Resolution& r) {

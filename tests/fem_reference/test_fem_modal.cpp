@@ -49,7 +49,7 @@ TEST(FemModal, AxialBarConvergesToClosedFormAtRayleighRitzRate) {
       o.degree = degree;
       o.refinements = r;
       const FemModes m = solve_fem_modes(p, o, 12, p.mesh.nodes);
-      EXPECT_EQ(m.solver, "arpack-shift-invert/umfpack");
+      EXPECT_EQ(m.solver, "arpack-shift-invert/cholmod");
       const double f = first_axial_frequency(m);
       ASSERT_GT(f, 0) << "no axial mode among the 12 lowest, Q" << degree << " r" << r;
       // Consistent mass: Rayleigh-Ritz, the discrete frequency bounds the exact one from above.
@@ -105,15 +105,49 @@ TEST(FemModal, DealiiQ1AgreesWithEigenQ1OnASkewedBlock) {
 
 // Tip displacement of the 1D bar (clamped at 0, free at L) under a body force b applied at t = 0:
 // u(L, t) = b L^2 / (2E) - sum_k 2 b / (E L beta_k^3) (-1)^(k+1) cos(beta_k c t),
-// beta_k = (2k - 1) pi / (2L), c = sqrt(E / rho) (modal expansion of u_s = b (L x - x^2/2) / E).
-double bar_tip(double b, double t) {
+// beta_k = (2k - 1) pi / (2L), c = sqrt(E / rho) (modal expansion of u_s = b (L x - x^2/2) / E),
+// summed over the first `terms` cosines.
+double bar_tip(double b, double t, int terms = 2000) {
   const double c = std::sqrt(kE / kRho);
   double u = b * kL * kL / (2 * kE);
-  for (int k = 1; k <= 2000; ++k) {
+  for (int k = 1; k <= terms; ++k) {
     const double beta = (2 * k - 1) * std::numbers::pi / (2 * kL);
     u -= 2 * b / (kE * kL * beta * beta * beta) * (k % 2 ? 1.0 : -1.0) * std::cos(beta * c * t);
   }
   return u;
+}
+
+// Mode acceleration on the bar's lowest modes against the 1D modal series: exact in time, and a
+// mode left out keeps its static part, so with the first K axial modes it is the series
+// truncated after K cosines; what remains is Q2's spatial error.
+TEST(FemModal, ModeAccelerationBarUnderSuddenBodyForce) {
+  mesh::Problem p = bar();
+  const double b = 1.0;
+  p.gravity = Eigen::Vector3d(b / kRho, 0, 0);
+  const double T1 = 4 * kL / std::sqrt(kE / kRho), u_static = b * kL * kL / (2 * kE);
+  int tip = -1;
+  for (int n = 0; n < p.mesh.num_nodes(); ++n)
+    if ((p.mesh.nodes.row(n) - Eigen::RowVector3d(kL, 0, 0)).norm() < 1e-12) tip = n;
+  ASSERT_GE(tip, 0);
+  FemOptions o;
+  o.degree = 2;
+  o.refinements = 1;
+  const FemModes m = solve_fem_modes(p, o, 24, p.mesh.nodes);
+  EXPECT_NEAR(m.static_at_points(tip, 0), u_static, 1e-9 * u_static);  // Q2 holds the quadratic
+  int axial = 0;  // modes of the 1D bar among the 24: shape at the nodes > 99.9 % u_x
+  for (const auto& s : m.shapes_at_points) axial += s.col(0).squaredNorm() > 0.999 * s.squaredNorm();
+  ASSERT_GE(axial, 2);
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(401, 0.0, 2 * T1);
+  const Eigen::MatrixXd u = mode_acceleration_history(m, t);
+  const Eigen::MatrixXd u0 = mode_acceleration_history(m, t, 0);
+  double err = 0;
+  for (Eigen::Index k = 0; k < t.size(); ++k) {
+    err = std::max(err, std::abs(u(k, 3 * tip) - bar_tip(b, t(k), axial)));
+    EXPECT_DOUBLE_EQ(u0(k, 3 * tip), m.static_at_points(tip, 0));  // no mode: the static response
+  }
+  // Measured 1.2e-4 with the 2 axial modes of the 24; the next cosine left out would add
+  // 32 / (5^3 pi^3) = 8e-3, so the bound tells a wrong truncation from the spatial error.
+  EXPECT_LT(err, 1e-3 * u_static) << axial << " axial modes";
 }
 
 TEST(FemModal, TransientBarUnderSuddenBodyForce) {

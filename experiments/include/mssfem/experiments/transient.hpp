@@ -4,7 +4,8 @@
 // first mode; every model in its linear response with lumped mass and three integrators
 // (velocity Verlet at 0.9 of the stable step; Newmark average acceleration and implicit Euler
 // at T1 / 200), the finite elements also with consistent mass (deal.II, Newmark); against a
-// consistent-mass Newmark reference converged in h and dt. Model error and integrator error are
+// consistent-mass FEM reference, exact in time by mode acceleration and converged in h, p and
+// the modes kept, evaluated at each model's own times. Model error and integrator error are
 // told apart by the integrators: Newmark and Verlet add no numerical damping, implicit Euler does.
 #include <Eigen/Core>
 
@@ -15,10 +16,6 @@ namespace mssfem::experiments {
 /// The period of a history u(t): twice the mean spacing of its crossings of its own mean, in
 /// either direction (linear interpolation between samples), s; NaN with fewer than 2 crossings.
 double history_period(const Eigen::VectorXd& t, const Eigen::VectorXd& u);
-
-/// Linear interpolation of the rows of `values` (sampled at ascending times `t`) at time `s`.
-Eigen::RowVectorXd interpolate_history(const Eigen::VectorXd& t, const Eigen::MatrixXd& values,
-                                       double s);
 
 /// `mssfem transient`: transient.csv, transient.md, transient.json and, with node files,
 /// transient_<model>[-<mass>]_<res>_<integrator>.csv (t, ux, uy, uz, ux_ref, uy_ref, uz_ref of

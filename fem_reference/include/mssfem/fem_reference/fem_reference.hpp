@@ -116,19 +116,24 @@ struct FemModes {
   /// One #P by 3 matrix per mode: the M-normalised shape (phi^T M phi = 1, kg^-1/2) at each
   /// sample point; each mode's largest-magnitude DOF is positive.
   std::vector<Eigen::MatrixX3d> shapes_at_points;
+  /// The static response to the problem's body loads (gravity, body_force; surface tractions
+  /// and point loads are not included): #P by 3 K^-1 f at each sample point, m.
+  Eigen::MatrixX3d static_at_points;
+  Eigen::VectorXd participation;  ///< #modes phi_k^T f for the same body loads, N kg^-1/2
   long long dofs = 0;
   long long cells = 0;
   int degree = 1;
   int refinements = 0;
   int iterations = 0;  ///< ARPACK iterations
   double seconds = 0;  ///< wall time
-  std::string solver;  ///< "arpack-shift-invert/umfpack"
+  std::string solver;  ///< "arpack-shift-invert/cholmod"
 };
 
 /// The `modes` lowest modes by ARPACK shift-invert Lanczos (deal.II's ArpackSolver) on a
-/// SparseDirectUMFPACK factorization of K, on one rank (options.degree and .refinements;
+/// CHOLMOD factorization of K, on one rank (options.degree and .refinements;
 /// solver settings are not used). Throws InputError for what solve_fem refuses, rho <= 0,
-/// modes < 1 or above the free DOFs, distributed = true, and SolverError when ARPACK fails.
+/// modes < 1 or above the free DOFs, distributed = true, and SolverError when ARPACK fails or K
+/// is not positive definite (a body no Dirichlet set holds).
 FemModes solve_fem_modes(const mesh::Problem& problem, const FemOptions& options, int modes,
                          const Eigen::MatrixX3d& sample_points);
 
@@ -155,39 +160,51 @@ struct FemTransient {
 
 /// The response from rest to the problem's body loads (gravity, body_force) applied at t = 0
 /// and held: M a + K u = f, consistent mass, Dirichlet sets held at zero, Newmark average
-/// acceleration with one UMFPACK factorization of K + 4 M / dt^2. Throws InputError for what
+/// acceleration with one CHOLMOD factorization of K + 4 M / dt^2. Throws InputError for what
 /// solve_fem refuses, rho <= 0, dt <= 0, surface tractions or point loads, a non-zero Dirichlet
 /// value, distributed = true.
 FemTransient solve_fem_transient(const mesh::Problem& problem, const FemOptions& options,
                                  const TransientOptions& transient,
                                  const Eigen::MatrixX3d& sample_points);
 
-/// One step of a converged transient reference: Q_p, r refinements, steps_per_period Newmark
-/// steps per `period`.
+/// The response from rest to the body loads of `modes` applied at t = 0 and held, exact in time
+/// for the semi-discrete system M a + K u = f, by mode acceleration on the first `n` modes (all
+/// when n < 0): u(t) = K^-1 f - sum_k phi_k (phi_k^T f / omega_k^2) cos(omega_k t). The modes
+/// left out respond quasi-statically (their static part is kept), so the truncation error is
+/// the oscillating part of the omitted modes only. #T by 3P, (x, y, z) of each sample point, m.
+Eigen::MatrixXd mode_acceleration_history(const FemModes& modes, const Eigen::VectorXd& times,
+                                          int n = -1);
+
+/// One step of a converged transient reference: Q_p, r refinements, the `modes` lowest modes.
 struct TransientStep {
   int degree = 2;
   int refinements = 0;
-  int steps_per_period = 100;
+  int modes = 48;
 };
 struct TransientConvergenceRow {
   TransientStep step;
   long long dofs = 0;
-  double change = -1;  ///< max |u_k - u_{k-1}| / max |u_k| over the histories (-1 first)
+  double change = -1;      ///< max |u_k - u_{k-1}| / max |u_k| over the histories (-1 first)
+  double truncation = -1;  ///< max |u_n - u_{n/2}| / max |u_n|: the modes' truncation estimate
+  double highest_hz = 0;   ///< frequency of the highest mode kept, Hz
   double seconds = 0;
 };
 struct ConvergedTransient {
-  FemTransient history;  ///< the finest step's (the reference)
+  FemModes modes;        ///< the finest step's modes: mode_acceleration_history(modes, t)
+  FemTransient history;  ///< the finest step's history at the requested times (the reference)
   std::vector<TransientConvergenceRow> table;
   bool converged = false;
-  double final_change = -1;
+  double final_change = -1;      ///< the last step's change in h and p
+  double final_truncation = -1;  ///< the last step's truncation estimate
   std::string table_text() const;
 };
-/// Runs `steps` in order over `duration` (s) with dt = period / steps_per_period until the
-/// sampled histories change by less than `tolerance` (the previous history interpolated
-/// linearly at the new times); SolverError with the table if none does and require_converged.
+/// Runs `steps` in order, each a mode-acceleration history at `times` (s, ascending, from 0),
+/// until both the change from the previous step and the step's own truncation estimate are
+/// below `tolerance`; SolverError with the table if none does and require_converged.
 ConvergedTransient converged_transient(const mesh::Problem& problem,
-                                       const Eigen::MatrixX3d& sample_points, double period,
-                                       double duration, const std::vector<TransientStep>& steps,
+                                       const Eigen::MatrixX3d& sample_points,
+                                       const Eigen::VectorXd& times,
+                                       const std::vector<TransientStep>& steps,
                                        double tolerance, bool require_converged = true);
 
 /// One step of a converged modal reference.
