@@ -123,7 +123,8 @@ int cli_main(int argc, const char* const* argv) {
   bench->add_option("--out", bo.out, "Output directory")->capture_default_str();
   bench->add_flag("--quick", bo.quick, "Small meshes (smoke test)");
   bench->add_option("--only", bo.only, "Sections: explicit, static, dynamics, scaling, mss-mc, voxelize")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(CLI::IsMember({"explicit", "static", "dynamics", "scaling", "mss-mc", "voxelize"}));
   bench->add_option("--max-bricks", bo.max_scaling_bricks, "Largest scaling cube, bricks")
       ->capture_default_str();
   try {
@@ -142,6 +143,21 @@ int cli_main(int argc, const char* const* argv) {
       throw InputError("--nu " + format_number(*o.nu) + ": must satisfy -1 < nu < 0.5");
     if (o.E && !(*o.E > 0.0 && std::isfinite(*o.E)))
       throw InputError("--E " + format_number(*o.E) + ": must be finite and > 0 Pa");
+    // Only the element studies compare several corrective rules; the others run one.
+    if (o.corrective.size() > 1 && cmd != "table1" && cmd != "tensile" && cmd != "shear-element") {
+      std::string list;
+      for (const auto& r : o.corrective) list += (list.empty() ? "" : ",") + r;
+      throw InputError("--corrective " + list + ": `mssfem " + cmd +
+                       "` runs one corrective rule (only table1, tensile and shear-element "
+                       "compare several)");
+    }
+    // `--out --quiet` hands the next option to --out as its value.
+    for (const std::string* dir : {&o.out, &sim_out, &bo.out})
+      if (dir->empty() || dir->front() == '-')
+        throw InputError("--out '" + *dir + "': " +
+                         (dir->empty() ? std::string("must name a folder")
+                                       : "looks like an option, not a folder (write ./" + *dir +
+                                             " for a folder of that name)"));
     if (cmd == "models") {
       std::fputs(models_table().c_str(), stdout);
       return 0;

@@ -61,7 +61,7 @@ ModelEntry deal_ii_fe_q(int degree, std::string name, std::string description) {
     fo.degree = degree;
     fem_reference::TransientOptions to;
     to.dt = q.dt;
-    to.steps = static_cast<int>(std::ceil(q.duration / q.dt - 1e-9));
+    to.steps = checked_count(q.duration / q.dt, "transient: steps = duration / dt");
     Eigen::MatrixX3d pts(static_cast<Eigen::Index>(q.nodes.size()), 3);
     for (size_t i = 0; i < q.nodes.size(); ++i) pts.row(static_cast<Eigen::Index>(i)) = p.mesh.nodes.row(q.nodes[i]);
     const fem_reference::FemTransient h = fem_reference::solve_fem_transient(p, fo, to, pts);

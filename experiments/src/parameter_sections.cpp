@@ -5,7 +5,12 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "mssfem/experiments/model_list.hpp"
@@ -24,6 +29,31 @@ using dealii::Patterns::Selection;
 using detail::numbers;
 using detail::split;
 using detail::vec3;
+
+// ParameterHandler's get_double / get_integer, with a value the pattern accepted but that is not
+// a normal number of its type (a denormal such as 1e-310, an integer beyond long) refused by
+// name instead of escaping as a deal.II exception.
+double get_double(ParameterHandler& prm, const char* section, const std::string& key) {
+  const std::string text = prm.get(key);
+  double v = 0;
+  try {
+    v = prm.get_double(key);
+  } catch (const std::exception&) {
+    v = std::numeric_limits<double>::quiet_NaN();
+  }
+  if (!std::isfinite(v) || (v != 0 && std::abs(v) < std::numeric_limits<double>::min()))
+    throw InputError(std::string("parameter '") + section + "/" + key + "' = '" + text +
+                     "': not a normal double (0, or 2.2e-308 <= |x| <= 1.8e308)");
+  return v;
+}
+long get_integer(ParameterHandler& prm, const char* section, const std::string& key) {
+  try {
+    return prm.get_integer(key);
+  } catch (const std::exception&) {
+    throw InputError(std::string("parameter '") + section + "/" + key + "' = '" + prm.get(key) +
+                     "': not an integer in the range of long");
+  }
+}
 
 /// A Selection keyword and the enum value it names.
 template <class E>
@@ -101,6 +131,20 @@ ParameterFile::ParameterFile() : prm_(std::make_unique<ParameterHandler>()) {}
 ParameterFile::~ParameterFile() = default;
 
 void ParameterFile::parse(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(std::filesystem::exists(path) ? "not a regular file" : "no such file");
+  // A file that sets nothing (empty, blank or comments only) is almost surely not the one meant.
+  std::ifstream in(path);
+  std::string line;
+  bool sets = false;
+  while (!sets && std::getline(in, line)) {
+    std::istringstream words(line.substr(0, line.find('#')));
+    std::string first;
+    sets = (words >> first) && first == "set";
+  }
+  if (!sets)
+    throw InputError("sets no parameter (empty, or comments only); `--print-parameters` prints "
+                     "every parameter with its default");
   prm_->parse_input(path, "", /*skip_undefined=*/false);  // unknown keys are errors
 }
 
@@ -139,9 +183,9 @@ void Material::declare_parameters(ParameterHandler& prm, const Defaults& default
 
 void Material::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Material");
-  youngs_modulus = prm.get_double("Young's modulus");
-  poissons_ratio = prm.get_double("Poisson's ratio");
-  density = prm.get_double("Density");
+  youngs_modulus = get_double(prm, "Material", "Young's modulus");
+  poissons_ratio = get_double(prm, "Material", "Poisson's ratio");
+  density = get_double(prm, "Material", "Density");
   prm.leave_subsection();
 }
 
@@ -184,7 +228,13 @@ void Study::parse_parameters(ParameterHandler& prm) {
   name = prm.get("Name");
   if (name.empty() || name.find('/') != std::string::npos)
     throw InputError("parameter 'Study/Name' = '" + name + "': must be a non-empty file stem");
-  models = split(prm.get("Models"), ',');
+  const std::string model_text = prm.get("Models");
+  models = split(model_text, ',');
+  // Blank means every model; a list must not have empty items ("baudet,", ",").
+  if (model_text.find_first_not_of(" \t") != std::string::npos &&
+      models.size() != static_cast<size_t>(std::count(model_text.begin(), model_text.end(), ',')) + 1)
+    throw InputError("parameter 'Study/Models' = '" + model_text +
+                     "': an empty item in the list (leave it blank for every model)");
   check_models(models, "parameter 'Study/Models':");
   corrective.parse_parameters(prm);
   mc_base = prm.get("Mss-mc base");
@@ -224,8 +274,8 @@ void StudyGeometry::parse_parameters(ParameterHandler& prm) {
   upper_text = prm.get("Upper corner");
   lower = vec3(lower_text, "Geometry/Lower corner");
   upper = vec3(upper_text, "Geometry/Upper corner");
-  notch_x = prm.get_double("Notch x");
-  notch_y = prm.get_double("Notch y");
+  notch_x = get_double(prm, "Geometry", "Notch x");
+  notch_y = get_double(prm, "Geometry", "Notch y");
   mask_file = prm.get("Mask file");
   surface_file = prm.get("Surface file");
   const std::vector<std::string> points = split(prm.get("Block corners"), ';');
@@ -282,8 +332,8 @@ void Reference::declare_parameters(ParameterHandler& prm) {
 
 void Reference::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Reference");
-  tolerance = prm.get_double("Tolerance");
-  max_dofs = prm.get_integer("Max DOFs");
+  tolerance = get_double(prm, "Reference", "Tolerance");
+  max_dofs = get_integer(prm, "Reference", "Max DOFs");
   prm.leave_subsection();
 }
 
@@ -315,8 +365,8 @@ void SimulateGeometry::declare_parameters(ParameterHandler& prm) {
 void SimulateGeometry::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Geometry");
   surface_file = expand_path(prm.get("Surface file"));
-  scale = prm.get_double("Scale");
-  brick_size = prm.get_double("Brick size");
+  scale = get_double(prm, "Geometry", "Scale");
+  brick_size = get_double(prm, "Geometry", "Brick size");
   prm.leave_subsection();
 }
 
@@ -350,7 +400,7 @@ void SimulateBoundary::parse_parameters(ParameterHandler& prm) {
   drive = selection(prm, "Drive", kDrives);
   drag = vec3(prm.get("Drag"), "Boundary/Drag");
   path = selection(prm, "Path", kPaths);
-  path_time = prm.get_double("Path time");
+  path_time = get_double(prm, "Boundary", "Path time");
   gravity = vec3(prm.get("Gravity"), "Boundary/Gravity");
   prm.leave_subsection();
 }
@@ -374,11 +424,11 @@ void Time::declare_parameters(ParameterHandler& prm) {
 void Time::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Time");
   integrator = selection(prm, "Integrator", kIntegrators);
-  end_time = prm.get_double("End time");
-  time_step = prm.get_double("Time step");
-  rayleigh_alpha = prm.get_double("Rayleigh alpha");
-  rayleigh_beta = prm.get_double("Rayleigh beta");
-  newton_tolerance = prm.get_double("Newton tolerance");
+  end_time = get_double(prm, "Time", "End time");
+  time_step = get_double(prm, "Time", "Time step");
+  rayleigh_alpha = get_double(prm, "Time", "Rayleigh alpha");
+  rayleigh_beta = get_double(prm, "Time", "Rayleigh beta");
+  newton_tolerance = get_double(prm, "Time", "Newton tolerance");
   prm.leave_subsection();
 }
 
@@ -400,14 +450,14 @@ void Output::declare_parameters(ParameterHandler& prm) {
 
 void Output::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Output");
-  frames = static_cast<int>(prm.get_integer("Frames"));
+  frames = static_cast<int>(get_integer(prm, "Output", "Frames"));
   write_series = prm.get_bool("Write series");
   render = prm.get_bool("Render");
   const Eigen::VectorXd size = numbers(prm.get("Image size"), "Output/Image size", 2);
   width = static_cast<int>(size(0));
   height = static_cast<int>(size(1));
-  sheet_frames = static_cast<int>(prm.get_integer("Contact sheet frames"));
-  sheet_columns = static_cast<int>(prm.get_integer("Contact sheet columns"));
+  sheet_frames = static_cast<int>(get_integer(prm, "Output", "Contact sheet frames"));
+  sheet_columns = static_cast<int>(get_integer(prm, "Output", "Contact sheet columns"));
   camera_direction = vec3(prm.get("Camera direction"), "Output/Camera direction");
   view_up = vec3(prm.get("View up"), "Output/View up");
   prm.leave_subsection();

@@ -283,7 +283,9 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
     throw InputError("simulate: Time step " + fmt(dt) + " s exceeds the stable explicit step " +
                      fmt(res.stable_dt) + " s; use Time step <= " + fmt(res.stable_dt) +
                      " (or 0 for automatic) or Integrator = implicit_euler");
-  const int steps = std::max(1, static_cast<int>(std::ceil(spec.end_time / dt - 1e-9)));
+  const int steps = checked_count(spec.end_time / dt, "simulate: steps = End time " +
+                                                         fmt(spec.end_time) + " s / Time step " +
+                                                         fmt(dt) + " s");
   dopt.dt = dt;
   dopt.steps = steps;
   res.dt = dt;

@@ -141,7 +141,7 @@ TransientRun transient_of_force_model(const mss::ForceModel& model, const mesh::
   }();
   const double dt = o.dt > 0 ? o.dt : 0.9 * mss::stable_time_step(lin, fixed);
   o.dt = dt;
-  o.steps = static_cast<int>(std::ceil(q.duration / dt - 1e-9));
+  o.steps = checked_count(q.duration / dt, "transient: steps = duration / dt");
   TransientRun r;
   r.dt = dt;
   r.time.resize(o.steps + 1);

@@ -60,6 +60,8 @@ TEST(Cli, BadInputIsRefusedWithoutResults) {
       {"tensile --nu 0.5 --out " + out, "-1 < nu < 0.5"},
       {"tensile --nu -1 --out " + out, "-1 < nu < 0.5"},
       {"shear-element --E 0 --out " + out, "--E 0"},
+      {"modal --E -2 --out " + out, "--E -2"},
+      {"transient --nu 0.5 --out " + out, "-1 < nu < 0.5"},
       {"shear-beam --resolutions 2x2 --out " + out, "resolution '2x2'"},
       {"l-shape --resolutions 3x3x3 --out " + out, "notch"},
       {"run " + unknown_key + " --out " + out, "Youngs modulus"},

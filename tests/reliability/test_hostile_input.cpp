@@ -1,7 +1,9 @@
 // Hostile input through the mssfem executable (issue 8): parameter files, command-line values,
 // surfaces (STL/OBJ/OFF/PLY) and voxel masks that are empty, garbage, truncated, not closed,
-// non-finite, huge or out of range. Each must give a message naming the input (the needle), a
-// non-zero exit and no result file. Complements tests/experiments/test_cli.cpp (13 other cases).
+// non-finite, huge or out of range, inputs that mean nothing (an empty parameter file, an empty
+// list item, several corrective rules where one is run, an option taken as --out's value) and
+// counts computed from real inputs that overflow. Each must give a message naming the input
+// (the needle), a non-zero exit and no result file. Complements tests/experiments/test_cli.cpp (13 other cases).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -87,6 +89,14 @@ std::string garbage(size_t n, unsigned seed) {
 
 const char* const kTet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
 
+// A simulate parameter file on a closed unit cube (cube.obj beside it) with the given end time
+// and time step (implicit Euler, so any step is accepted by the stability check).
+std::string sim_prm(const std::string& end_time, const std::string& dt) {
+  return "subsection Geometry\n  set Surface file = cube.obj\n  set Brick size = 0.25\nend\n"
+         "subsection Time\n  set Integrator = implicit_euler\n  set End time = " + end_time +
+         "\n  set Time step = " + dt + "\nend\n";
+}
+
 TEST(Reliability, HostileInputIsRefusedWithoutResults) {
   const auto root = fs::temp_directory_path() / "mssfem_reliability_input";
   fs::remove_all(root);
@@ -95,6 +105,11 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
   const std::string out = fx.dir + "/out";
   const std::string o = " --out " + out;
   fs::create_directories(fx.dir + "/adir.stl");
+  fs::create_directories(fx.dir + "/adir.prm");
+  fx.file("cube.obj",
+          "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+          "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\n"
+          "f 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n");
   const std::string surf_ok =
       fx.file("ok.obj", std::string(kTet) + "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
   struct Case {
@@ -300,6 +315,49 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
       {"--reference-tolerance out of range", "shear-beam --reference-tolerance 2" + o,
        "--reference-tolerance"},
       {"unknown --corrective", "tensile --corrective sometimes" + o, "sometimes"},
+      // --- inputs that mean nothing: refused, never a default run ---
+      {"parameter file that is a directory", "run " + fx.dir + "/adir.prm", "adir.prm': not a regular file"},
+      {"empty parameter file", "run " + fx.prm("e1.prm", ""), "e1.prm': sets no parameter"},
+      {"parameter file of comments only", "run " + fx.prm("e2.prm", "# nothing\n   \n# set x = 1\n"),
+       "e2.prm': sets no parameter"},
+      {"parameter file of empty subsections",
+       "run " + fx.prm("e3.prm", "subsection Study\nend\nsubsection Material\nend\n"),
+       "e3.prm': sets no parameter"},
+      {"empty simulate parameter file", "simulate " + fx.prm("e4.prm", "\n"), "e4.prm': sets no parameter"},
+      {"model list with a trailing comma",
+       "run " + fx.prm("e5.prm", "subsection Study\n  set Models = baudet,\nend\n"),
+       "'Study/Models' = 'baudet,': an empty item"},
+      {"model list of commas",
+       "run " + fx.prm("e6.prm", "subsection Study\n  set Models = , ,\nend\n"),
+       "'Study/Models' = ', ,': an empty item"},
+      {"two corrective rules in a structural study", "shear-beam --corrective trace,none" + o,
+       "--corrective trace,none: `mssfem shear-beam` runs one corrective rule"},
+      {"two corrective rules in the cantilever", "cantilever --corrective deformation,applied" + o,
+       "`mssfem cantilever` runs one corrective rule"},
+      {"two corrective rules in the modal study", "modal --corrective none,trace" + o,
+       "`mssfem modal` runs one corrective rule"},
+      {"two corrective rules in reproduce", "reproduce --corrective trace,none" + o,
+       "`mssfem reproduce` runs one corrective rule"},
+      {"--out swallowing the next option", "table1 --out --quiet", "--out '--quiet': looks like an option"},
+      {"--out swallowing --no-node-files", "shear-beam --out --no-node-files", "--out '--no-node-files'"},
+      {"empty --out", "tensile --out ''", "--out '': must name a folder"},
+      {"simulate --out swallowing the next option", "simulate " + fx.prm("e7.prm", "set x = 1\n") + " --out --no-render",
+       "--out '--no-render'"},
+      {"unknown bench section", "bench --only explicit,nosuch" + o, "nosuch not in"},
+      // --- counts computed from real inputs: range-checked before the integer cast ---
+      {"simulate steps overflowing int", "simulate " + fx.file("t1.prm", sim_prm("1e12", "0.01")),
+       "steps = End time 1e+12 s / Time step 0.01 s = 1e+14: must give a finite count"},
+      {"simulate denormal time step", "simulate " + fx.file("t2.prm", sim_prm("1", "1e-310")),
+       "'Time/Time step' = '1e-310': not a normal double"},
+      {"simulate steps from a tiny time step", "simulate " + fx.file("t3.prm", sim_prm("1e3", "1e-300")),
+       "steps = End time 1000 s / Time step 1e-300 s = 1e+303: must give a finite count"},
+      {"denormal Young's modulus",
+       "run " + fx.prm("d1.prm", "subsection Material\n  set Young's modulus = 4e-320\nend\n"),
+       "'Material/Young's modulus' = '4e-320': not a normal double"},
+      {"denormal density (simulate)",
+       "simulate " + fx.file("d2.prm", sim_prm("1", "0.01") +
+                                           "subsection Material\n  set Density = 1e-315\nend\n"),
+       "'Material/Density' = '1e-315': not a normal double"},
   };
   ASSERT_GE(cases.size(), 25u);
   for (const auto& c : cases) {
@@ -314,6 +372,8 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
     EXPECT_EQ(r.err.find("Sanitizer"), std::string::npos) << r.err;
     EXPECT_LT(r.err.size(), 2000u) << "message too long (stack dump?): " << r.err;
     EXPECT_EQ(files_in(out), 0u) << args << ": left a result behind";
+    for (const char* stray : {"--quiet", "--no-node-files", "--no-render"})
+      EXPECT_FALSE(fs::exists(stray)) << args << ": wrote into a folder named " << stray;
   }
   fs::remove_all(out);
 }
