@@ -12,6 +12,7 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "mssfem/experiments/model_list.hpp"
 #include "mssfem/mesh/error.hpp"
@@ -130,17 +131,53 @@ std::vector<NodeBox> boxes(const std::string& text, const std::string& key) {
 ParameterFile::ParameterFile() : prm_(std::make_unique<ParameterHandler>()) {}
 ParameterFile::~ParameterFile() = default;
 
+namespace {
+// deal.II's ParameterHandler reads `include FILE` lines (FILE relative to the working directory)
+// by recursion without a limit: a file that includes itself overflows the stack. Walks the
+// includes first and refuses a cycle or a depth above 16, naming the chain.
+void check_includes(const std::string& path, std::vector<std::string>& chain) {
+  namespace fs = std::filesystem;
+  const std::string id = fs::weakly_canonical(fs::path(path)).string();
+  auto show = [&] {
+    std::string c;
+    for (const auto& f : chain) c += f + " -> ";
+    return c + path;
+  };
+  if (std::find(chain.begin(), chain.end(), id) != chain.end())
+    throw InputError("include cycle: " + show());
+  if (chain.size() >= 16) throw InputError("includes nested deeper than 16: " + show());
+  chain.push_back(id);
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    line = line.substr(0, line.find('#'));
+    const auto b = line.find_first_not_of(" \t"), e = line.find_last_not_of(" \t\r");
+    if (b == std::string::npos) continue;
+    line = line.substr(b, e - b + 1);
+    if (line.rfind("include ", 0) != 0 && line.rfind("INCLUDE ", 0) != 0) continue;
+    const std::string file = line.substr(line.find_first_not_of(" \t", 8));
+    if (!fs::is_regular_file(file))
+      throw InputError("'" + path + "' includes '" + file + "': no such file");
+    check_includes(file, chain);
+  }
+  chain.pop_back();
+}
+}  // namespace
+
 void ParameterFile::parse(const std::string& path) {
   if (!std::filesystem::is_regular_file(path))
     throw InputError(std::filesystem::exists(path) ? "not a regular file" : "no such file");
-  // A file that sets nothing (empty, blank or comments only) is almost surely not the one meant.
+  std::vector<std::string> chain;
+  check_includes(path, chain);
+  // A file that sets and includes nothing (empty, blank or comments only) is not the one meant.
   std::ifstream in(path);
   std::string line;
   bool sets = false;
   while (!sets && std::getline(in, line)) {
     std::istringstream words(line.substr(0, line.find('#')));
     std::string first;
-    sets = (words >> first) && first == "set";
+    sets = (words >> first) &&
+           (first == "set" || first == "SET" || first == "include" || first == "INCLUDE");
   }
   if (!sets)
     throw InputError("sets no parameter (empty, or comments only); `--print-parameters` prints "
@@ -225,9 +262,7 @@ void Study::declare_parameters(ParameterHandler& prm) {
 
 void Study::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Study");
-  name = prm.get("Name");
-  if (name.empty() || name.find('/') != std::string::npos)
-    throw InputError("parameter 'Study/Name' = '" + name + "': must be a non-empty file stem");
+  name = detail::file_name(prm.get("Name"), "parameter 'Study/Name'");
   const std::string model_text = prm.get("Models");
   models = split(model_text, ',');
   // Blank means every model; a list must not have empty items ("baudet,", ",").
@@ -347,7 +382,7 @@ void Simulation::declare_parameters(ParameterHandler& prm) {
 
 void Simulation::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Simulation");
-  name = prm.get("Name");
+  name = detail::file_name(prm.get("Name"), "parameter 'Simulation/Name'");
   prm.leave_subsection();
 }
 

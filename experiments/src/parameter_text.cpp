@@ -1,5 +1,7 @@
 #include "parameter_text.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <sstream>
 
@@ -35,6 +37,24 @@ Eigen::VectorXd numbers(const std::string& text, const std::string& key, int cou
     throw InputError("parameter '" + key + "' = '" + text + "': expected " + std::to_string(count) +
                      " finite numbers separated by commas");
   return v;
+}
+
+std::string file_name(const std::string& text, const std::string& key) {
+  const auto allowed = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '+' ||
+           c == '-';
+  };
+  const bool ok = !text.empty() && text.size() <= 100 && text.front() != '.' &&
+                  text.front() != '-' && std::all_of(text.begin(), text.end(), allowed);
+  if (!ok) {
+    const std::string shown = text.size() > 40 ? text.substr(0, 40) + "... (" +
+                                                     std::to_string(text.size()) + " characters)"
+                                               : text;
+    throw InputError(key + " = '" + shown +
+                     "': must be a file name of 1 to 100 characters A-Z a-z 0-9 . _ + -, not "
+                     "starting with '.' or '-'");
+  }
+  return text;
 }
 
 Eigen::Vector3d vec3(const std::string& text, const std::string& key) {

@@ -13,6 +13,11 @@ std::vector<std::string> split(const std::string& s, char sep);
 /// Exactly `count` finite numbers separated by commas; InputError naming `key` otherwise.
 Eigen::VectorXd numbers(const std::string& text, const std::string& key, int count);
 
+/// `text` as a name that becomes one file or folder name inside --out: 1 to 100 characters of
+/// [A-Za-z0-9._+-], not starting with '.' or '-' (so no path separator, no "..", no hidden
+/// file); InputError naming `key` otherwise.
+std::string file_name(const std::string& text, const std::string& key);
+
 /// Three finite numbers "a, b, c"; InputError naming `key` otherwise.
 Eigen::Vector3d vec3(const std::string& text, const std::string& key);
 

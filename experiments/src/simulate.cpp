@@ -19,6 +19,7 @@
 #include "mssfem/mesh/vtk_io.hpp"
 #include "mssfem/mss/driven_dynamics.hpp"
 #include "mssfem/mss/force_model.hpp"
+#include "parameter_text.hpp"
 
 namespace mssfem::experiments {
 namespace {
@@ -135,8 +136,7 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
   SimulateResult res;
   Progress prog("simulate " + spec.name, 0);
   // ---------------------------------------------------------------- validation (no output yet)
-  if (spec.name.empty() || spec.name.find('/') != std::string::npos)
-    throw InputError("simulate: Name '" + spec.name + "' must be a non-empty file stem");
+  detail::file_name(spec.name, "simulate: Name");
   mesh::validate(spec.material);
   if (!(spec.material.rho > 0))
     throw InputError("simulate: Density = " + fmt(spec.material.rho) + " kg/m^3; dynamics needs rho > 0");

@@ -4,6 +4,8 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -12,6 +14,7 @@
 #include "mssfem/mesh/atomic_file.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/surface.hpp"
+
 #include "surface_checks.hpp"
 
 namespace mssfem::mesh {
@@ -38,6 +41,22 @@ void check_header(const std::string& path, const std::string& ext, const std::st
         throw InputError(where + ": truncated binary STL (header announces " + std::to_string(n) +
                          " triangles, " + std::to_string(need) + " bytes; the file has " +
                          std::to_string(size) + ")");
+      if (!ascii && size > need)
+        throw InputError(where + ": binary STL longer than its header announces (" +
+                         std::to_string(n) + " triangles, " + std::to_string(need) +
+                         " bytes; the file has " + std::to_string(size) +
+                         "): the rest would be dropped");
+      // CGAL merges equal points through an ordered map, where a NaN is "equal" to any point:
+      // refuse non-finite vertex coordinates before it reads them (little-endian floats).
+      char tri[50];
+      for (unsigned long long t = 0; !ascii && t < n && in.read(tri, sizeof tri); ++t)
+        for (int k = 0; k < 9; ++k) {
+          float x = 0;
+          std::memcpy(&x, tri + 12 + 4 * k, sizeof x);
+          if (!std::isfinite(x))
+            throw InputError(where + ": binary STL triangle " + std::to_string(t) + " vertex " +
+                             std::to_string(k / 3) + " has a non-finite coordinate");
+        }
     } else if (!ascii) {
       throw InputError(where + ": truncated binary STL (" + std::to_string(size) +
                        " bytes, less than the 84-byte header)");

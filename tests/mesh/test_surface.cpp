@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 
 #include "mssfem/mesh/error.hpp"
@@ -45,6 +47,48 @@ TEST(Surface, VoxelizedSphereVolumeFromStl) {
   EXPECT_NEAR(enclosed / (4.0 / 3.0 * M_PI * R * R * R), 1.0, 0.01);
   // Bricks inside ~ volume / brick volume: the centre rule has O(h/R) boundary error, here < 3 %.
   EXPECT_NEAR(m.num_bricks() * h * h * h / enclosed, 1.0, 0.03);
+  std::filesystem::remove(path);
+}
+
+// A binary STL of `s` (80-byte header, count, 50 bytes per triangle), with `extra` trailing
+// bytes and, if nan_triangle >= 0, a NaN for that triangle's second vertex's y.
+void write_binary_stl(const std::string& path, const TriangleSurface& s, int extra = 0,
+                      int nan_triangle = -1) {
+  std::ofstream f(path, std::ios::binary);
+  const std::string header(80, ' ');
+  f.write(header.data(), 80);
+  const auto n = static_cast<uint32_t>(s.triangles.rows());
+  f.write(reinterpret_cast<const char*>(&n), 4);
+  for (int t = 0; t < s.triangles.rows(); ++t) {
+    float v[12] = {};
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) v[3 + 3 * k + d] = static_cast<float>(s.vertices(s.triangles(t, k), d));
+    if (t == nan_triangle) v[3 + 3 + 1] = std::numeric_limits<float>::quiet_NaN();
+    f.write(reinterpret_cast<const char*>(v), sizeof v);
+    f.write("\0\0", 2);
+  }
+  f.write(std::string(static_cast<size_t>(extra), '\0').data(), extra);
+}
+
+TEST(Surface, BinaryStlIsReadWhole) {
+  const TriangleSurface sphere = icosphere(1.0, 2);
+  const std::string path = temp_path("binary.stl");
+  write_binary_stl(path, sphere);
+  const TriangleSurface s = read_surface(path);
+  EXPECT_EQ(s.triangles.rows(), sphere.triangles.rows());
+  EXPECT_EQ(s.vertices.rows(), sphere.vertices.rows());  // shared corners merged, none lost
+  EXPECT_EQ(analyse(s).boundary_edges, 0);
+  // More triangles than the header announces, or a NaN coordinate: refused, naming the file.
+  write_binary_stl(path, sphere, 50);
+  EXPECT_THROW(read_surface(path), mssfem::InputError);
+  write_binary_stl(path, sphere, 0, 7);
+  try {
+    read_surface(path);
+    ADD_FAILURE() << "a NaN vertex was accepted";
+  } catch (const mssfem::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("triangle 7 vertex 1 has a non-finite"), std::string::npos)
+        << e.what();
+  }
   std::filesystem::remove(path);
 }
 
