@@ -129,6 +129,30 @@ void validate(const Problem& p) {
       if (n < 0 || n >= p.mesh.num_nodes())
         throw InputError("boundary set '" + name + "' refers to node " + std::to_string(n) +
                          " (mesh has " + std::to_string(p.mesh.num_nodes()) + ")");
+  const LoadScale scale = load_scale(p);
+  if ((scale.force > 0 || scale.displacement > 0) && !(scale.strain >= kMinLoadStrain)) {
+    std::ostringstream m;
+    m << "loads: strain scale " << scale.strain << " (max of |F| / (E L^2) with |F| = "
+      << scale.force << " N, E = " << p.material.E << " Pa, L = " << scale.length
+      << " m, and of max |u_D| / L with max |u_D| = " << scale.displacement
+      << " m) is below " << kMinLoadStrain
+      << ": positions x = X + u do not resolve such displacements in double precision (the "
+         "mass-spring models solve for positions). The response is linear there: scale the "
+         "loads up or E down, and the displacements by the same factor";
+    throw InputError(m.str());
+  }
+}
+
+LoadScale load_scale(const Problem& p) {
+  LoadScale s;
+  if (p.mesh.num_nodes() == 0) return s;
+  s.length = (p.mesh.nodes.colwise().maxCoeff() - p.mesh.nodes.colwise().minCoeff()).maxCoeff();
+  const Eigen::MatrixX3d f = consistent_nodal_loads(p);
+  for (Eigen::Index n = 0; n < f.rows(); ++n) s.force += f.row(n).norm();
+  for (const auto& [dof, v] : dirichlet_dofs(p)) s.displacement = std::max(s.displacement, std::abs(v));
+  if (s.length > 0)
+    s.strain = std::max(s.force / (p.material.E * s.length * s.length), s.displacement / s.length);
+  return s;
 }
 
 double set_area(const HexMesh& mesh, const BoundarySet& s) {

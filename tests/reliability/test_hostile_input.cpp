@@ -374,6 +374,17 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
        "simulate " + fx.file("n5.prm", sim_prm("1", "0.01") +
                                            "subsection Simulation\n  set Name = a b\nend\n"),
        "'Simulation/Name' = 'a b'"},
+      // --- load scales below what positions in double precision resolve ---
+      {"stiffness 1e16 on the shear beam", "shear-beam --E 1e16" + o,
+       "loads: strain scale 2.22222e-21 (max of |F| / (E L^2) with |F| = 2e-06 N, E = 1e+16 Pa"},
+      {"stiffness 1e250 in a parameter file",
+       "run " + fx.prm("k1.prm", "subsection Material\n  set Young's modulus = 1e250\nend\n"),
+       "is below 1e-13: positions x = X + u do not resolve"},
+      {"gravity on a cantilever of E = 1e30", "cantilever --E 1e30" + o, "loads: strain scale"},
+      {"a prescribed displacement of 1e-20 m",
+       "run " + fx.prm("k2.prm", "subsection Loads\n  set Traction resultant = \nend\n"
+                                 "subsection Boundary\n  set Prescribed displacement = top: 1e-20, 0, 0\nend\n"),
+       "max |u_D| = 1e-20 m) is below 1e-13"},
       // --- counts computed from real inputs: range-checked before the integer cast ---
       {"simulate steps overflowing int", "simulate " + fx.file("t1.prm", sim_prm("1e12", "0.01")),
        "steps = End time 1e+12 s / Time step 0.01 s = 1e+14: must give a finite count"},

@@ -78,8 +78,23 @@ struct Problem {
   const BoundarySet& set(const std::string& name) const;  ///< throws InputError if unknown
 };
 
+/// An order of magnitude of the strains the loads cause, independent of the model.
+struct LoadScale {
+  double force = 0;         ///< sum over the nodes of |consistent nodal load|, N
+  double displacement = 0;  ///< largest prescribed displacement component, m
+  double length = 0;        ///< largest extent of the mesh's bounding box, m
+  double strain = 0;        ///< max(force / (E length^2), displacement / length)
+};
+LoadScale load_scale(const Problem& p);
+
+/// The smallest load strain scale accepted. Below it, the displacements fall under the
+/// resolution of positions in double precision (measured: the shear beam's errors move by 1e-3
+/// at a scale of 2e-15 and are meaningless at 2e-16), so the problem is refused, not solved.
+inline constexpr double kMinLoadStrain = 1e-13;
+
 /// Checks the material, that every referenced set exists and is not empty, that tractions act
-/// on face sets, and that gravity comes with rho > 0. Throws InputError naming the item.
+/// on face sets, that gravity comes with rho > 0, and that non-zero loads have a strain scale of
+/// at least kMinLoadStrain. Throws InputError naming the item.
 void validate(const Problem& p);
 
 /// Total rest area of a set's faces, m^2.
