@@ -134,8 +134,9 @@ ParameterFile::~ParameterFile() = default;
 namespace {
 // deal.II's ParameterHandler reads `include FILE` lines (FILE relative to the working directory)
 // by recursion without a limit: a file that includes itself overflows the stack. Walks the
-// includes first and refuses a cycle or a depth above 16, naming the chain.
-void check_includes(const std::string& path, std::vector<std::string>& chain) {
+// includes first and refuses a cycle or a depth above 16, naming the chain. Returns whether
+// `path` itself has a `set` or `include` line.
+bool check_includes(const std::string& path, std::vector<std::string>& chain) {
   namespace fs = std::filesystem;
   const std::string id = fs::weakly_canonical(fs::path(path)).string();
   auto show = [&] {
@@ -149,18 +150,23 @@ void check_includes(const std::string& path, std::vector<std::string>& chain) {
   chain.push_back(id);
   std::ifstream in(path);
   std::string line;
+  bool content = false;
   while (std::getline(in, line)) {
     line = line.substr(0, line.find('#'));
-    const auto b = line.find_first_not_of(" \t"), e = line.find_last_not_of(" \t\r");
+    std::replace(line.begin(), line.end(), '\t', ' ');
+    const auto b = line.find_first_not_of(' '), e = line.find_last_not_of(" \r");
     if (b == std::string::npos) continue;
     line = line.substr(b, e - b + 1);
+    content = content || line.rfind("set ", 0) == 0 || line.rfind("SET ", 0) == 0;
     if (line.rfind("include ", 0) != 0 && line.rfind("INCLUDE ", 0) != 0) continue;
-    const std::string file = line.substr(line.find_first_not_of(" \t", 8));
+    content = true;
+    const std::string file = line.substr(line.find_first_not_of(' ', 8));
     if (!fs::is_regular_file(file))
       throw InputError("'" + path + "' includes '" + file + "': no such file");
     check_includes(file, chain);
   }
   chain.pop_back();
+  return content;
 }
 }  // namespace
 
@@ -168,18 +174,8 @@ void ParameterFile::parse(const std::string& path) {
   if (!std::filesystem::is_regular_file(path))
     throw InputError(std::filesystem::exists(path) ? "not a regular file" : "no such file");
   std::vector<std::string> chain;
-  check_includes(path, chain);
   // A file that sets and includes nothing (empty, blank or comments only) is not the one meant.
-  std::ifstream in(path);
-  std::string line;
-  bool sets = false;
-  while (!sets && std::getline(in, line)) {
-    std::istringstream words(line.substr(0, line.find('#')));
-    std::string first;
-    sets = (words >> first) &&
-           (first == "set" || first == "SET" || first == "include" || first == "INCLUDE");
-  }
-  if (!sets)
+  if (!check_includes(path, chain))
     throw InputError("sets no parameter (empty, or comments only); `--print-parameters` prints "
                      "every parameter with its default");
   prm_->parse_input(path, "", /*skip_undefined=*/false);  // unknown keys are errors

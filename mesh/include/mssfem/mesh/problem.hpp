@@ -88,8 +88,9 @@ struct LoadScale {
 LoadScale load_scale(const Problem& p);
 
 /// The smallest load strain scale accepted. Below it, the displacements fall under the
-/// resolution of positions in double precision (measured: the shear beam's errors move by 1e-3
-/// at a scale of 2e-15 and are meaningless at 2e-16), so the problem is refused, not solved.
+/// resolution of positions in double precision (measured: the shear beam's mean error moves by
+/// 6e-4 of itself at a scale of 2e-15 and reads a zero solution at 2e-16; docs/reliability.md),
+/// so the problem is refused, not solved.
 inline constexpr double kMinLoadStrain = 1e-13;
 
 /// Checks the material, that every referenced set exists and is not empty, that tractions act
