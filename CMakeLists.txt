@@ -30,6 +30,7 @@ include(MssfemDependencies)
 enable_testing()
 
 add_subdirectory(mesh)
+add_subdirectory(materials)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mss/CMakeLists.txt)
   add_subdirectory(mss)
 endif()

@@ -20,7 +20,7 @@ function(mssfem_add_test name)
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-foreach(dir mesh mss models solvers fem_reference experiments bench simulate reliability python)
+foreach(dir mesh materials mss models solvers fem_reference experiments bench simulate reliability python)
   if(dir STREQUAL "python" AND NOT (MSSFEM_WITH_PYTHON AND MSSFEM_WITH_DEALII))
     continue()
   endif()
