@@ -19,9 +19,9 @@ long long estimated_dofs(const mesh::Problem& p, const RefinementStep& s) {
   const double k = std::pow(2.0, s.refinements) * s.degree;
   return static_cast<long long>(3.0 * (1.3 * p.mesh.num_bricks() * k * k * k + p.mesh.num_nodes()));
 }
-}  // namespace
 
-std::string ConvergedReference::table_text() const {
+std::string table_text(const std::vector<ConvergenceRow>& table, bool converged,
+                       double final_change) {
   std::ostringstream s;
   s << "  p  r        DOFs     change    max|u|        iters  seconds  solver\n";
   for (const auto& r : table) {
@@ -35,22 +35,24 @@ std::string ConvergedReference::table_text() const {
   return s.str();
 }
 
-ConvergedReference converged_reference(const mesh::Problem& problem,
-                                       const Eigen::MatrixX3d& sample_points,
-                                       const ConvergenceOptions& options) {
+// Refines along options.steps until the sampled displacements change by < tolerance: solve(o)
+// returns a result, fem_of(result) its FemSolution; ref gets the table and the last result.
+template <class Result, class Solve, class Fem>
+void converge(const mesh::Problem& problem, const Eigen::MatrixX3d& sample_points,
+              const ConvergenceOptions& options, Solve solve, Fem fem_of, Result& ref) {
   if (options.steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
   if (!(options.tolerance > 0))
     throw InputError("fem_reference: convergence tolerance must be > 0");
   if (sample_points.rows() == 0)
     throw InputError("fem_reference: convergence needs at least one sample point");
-  ConvergedReference ref;
   Eigen::MatrixX3d previous;
   for (const auto& step : options.steps) {
     if (!ref.table.empty() && estimated_dofs(problem, step) > options.max_dofs) continue;
     FemOptions o = options.fem;
     o.degree = step.degree;
     o.refinements = step.refinements;
-    FemSolution s = solve_fem(problem, o, sample_points);
+    auto result = solve(o);
+    const FemSolution& s = fem_of(result);
     ConvergenceRow row;
     row.degree = step.degree;
     row.refinements = step.refinements;
@@ -65,7 +67,7 @@ ConvergedReference converged_reference(const mesh::Problem& problem,
       ref.final_change = row.change;
     }
     previous = s.u_at_points;
-    ref.solution = std::move(s);
+    ref.solution = std::move(result);
     ref.table.push_back(row);
     if (options.fem.verbose && mpi_rank() == 0)
       std::cerr << "fem_reference: convergence step Q" << row.degree << " r" << row.refinements
@@ -79,8 +81,41 @@ ConvergedReference converged_reference(const mesh::Problem& problem,
     throw SolverError("fem_reference: reference not converged to " +
                       std::to_string(options.tolerance) + " within max_dofs " +
                       std::to_string(options.max_dofs) + ":\n" + ref.table_text());
+}
+}  // namespace
+
+std::string ConvergedReference::table_text() const {
+  return fem_reference::table_text(table, converged, final_change);
+}
+std::string ConvergedFiniteStrain::table_text() const {
+  return fem_reference::table_text(table, converged, final_change);
+}
+
+ConvergedReference converged_reference(const mesh::Problem& problem,
+                                       const Eigen::MatrixX3d& sample_points,
+                                       const ConvergenceOptions& options) {
+  ConvergedReference ref;
+  converge(
+      problem, sample_points, options,
+      [&](const FemOptions& o) { return solve_fem(problem, o, sample_points); },
+      [](const FemSolution& s) -> const FemSolution& { return s; }, ref);
   return ref;
 }
+
+ConvergedFiniteStrain converged_finite_strain(const mesh::Problem& problem,
+                                              const Eigen::MatrixX3d& sample_points,
+                                              const ConvergenceOptions& options,
+                                              const FiniteStrainOptions& finite_strain) {
+  ConvergedFiniteStrain ref;
+  converge(
+      problem, sample_points, options,
+      [&](const FemOptions& o) {
+        return solve_fem_finite_strain(problem, o, finite_strain, sample_points);
+      },
+      [](const FiniteStrainSolution& s) -> const FemSolution& { return s.fem; }, ref);
+  return ref;
+}
+
 
 std::string ConvergedModes::table_text() const {
   std::ostringstream s;

@@ -3,7 +3,6 @@
 #include <deal.II/base/function.h>
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
-#include <deal.II/base/mpi_remote_point_evaluation.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -16,15 +15,7 @@
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/affine_constraints.h>
-#include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/la_parallel_vector.h>
-#include <deal.II/lac/solver_cg.h>
-#include <deal.II/lac/solver_control.h>
-#include <deal.II/lac/sparse_direct.h>
-#include <deal.II/lac/sparse_matrix.h>
-#include <deal.II/lac/sparsity_pattern.h>
-#include <deal.II/lac/trilinos_precondition.h>
-#include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 #include <deal.II/lac/trilinos_vector.h>
@@ -33,9 +24,7 @@
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/data_postprocessor.h>
 #include <deal.II/numerics/vector_tools.h>
-#include <deal.II/numerics/vector_tools_evaluate.h>
 
-#include <Teuchos_ParameterList.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,6 +38,8 @@
 #include "postprocessing.hpp"
 #include "problem_input.hpp"
 #include "assembly_kernels.hpp"
+#include "dead_loads.hpp"
+#include "shared_solve.hpp"
 
 namespace mssfem::fem_reference {
 
@@ -102,11 +93,7 @@ class ElasticityProblem {
   void setup_system();  // DOFs (support-point-wise), hanging-node and Dirichlet constraints
   std::map<types::global_dof_index, double> prescribed_values() const;
   void assemble_system();  // K and f: body force, tractions, point loads
-  void add_point_loads();
   void solve();  // dispatch, then residual check; sets `u`
-  void solve_umfpack(TrilinosWrappers::MPI::Vector& x);
-  void solve_amesos_klu(TrilinosWrappers::MPI::Vector& x);
-  void solve_amg_cg(TrilinosWrappers::MPI::Vector& x, double rhs_norm);
   void evaluate(const Eigen::MatrixX3d& pts);  // u_at_points, max_abs_u, l2_error
   void output_results(const std::string& vtu_path) const;
 
@@ -234,19 +221,6 @@ void ElasticityProblem::assemble_system() {
   matrix.reinit(sp);
   rhs.reinit(owned, comm);
 
-  Eigen::Vector3d body = Eigen::Vector3d::Zero();
-  if (p.gravity) body = p.material.rho * *p.gravity;
-  std::map<types::boundary_id, Eigen::Vector3d> traction_of_id;
-  std::map<types::boundary_id, std::vector<mesh::Field>> traction_fields_of_id;
-  for (const auto& t : p.tractions) {
-    const auto id = ids.id_of_set.at(t.set);
-    traction_of_id.try_emplace(id, Eigen::Vector3d::Zero());
-    if (t.field)
-      traction_fields_of_id[id].push_back(t.field);
-    else
-      traction_of_id[id] += t.traction;
-  }
-
   const QGauss<dim> quad(static_cast<unsigned>(o.degree + 1));
   const QGauss<dim - 1> face_quad(static_cast<unsigned>(o.degree + 1));
   FEValues<dim> fev(
@@ -255,84 +229,24 @@ void ElasticityProblem::assemble_system() {
   FEFaceValues<dim> fefv(mapping, fe, face_quad,
                          update_values | update_JxW_values | update_quadrature_points);
   const unsigned ndpc = fe.n_dofs_per_cell();
-  const unsigned nq = quad.size();
   FullMatrix<double> cell_matrix(ndpc, ndpc);
   Vector<double> cell_rhs(ndpc);
   std::vector<types::global_dof_index> local_dofs(ndpc);
   detail::IsotropicStiffness kernel(fe);
+  const detail::DeadLoads loads(p, o, ids);
 
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fev.reinit(cell);
     kernel.cell_matrix(fev, lambda, mu, cell_matrix);
     cell_rhs = 0;
-    for (unsigned q = 0; q < nq; ++q) {
-      Eigen::Vector3d f = body;
-      if (o.extra_body_force || p.body_force) {
-        const auto& x = fev.quadrature_point(q);
-        if (o.extra_body_force) f += o.extra_body_force(Eigen::Vector3d(x[0], x[1], x[2]));
-        if (p.body_force) f += p.body_force(Eigen::Vector3d(x[0], x[1], x[2]));
-      }
-      for (unsigned i = 0; i < ndpc; ++i)
-        cell_rhs(i) += fev.shape_value(i, q) * f[kernel.component(i)] * fev.JxW(q);
-    }
-
-    for (unsigned fno = 0; fno < GeometryInfo<dim>::faces_per_cell; ++fno) {
-      if (!cell->face(fno)->at_boundary()) continue;
-      auto it = traction_of_id.find(cell->face(fno)->boundary_id());
-      if (it == traction_of_id.end()) continue;
-      fefv.reinit(cell, fno);
-      const auto fields = traction_fields_of_id.find(it->first);
-      for (unsigned q = 0; q < face_quad.size(); ++q) {
-        Eigen::Vector3d t = it->second;
-        if (fields != traction_fields_of_id.end()) {
-          const auto& x = fefv.quadrature_point(q);
-          for (const auto& field : fields->second) t += field(Eigen::Vector3d(x[0], x[1], x[2]));
-        }
-        for (unsigned i = 0; i < ndpc; ++i)
-          cell_rhs(i) += fefv.shape_value(i, q) * t[kernel.component(i)] * fefv.JxW(q);
-      }
-    }
+    loads.add_cell_loads(cell, fev, fefv, cell_rhs);
     cell->get_dof_indices(local_dofs);
     constraints.distribute_local_to_global(cell_matrix, cell_rhs, local_dofs, matrix, rhs);
   }
-  add_point_loads();
+  loads.add_point_loads(dof_handler, constraints, rhs);
   matrix.compress(VectorOperation::add);
   rhs.compress(VectorOperation::add);
-}
-
-// Point loads on the owned, unconstrained vertex DOFs of their nodes (added after the cells;
-// assignment, so a DOF shared by several cells gets its node force once).
-void ElasticityProblem::add_point_loads() {
-  if (p.point_loads.empty()) return;
-  const int n_nodes = p.mesh.num_nodes();
-  std::map<types::global_dof_index, double> point_force;  // owned, unconstrained DOFs
-  std::vector<Eigen::Vector3d> node_force;
-  node_force.assign(static_cast<size_t>(n_nodes), Eigen::Vector3d::Zero());
-  for (const auto& l : p.point_loads)
-    for (int n : p.sets.at(l.set).nodes) node_force[static_cast<size_t>(n)] += l.force;
-  for (const auto& cell : dof_handler.active_cell_iterators()) {
-    if (!cell->is_locally_owned()) continue;
-    for (unsigned v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v) {
-      const unsigned vi = cell->vertex_index(v);
-      if (vi >= static_cast<unsigned>(n_nodes)) continue;
-      for (unsigned k = 0; k < fe.n_dofs_per_vertex(); ++k) {
-        const auto dof = cell->vertex_dof_index(v, k);
-        const unsigned c = fe.system_to_component_index(v * fe.n_dofs_per_vertex() + k).first;
-        if (owned.is_element(dof) && !constraints.is_constrained(dof))
-          point_force[dof] = node_force[vi][c];  // assignment: once per DOF
-      }
-    }
-  }
-  if (!point_force.empty()) {
-    std::vector<types::global_dof_index> idx;
-    std::vector<double> val;
-    for (const auto& [dof, f] : point_force) {
-      idx.push_back(dof);
-      val.push_back(f);
-    }
-    rhs.add(idx, val);
-  }
 }
 
 // Direct (UMFPACK on one rank, Amesos KLU when distributed) or AMG-CG (FemOptions::Solver),
@@ -340,17 +254,13 @@ void ElasticityProblem::add_point_loads() {
 void ElasticityProblem::solve() {
   TrilinosWrappers::MPI::Vector x(owned, comm);
   const double rhs_norm = rhs.l2_norm();
-  FemOptions::Solver which = o.solver;
-  if (which == FemOptions::Solver::Auto)
-    which = sol.dofs <= o.direct_max_dofs ? FemOptions::Solver::Direct : FemOptions::Solver::AmgCg;
   if (rhs_norm == 0) {
     sol.solver = "none (zero load)";
-  } else if (which == FemOptions::Solver::Direct && n_ranks == 1) {
-    solve_umfpack(x);
-  } else if (which == FemOptions::Solver::Direct) {
-    solve_amesos_klu(x);
   } else {
-    solve_amg_cg(x, rhs_norm);
+    const detail::LinearSolveReport r = detail::solve_linear_system(
+        matrix, rhs, x, dof_handler, mapping, p.mesh.nodes.colwise().mean().transpose(), o);
+    sol.solver = r.solver;
+    sol.iterations = r.iterations;
   }
   constraints.distribute(x);
   {
@@ -374,156 +284,11 @@ void ElasticityProblem::solve() {
   u = x;
 }
 
-// Serial direct solve: the Trilinos matrix copied into a deal.II SparseMatrix for UMFPACK.
-void ElasticityProblem::solve_umfpack(TrilinosWrappers::MPI::Vector& x) {
-  sol.solver = "direct-umfpack";
-  DynamicSparsityPattern dsp(dof_handler.n_dofs());
-  DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
-  SparsityPattern spp;
-  spp.copy_from(dsp);
-  SparseMatrix<double> a(spp);
-  for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r)
-    for (auto e = matrix.begin(r); e != matrix.end(r); ++e) a.set(r, e->column(), e->value());
-  Vector<double> b(dof_handler.n_dofs());
-  for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r) b[r] = rhs[r];
-  SparseDirectUMFPACK umf;
-  try {
-    umf.initialize(a);
-    umf.solve(b);
-  } catch (const std::exception& e) {
-    throw SolverError(where() +
-                      "UMFPACK failed (singular stiffness: are the rigid-body "
-                      "modes constrained?): " +
-                      e.what());
-  }
-  for (types::global_dof_index r = 0; r < dof_handler.n_dofs(); ++r) x[r] = b[r];
-  x.compress(VectorOperation::insert);
-}
-
-void ElasticityProblem::solve_amesos_klu(TrilinosWrappers::MPI::Vector& x) {
-  sol.solver = "direct-amesos-klu";
-  SolverControl control(1, 0);
-  TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Klu");
-  TrilinosWrappers::SolverDirect direct(control, data);
-  try {
-    direct.solve(matrix, x, rhs);
-  } catch (const std::exception& e) {
-    throw SolverError(where() + "Amesos KLU failed (singular stiffness?): " + e.what());
-  }
-}
-
-// CG with Trilinos ML AMG (PreconditionAMG, as in step-40); the six rigid-body modes are ML's
-// near-null space ("null space: vectors").
-void ElasticityProblem::solve_amg_cg(TrilinosWrappers::MPI::Vector& x, const double rhs_norm) {
-  sol.solver = "amg-cg";
-  // Six rigid-body modes (3 translations, 3 rotations about the mesh centroid) at the support
-  // points of the locally owned DOFs, in ML's layout (mode-major, local row order).
-  std::map<types::global_dof_index, Point<dim>> support;
-  DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
-  std::vector<IndexSet> comp_dofs;
-  for (unsigned c = 0; c < dim; ++c) {
-    std::vector<bool> bits(dim, false);
-    bits[c] = true;
-    comp_dofs.push_back(DoFTools::extract_dofs(dof_handler, ComponentMask(bits)));
-  }
-  const Eigen::Vector3d centre = p.mesh.nodes.colwise().mean();
-  const size_t n_local = owned.n_elements();
-  std::vector<double> modes(6 * n_local, 0.0);
-  for (size_t k = 0; k < n_local; ++k) {
-    const auto dof = owned.nth_index_in_set(k);
-    unsigned c = 0;
-    while (c < dim && !comp_dofs[c].is_element(dof)) ++c;
-    const auto& sp_pt = support.at(dof);
-    const double X = sp_pt[0] - centre[0], Y = sp_pt[1] - centre[1], Z = sp_pt[2] - centre[2];
-    modes[c * n_local + k] = 1;  // translation along c
-    // rotations about x: (0,-Z,Y); about y: (Z,0,-X); about z: (-Y,X,0)
-    const double rx[3] = {0, -Z, Y}, ry[3] = {Z, 0, -X}, rz[3] = {-Y, X, 0};
-    modes[3 * n_local + k] = rx[c];
-    modes[4 * n_local + k] = ry[c];
-    modes[5 * n_local + k] = rz[c];
-  }
-  TrilinosWrappers::PreconditionAMG::AdditionalData data;
-  data.elliptic = true;
-  data.higher_order_elements = o.degree > 1;
-  data.n_cycles = 1;
-  data.w_cycle = false;
-  data.aggregation_threshold = 1e-4;
-  data.smoother_sweeps = 2;  // Chebyshev degree
-  data.smoother_type = "Chebyshev";
-  data.coarse_type = "Amesos-KLU";
-  data.output_details = false;
-  DoFTools::extract_constant_modes(dof_handler, ComponentMask(dim, true), data.constant_modes);
-  Teuchos::ParameterList list;
-  std::unique_ptr<Epetra_MultiVector> constant_modes;
-  data.set_parameters(list, constant_modes, matrix);
-  list.set("PDE equations", 3);
-  list.set("null space: type", "pre-computed");
-  list.set("null space: dimension", 6);
-  list.set("null space: vectors", modes.data());
-  TrilinosWrappers::PreconditionAMG amg;
-  amg.initialize(matrix, list);
-
-  SolverControl control(static_cast<unsigned>(o.max_iterations), o.cg_rtol * rhs_norm);
-  SolverCG<TrilinosWrappers::MPI::Vector> cg(control);
-  try {
-    cg.solve(matrix, x, rhs, amg);
-  } catch (const SolverControl::NoConvergence& e) {
-    std::ostringstream msg;
-    msg << where() << "AMG-CG did not converge within " << o.max_iterations
-        << " iterations (relative residual " << e.last_residual / rhs_norm << ", target "
-        << o.cg_rtol << ", " << sol.dofs << " DOFs, Q" << o.degree << ")";
-    throw SolverError(msg.str());
-  }
-  sol.iterations = static_cast<int>(control.last_step());
-}
-
 // Point values (every rank asks for all points, so every rank gets all values) and the L2 error.
 void ElasticityProblem::evaluate(const Eigen::MatrixX3d& pts) {
-  sol.u_at_points.setZero(pts.rows(), 3);
-  // The brick corners themselves (every registry entry samples them) on one rank: coarse
-  // vertices keep their index through refinement, so the values are read at their vertex DOFs
-  // (RemotePointEvaluation's search costs 78 s for the 36k corners of a 32^3 mesh).
-  const bool at_corners = n_ranks == 1 && !o.vertex_transform &&
-                          pts.rows() == p.mesh.nodes.rows() && pts.rows() > 0 &&
-                          (pts.array() == p.mesh.nodes.array()).all();
-  if (at_corners) {
-    const unsigned n_nodes = static_cast<unsigned>(p.mesh.num_nodes());
-    std::vector<char> done(n_nodes, 0);
-    for (const auto& cell : dof_handler.active_cell_iterators())
-      for (unsigned v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v) {
-        const unsigned vi = cell->vertex_index(v);
-        if (vi >= n_nodes || done[vi]) continue;
-        done[vi] = 1;
-        for (unsigned k = 0; k < fe.n_dofs_per_vertex(); ++k) {
-          const unsigned c = fe.system_to_component_index(v * fe.n_dofs_per_vertex() + k).first;
-          sol.u_at_points(vi, c) = u[cell->vertex_dof_index(v, k)];
-        }
-      }
-    if (std::find(done.begin(), done.end(), 0) != done.end())
-      throw SolverError(where() + "internal: a brick corner is no vertex of the triangulation");
-    sol.max_abs_u = sol.u_at_points.rowwise().norm().maxCoeff();
-  } else if (pts.rows() > 0) {
-    std::vector<Point<dim>> points(static_cast<size_t>(pts.rows()));
-    for (Eigen::Index i = 0; i < pts.rows(); ++i)
-      points[static_cast<size_t>(i)] = Point<dim>(pts(i, 0), pts(i, 1), pts(i, 2));
-    Utilities::MPI::RemotePointEvaluation<dim> rpe(1e-8);
-    const auto values = VectorTools::point_values<dim>(mapping, dof_handler, u, points, rpe);
-    if (!rpe.all_points_found()) {
-      std::ostringstream msg;
-      msg << where() << "some sample points lie outside the mesh";
-      for (Eigen::Index i = 0; i < pts.rows(); ++i)
-        if (!rpe.point_found(static_cast<unsigned>(i))) {
-          msg << ", e.g. point " << i << " = (" << pts(i, 0) << ", " << pts(i, 1) << ", "
-              << pts(i, 2) << ")";
-          break;
-        }
-      throw InputError(msg.str());
-    }
-    for (Eigen::Index i = 0; i < pts.rows(); ++i)
-      for (int c = 0; c < dim; ++c)
-        sol.u_at_points(i, c) = values[static_cast<size_t>(i)][static_cast<unsigned>(c)];
-    sol.max_abs_u = sol.u_at_points.rowwise().norm().maxCoeff();
-  }
+  sol.u_at_points = detail::sample_displacements(p, static_cast<bool>(o.vertex_transform),
+                                                 dof_handler, mapping, u, pts);
+  if (pts.rows() > 0) sol.max_abs_u = sol.u_at_points.rowwise().norm().maxCoeff();
   if (o.exact_solution) {
     Vector<float> cellwise(tria.n_active_cells());
     const FieldFunction exact(o.exact_solution);

@@ -38,8 +38,7 @@ double strain_energy_density(HyperelasticLaw law, const Lame& c, const Matrix3& 
   const double J = F.determinant();
   if (!(J > 0)) return std::numeric_limits<double>::infinity();
   const double lnJ = std::log(J);  // eq. (4)
-  return 0.5 * c.mu * ((F.array() * F.array()).sum() - 3) - c.mu * lnJ +
-         0.5 * c.lambda * lnJ * lnJ;
+  return 0.5 * c.mu * ((F.array() * F.array()).sum() - 3) - c.mu * lnJ + 0.5 * c.lambda * lnJ * lnJ;
 }
 
 Matrix3 first_piola(HyperelasticLaw law, const Lame& c, const Matrix3& F) {
@@ -75,8 +74,8 @@ Tangent first_piola_tangent(HyperelasticLaw law, const Lame& c, const Matrix3& F
     for (int J = 0; J < 3; ++J)
       for (int k = 0; k < 3; ++k)
         for (int L = 0; L < 3; ++L)
-          A(3 * i + J, 3 * k + L) = c.mu * d(i, k) * d(J, L) + m * Fi(J, k) * Fi(L, i) +
-                                    c.lambda * Fi(J, i) * Fi(L, k);
+          A(3 * i + J, 3 * k + L) =
+              c.mu * d(i, k) * d(J, L) + m * Fi(J, k) * Fi(L, i) + c.lambda * Fi(J, i) * Fi(L, k);
   return A;
 }
 

@@ -13,3 +13,5 @@ add_test(NAME fem_reference_mpi_np2
 set_tests_properties(fem_reference_mpi_np2 PROPERTIES LABELS "mpi;dealii" TIMEOUT 300)
 mssfem_add_test(test_fem_modal SOURCES test_fem_modal.cpp
                 LIBS mssfem::fem_reference mssfem::models LABELS dealii)
+mssfem_add_test(test_fem_finite_strain SOURCES test_fem_finite_strain.cpp
+                LIBS mssfem::fem_reference LABELS dealii)

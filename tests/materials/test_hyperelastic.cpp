@@ -63,7 +63,8 @@ TEST(Hyperelastic, ObjectiveUnderRotation) {
   // W(QF) = W(F) and P(QF) = Q P(F) for a rotation Q (frame indifference), to round-off.
   const Lame c = lame(1000, 0.3);
   const Matrix3 F = sample_F();
-  const Matrix3 Q = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Matrix3 Q =
+      Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   for (auto law : kLaws) {
     EXPECT_NEAR(strain_energy_density(law, c, Q * F), strain_energy_density(law, c, F), 1e-10);
     EXPECT_LT((first_piola(law, c, Q * F) - Q * first_piola(law, c, F)).norm(), 1e-10);
@@ -83,9 +84,10 @@ TEST(Hyperelastic, SmallStrainLimitIsLinearElasticity) {
       for (int J = 0; J < 3; ++J)
         for (int k = 0; k < 3; ++k)
           for (int L = 0; L < 3; ++L)
-            EXPECT_NEAR(A(3 * i + J, 3 * k + L),
-                        c.lambda * d(i, J) * d(k, L) + c.mu * (d(i, k) * d(J, L) + d(i, L) * d(J, k)),
-                        1e-12 * c.lambda)
+            EXPECT_NEAR(
+                A(3 * i + J, 3 * k + L),
+                c.lambda * d(i, J) * d(k, L) + c.mu * (d(i, k) * d(J, L) + d(i, L) * d(J, k)),
+                1e-12 * c.lambda)
                 << law_name(law);
   }
 }

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/problem.hpp"
 
 namespace mssfem::fem_reference {
@@ -231,6 +232,74 @@ struct ConvergedModes {
 ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
                                const Eigen::MatrixX3d& sample_points,
                                const ConvergenceOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// Finite strain (docs/finite_strain.md): total Lagrangian hyperelasticity on the same mesh, sets
+// and loads. Loads are dead loads (fixed in the reference configuration, as the MSS applies
+// them); Dirichlet values are applied with the load factor.
+
+struct FiniteStrainOptions {
+  materials::HyperelasticLaw law = materials::HyperelasticLaw::svk;
+  int load_steps = 4;         ///< initial equal load increments (>= 1)
+  /// A failed increment is halved; increments below 2^-max_halvings of the initial one are
+  /// not tried (SolverError). After an increment that converges in <= 6 iterations the next
+  /// one doubles, up to the initial size.
+  int max_halvings = 10;
+  int max_newton_iterations = 25;  ///< per load increment
+  /// Newton stops when |R_free| <= newton_rtol max(|s f_ext|, |f_int|), or the increment's
+  /// largest entry is below 1e-13 of the mesh's bounding-box diagonal.
+  double newton_rtol = 1e-10;
+};
+
+/// One converged load increment.
+struct LoadStepReport {
+  double load_factor = 0;  ///< s at the end of the increment (1: the full load)
+  double increment = 0;    ///< its size
+  int newton_iterations = 0;
+  int line_search_cuts = 0;  ///< step halvings inside the line searches
+  int failures = 0;          ///< failed attempts at this increment before it converged (halved)
+  double relative_residual = 0;  ///< |R_free| / max(|s f_ext|, |f_int|) at convergence
+  double min_J = 1;              ///< smallest det F at a quadrature point
+};
+
+struct FiniteStrainSolution {
+  FemSolution fem;  ///< u_at_points, DOFs, timings; solver/iterations of the linear solves
+  std::string law;  ///< "svk" | "neo-hookean"
+  std::vector<LoadStepReport> steps;
+  int newton_iterations = 0;  ///< total over the increments
+  int failures = 0;           ///< increments halved after a failed attempt (reported)
+  double min_J = 1;           ///< smallest det F at a quadrature point of the solution
+  /// |R_free| / scale after each Newton iteration of the last increment (quadratic convergence).
+  std::vector<double> last_residuals;
+};
+
+/// Static equilibrium at finite strain: R(u) = int P(F) : Grad N dV - f_ext = 0, F = I + Grad u,
+/// P from options.law (materials/hyperelastic.hpp), by Newton with a backtracking line search
+/// (the full step first, halved while an element inverts (det F <= 0) or the residual grows)
+/// on load increments that are halved when Newton fails and reported in `steps`. The linear
+/// solves use the static path's solvers (options.solver). Same inputs, evaluation and .vtu
+/// (displacement, det F) as solve_fem. Throws what solve_fem throws, InputError for bad
+/// finite-strain options, and SolverError naming the load factor, the element and its det F
+/// when no admissible increment is left (max_halvings exhausted). Collective when distributed.
+FiniteStrainSolution solve_fem_finite_strain(const mesh::Problem& problem,
+                                             const FemOptions& options,
+                                             const FiniteStrainOptions& finite_strain,
+                                             const Eigen::MatrixX3d& sample_points,
+                                             const std::string& vtu_path = "");
+
+struct ConvergedFiniteStrain {
+  FiniteStrainSolution solution;  ///< the finest solution computed (the reference)
+  std::vector<ConvergenceRow> table;
+  bool converged = false;
+  double final_change = -1;
+  std::string table_text() const;
+};
+
+/// converged_reference for the finite-strain solve (same steps, tolerance and DOF cap).
+ConvergedFiniteStrain converged_finite_strain(const mesh::Problem& problem,
+                                              const Eigen::MatrixX3d& sample_points,
+                                              const ConvergenceOptions& options,
+                                              const FiniteStrainOptions& finite_strain);
 
 /// RAII wrapper around deal.II's MPI_InitFinalize (also initialises p4est and Trilinos); create
 /// one at the top of main() in programs run under mpirun. One thread per rank.
