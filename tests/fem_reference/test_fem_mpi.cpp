@@ -62,6 +62,33 @@ int main(int argc, char** argv) {
     std::printf("rank %d/%d: bar with point load, %lld DOFs, distributed diff %.3e\n", rank, size,
                 bar_serial.dofs, d3);
     if (!(d3 < 1e-8)) ++failures;
+
+    // Finite strain (SVK) at 160x the cantilever's load, Q2: serial UMFPACK vs distributed
+    // KLU and AMG-CG; the Newton tolerance (1e-12 of the force scale) bounds the difference
+    // far below the 1e-8 of max |u| asserted.
+    auto large = fr::testing::cantilever({8, 2, 2});
+    large.material.rho = 2.0;
+    fr::FiniteStrainOptions fs;
+    fs.newton_rtol = 1e-12;
+    fr::FemOptions of;
+    of.degree = 2;
+    of.solver = fr::FemOptions::Solver::Direct;
+    const auto fs_serial = fr::solve_fem_finite_strain(large, of, fs, pts);
+    of.distributed = true;
+    const auto fs_dist = fr::solve_fem_finite_strain(large, of, fs, pts);
+    of.solver = fr::FemOptions::Solver::AmgCg;
+    of.cg_rtol = 1e-12;
+    const auto fs_amg = fr::solve_fem_finite_strain(large, of, fs, pts);
+    const double d4 =
+        fr::testing::relative_difference(fs_dist.fem.u_at_points, fs_serial.fem.u_at_points);
+    const double d5 =
+        fr::testing::relative_difference(fs_amg.fem.u_at_points, fs_serial.fem.u_at_points);
+    std::printf("rank %d/%d: finite strain, %lld DOFs, %d Newton its, distributed %s diff %.3e, "
+                "%s diff %.3e\n",
+                rank, size, fs_serial.fem.dofs, fs_serial.newton_iterations,
+                fs_dist.fem.solver.c_str(), d4, fs_amg.fem.solver.c_str(), d5);
+    if (!(d4 < 1e-8)) ++failures;
+    if (!(d5 < 1e-8)) ++failures;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rank %d: %s\n", rank, e.what());
     ++failures;
