@@ -7,5 +7,5 @@ add_library(mssfem_models ${_models_sources})
 add_library(mssfem::models ALIAS mssfem_models)
 target_include_directories(mssfem_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mssfem_models
-  PUBLIC mssfem::mss mssfem::mesh Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC mssfem::mss mssfem::mesh mssfem::materials Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE mssfem::options)

@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import finite_strain  # noqa: E402
 import modal  # noqa: E402
 import ranking  # noqa: E402
 import work_precision  # noqa: E402
@@ -254,6 +255,8 @@ def main():
     comparison(a.results, out)
     ranking.ranking(a.results, out, save)
     ranking.poisson(a.results, out, save)
+    finite_strain.large(a.results, out, save)
+    finite_strain.tensile(a.results, out, save)
     modal.modal(a.results, out, save)
     modal.transient(a.results, out, save)
     try:

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mss/force_model.hpp"
 #include "mssfem/mss/static_solver.hpp"
@@ -138,7 +139,8 @@ void run_tensile(const CommonOptions& o) {
   // The block (paper: "same error as one element") at one E: the spring model is linear in E.
   const std::vector<int> blocks = o.quick ? std::vector<int>{1, 2} : std::vector<int>{1, 4};
   CsvTable t({"model", "corrective", "nu", "E", "strain", "E_measured", "nu_measured", "E_error",
-              "nu_error"});
+              "nu_error", "stretch", "P_svk", "P_neo_hookean", "E_error_svk",
+              "E_error_neo_hookean"});
   int total = 0;
   for (int n : blocks) total += static_cast<int>(nu_set.size() * rules.size() * (n == 1 ? E_set.size() : 1));
   Progress progress("tensile", total);
@@ -173,8 +175,18 @@ void run_tensile(const CommonOptions& o) {
                                           mean_component(r.displacements, c.z_face, 2));
             const double E_meas = F / eta;
             const double nu_meas = -lateral / eta;
+            // Finite strain: the nominal stress the closed-form uniaxial SVK and neo-Hookean
+            // laws need for the stretch the model reached; E error against each law is the
+            // ratio of secant stiffnesses, F / P_law(stretch) - 1.
+            const double stretch = 1 + eta;
+            const double P_svk =
+                materials::uniaxial_stress(materials::HyperelasticLaw::svk, E, nu, stretch)
+                    .nominal_stress;
+            const double P_nh =
+                materials::uniaxial_stress(materials::HyperelasticLaw::neo_hookean, E, nu, stretch)
+                    .nominal_stress;
             t.add({model_name, rule_name, nu, E, pct / 100.0, E_meas, nu_meas, E_meas / E - 1.0,
-                   nu_meas / nu - 1.0});
+                   nu_meas / nu - 1.0, stretch, P_svk, P_nh, F / P_svk - 1.0, F / P_nh - 1.0});
           }
           progress.step(model_name + " " + rule_name + " nu=" + format_number(nu) + " E=" + format_number(E));
         }
@@ -188,7 +200,10 @@ void run_tensile(const CommonOptions& o) {
                  {"blocks", blocks}, {"boundary", "symmetry planes x=0, y=0, z=0 (normal component fixed)"},
                  {"load", "force-controlled traction +x on x=1, F = E * strain, 1 % load steps"},
                  {"strain_max", max_percent / 100.0}, {"nu", nu_set}, {"E", E_set}, {"corrective", rules},
-                 {"measures", "E = (F/A)/(eta/L), nu = -(lateral/L)/(eta/L), engineering (model.md 7)"}};
+                 {"measures", "E = (F/A)/(eta/L), nu = -(lateral/L)/(eta/L), engineering (model.md 7)"},
+                 {"finite_strain", "P_svk, P_neo_hookean: closed-form uniaxial nominal stress of "
+                                   "each law (same E, nu) at the model's stretch 1 + eta/L; "
+                                   "E_error_<law> = (F/A) / P_<law> - 1 (docs/finite_strain.md)"}};
   write_json(o.out + "/tensile.json", j);
 }
 

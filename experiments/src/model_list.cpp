@@ -14,6 +14,7 @@ ModelEntry fem_q1();          // experiments/src/fem_models.cpp
 ModelEntry fem_q2();          // experiments/src/fem_models.cpp
 ModelEntry fem_q1i();         // models/src/fem_bricks.cpp
 ModelEntry fem_q1_bbar();     // models/src/fem_bricks.cpp
+ModelEntry fem_q1_svk();      // models/src/brick_svk.cpp
 ModelEntry springs_volume();  // models/src/springs_volume_entry.cpp
 ModelEntry springs_fitted();  // models/src/springs_fitted.cpp
 ModelEntry mss_mc();          // models/src/mss_mc_entry.cpp
@@ -26,7 +27,8 @@ models::Registry& model_registry() {
     models::Registry r;
     for (auto* entry : {&models::baudet, &models::vangelder, &models::springs_volume,
                         &models::springs_fitted, &models::mss_mc,
-                        &models::fem_q1, &models::fem_q1_bbar, &models::fem_q1i, &models::fem_q2})
+                        &models::fem_q1, &models::fem_q1_bbar, &models::fem_q1i, &models::fem_q2,
+                        &models::fem_q1_svk})
       r.add(entry());
     return r;
   }();

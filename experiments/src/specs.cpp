@@ -53,6 +53,7 @@ StructuralSpec shear_beam_spec(const CommonOptions& o) {
   s.resolutions = resolutions_or(o, {{2, 2, 6}, {4, 4, 12}, {8, 8, 24}, {16, 16, 48}},
                                  {{2, 2, 6}, {4, 4, 12}});
   s.characteristic_length = 0.3;
+  s.large_load_factor = 25;  // resultant 5e-5 N
   const double E = s.E, nu = s.nu;
   s.build = [E, nu](const std::string& label) {
     return clamped_base_top_traction(
@@ -79,6 +80,7 @@ StructuralSpec l_shape_spec(const CommonOptions& o) {
   s.resolutions = resolutions_or(o, {{2, 2, 2}, {4, 4, 4}, {8, 8, 8}, {16, 16, 16}},
                                  {{2, 2, 2}, {4, 4, 4}});
   s.characteristic_length = 4.0;
+  s.large_load_factor = 25;  // resultant 250 N
   const double E = s.E, nu = s.nu;
   s.build = [E, nu](const std::string& label) {
     return clamped_base_top_traction(
@@ -105,6 +107,7 @@ StructuralSpec cantilever_spec(const CommonOptions& o) {
   s.resolutions = resolutions_or(o, {{4, 1, 1}, {8, 2, 2}, {16, 4, 4}, {32, 8, 8}},
                                  {{4, 1, 1}, {8, 2, 2}});
   s.characteristic_length = 0.1;
+  s.large_load_factor = 160;  // rho g = 2.0 x 9.81 N/m^3: tip deflection ~20 % of the length
   const double E = s.E, nu = s.nu, rho = 0.0125, g = 9.81, L = 0.4, T = 0.1, H = 0.1;
   s.build = [E, nu, rho, g](const std::string& label) {
     const mesh::Resolution r = mesh::parse_resolution(label);

@@ -36,7 +36,8 @@ SamplePoints union_of_nodes(const std::vector<mesh::Problem>& problems, double s
     std::vector<int> idx(static_cast<size_t>(p.mesh.num_nodes()));
     for (int n = 0; n < p.mesh.num_nodes(); ++n) {
       std::array<long long, 3> key;
-      for (int d = 0; d < 3; ++d) key[static_cast<size_t>(d)] = std::llround(p.mesh.nodes(n, d) / scale * 1e9);
+      for (int d = 0; d < 3; ++d)
+        key[static_cast<size_t>(d)] = std::llround(p.mesh.nodes(n, d) / scale * 1e9);
       auto [it, inserted] = seen.emplace(key, static_cast<int>(pts.size()));
       if (inserted) pts.push_back(p.mesh.nodes.row(n).transpose());
       idx[static_cast<size_t>(n)] = it->second;
@@ -48,12 +49,38 @@ SamplePoints union_of_nodes(const std::vector<mesh::Problem>& problems, double s
   return s;
 }
 
+mesh::Field scaled(mesh::Field f, double s) {
+  if (!f) return f;
+  return [f = std::move(f), s](const Eigen::Vector3d& x) -> Eigen::Vector3d { return s * f(x); };
+}
+
 mesh::Problem scaled_loads(mesh::Problem p, double s) {
-  for (auto& t : p.tractions) t.traction *= s;
+  for (auto& t : p.tractions) {
+    t.traction *= s;
+    t.field = scaled(t.field, s);
+  }
   for (auto& l : p.point_loads) l.force *= s;
   if (p.gravity) *p.gravity *= s;
-  for (auto& d : p.dirichlet) d.value *= s;
+  p.body_force = scaled(p.body_force, s);
+  for (auto& d : p.dirichlet) {
+    d.value *= s;
+    d.field = scaled(d.field, s);
+  }
   return p;
+}
+
+nlohmann::json table_json(const std::vector<fem_reference::ConvergenceRow>& rows) {
+  nlohmann::json table = nlohmann::json::array();
+  for (const auto& row : rows)
+    table.push_back({{"degree", row.degree},
+                     {"refinements", row.refinements},
+                     {"dofs", row.dofs},
+                     {"change", row.change},
+                     {"max_abs_u", row.max_abs_u},
+                     {"iterations", row.iterations},
+                     {"seconds", row.seconds},
+                     {"solver", row.solver}});
+  return table;
 }
 
 struct ModelRun {
@@ -90,8 +117,10 @@ void write_node_files(const std::string& stem, const mesh::Problem& p, const Eig
            u_ref(n, 0), u_ref(n, 1), u_ref(n, 2), e.err_rel[n], e.err_nrm[n]});
   t.write(stem + ".csv");
   mesh::write_vtu(stem + ".vtu", p.mesh,
-                  {{"displacement", u}, {"reference_displacement", u_ref},
-                   {"error_rel", e.err_rel}, {"error_nrm", e.err_nrm}});
+                  {{"displacement", u},
+                   {"reference_displacement", u_ref},
+                   {"error_rel", e.err_rel},
+                   {"error_nrm", e.err_nrm}});
 }
 
 }  // namespace
@@ -105,8 +134,9 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
     mesh::validate(problems.back());
   }
   if (problems.empty()) throw InputError(spec.name + ": no resolution given");
-  std::vector<std::string> models =
-      !o.models.empty() ? o.models : !spec.models.empty() ? spec.models : model_registry().names();
+  std::vector<std::string> models = !o.models.empty()      ? o.models
+                                    : !spec.models.empty() ? spec.models
+                                                           : model_registry().names();
   check_models(models, "--model");
   // By default every registered model that takes the meshes (box-brick models skip general
   // ones); a model named explicitly that refuses them is an error (Registry::solve).
@@ -122,8 +152,8 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   }
   const SamplePoints samples = union_of_nodes(problems, spec.characteristic_length);
 
-  Progress progress(spec.name, 1 + static_cast<int>(problems.size() * models.size()) *
-                                       (o.large_load ? 2 : 1));
+  Progress progress(
+      spec.name, (o.large_load ? 2 : 1) * (1 + static_cast<int>(problems.size() * models.size())));
   // One converged reference on the coarsest mesh (every resolution is the same continuum
   // problem: tractions and gravity are integrated exactly, Dirichlet sets are the same planes).
   fem_reference::ConvergenceOptions co;
@@ -136,29 +166,64 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   const auto t_ref = std::chrono::steady_clock::now();
   const std::string& ref_mesh =
       spec.reference_resolution.empty() ? spec.resolutions.front() : spec.reference_resolution;
-  const fem_reference::ConvergedReference ref = fem_reference::converged_reference(
-      spec.reference_resolution.empty() ? problems.front() : spec.build(ref_mesh), samples.points, co);
+  const mesh::Problem ref_problem =
+      spec.reference_resolution.empty() ? problems.front() : spec.build(ref_mesh);
+  const fem_reference::ConvergedReference ref =
+      fem_reference::converged_reference(ref_problem, samples.points, co);
   const double ref_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ref).count();
   progress.step("reference " + std::to_string(ref.solution.dofs) + " DOFs, change " +
                 format_number(ref.final_change));
   const Eigen::MatrixX3d& u_ref_all = ref.solution.u_at_points;
   double ref_max = 0;
-  for (Eigen::Index i = 0; i < u_ref_all.rows(); ++i) ref_max = std::max(ref_max, u_ref_all.row(i).norm());
+  for (Eigen::Index i = 0; i < u_ref_all.rows(); ++i)
+    ref_max = std::max(ref_max, u_ref_all.row(i).norm());
 
-  const std::vector<std::string> columns = {"model", "resolution", "nodes", "mean_rel", "sd_rel",
-                                            "max_rel", "mean_nrm", "sd_nrm", "max_nrm", "solve_s"};
+  const std::vector<std::string> columns = {"model",   "resolution", "nodes",    "mean_rel",
+                                            "sd_rel",  "max_rel",    "mean_nrm", "sd_nrm",
+                                            "max_nrm", "solve_s"};
   CsvTable summary(columns), large(columns);
   nlohmann::json runs = nlohmann::json::array();
-  // Large-load variant: loads scaled so that the (linear) reference's max |u| is 20 % of the
-  // characteristic length; the MSS solves its full nonlinear springs, the reference is scaled.
-  const double large_scale = ref_max > 0 ? 0.2 * spec.characteristic_length / ref_max : 1.0;
+  // Large-load variant: every load times the spec's factor (or the factor that makes the linear
+  // reference's max |u| 20 % of the characteristic length), against a finite-strain (SVK)
+  // reference converged on the same coarse mesh; refinement stops at kFiniteStrainMaxDofs.
+  const double large_scale = spec.large_load_factor > 0 ? spec.large_load_factor
+                             : ref_max > 0              ? 0.2 * spec.characteristic_length / ref_max
+                                                        : 1.0;
+  fem_reference::ConvergedFiniteStrain large_ref;
+  fem_reference::ConvergenceOptions large_co = co;
+  fem_reference::FiniteStrainOptions large_fs;
+  large_fs.law = materials::HyperelasticLaw::svk;
+  double large_ref_seconds = 0;
+  if (o.large_load) {
+    large_co.max_dofs = std::min(co.max_dofs, kFiniteStrainMaxDofs);
+    large_co.require_converged = false;  // recorded in the JSON and the progress line
+    const auto t0 = std::chrono::steady_clock::now();
+    large_ref = fem_reference::converged_finite_strain(scaled_loads(ref_problem, large_scale),
+                                                       samples.points, large_co, large_fs);
+    large_ref_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    progress.step("finite-strain reference " + std::to_string(large_ref.solution.fem.dofs) +
+                  " DOFs, change " + format_number(large_ref.final_change) +
+                  (large_ref.converged ? "" : " (not converged)"));
+  }
+  const Eigen::MatrixX3d& u_large_all = large_ref.solution.fem.u_at_points;
   for (size_t r = 0; r < problems.size(); ++r) {
     const mesh::Problem& p = problems[r];
     Eigen::MatrixX3d u_ref(p.mesh.num_nodes(), 3);
-    for (int n = 0; n < p.mesh.num_nodes(); ++n) u_ref.row(n) = u_ref_all.row(samples.index[r][static_cast<size_t>(n)]);
+    for (int n = 0; n < p.mesh.num_nodes(); ++n)
+      u_ref.row(n) = u_ref_all.row(samples.index[r][static_cast<size_t>(n)]);
     const std::vector<bool> excluded = dirichlet_nodes(p);
     const std::string& rn = spec.resolutions[r];
+    Eigen::MatrixX3d u_large(p.mesh.num_nodes(), 3);
+    if (o.large_load) {
+      for (int n = 0; n < p.mesh.num_nodes(); ++n)
+        u_large.row(n) = u_large_all.row(samples.index[r][static_cast<size_t>(n)]);
+      // How wrong linear theory is at this load: the linear reference, scaled.
+      const NodeErrors e = node_errors(u_ref * large_scale, u_large, excluded);
+      large.add({std::string("linear-reference"), rn, static_cast<long long>(p.mesh.num_nodes()),
+                 e.rel.mean, e.rel.sd, e.rel.max, e.nrm.mean, e.nrm.sd, e.nrm.max, 0.0});
+    }
     for (const auto& m : models) {
       for (int variant = 0; variant < (o.large_load ? 2 : 1); ++variant) {
         const bool is_large = variant == 1;
@@ -168,9 +233,13 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
         }
         if (is_large && p.mesh.num_nodes() > kLargeLoadMaxNodes) {
           // Each nonlinear load step refactors the unsymmetric tangent (UMFPACK): minutes here.
-          runs.push_back({{"model", m}, {"resolution", rn}, {"variant", "large-load"},
-                          {"skipped", "more than " + std::to_string(kLargeLoadMaxNodes) + " nodes"}});
-          progress.step(m + " " + rn + " large (skipped: > " + std::to_string(kLargeLoadMaxNodes) + " nodes)");
+          runs.push_back(
+              {{"model", m},
+               {"resolution", rn},
+               {"variant", "large-load"},
+               {"skipped", "more than " + std::to_string(kLargeLoadMaxNodes) + " nodes"}});
+          progress.step(m + " " + rn + " large (skipped: > " + std::to_string(kLargeLoadMaxNodes) +
+                        " nodes)");
           continue;
         }
         const mesh::Problem& pv = is_large ? scaled_loads(p, large_scale) : p;
@@ -180,17 +249,19 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
         } catch (const SolverError& e) {
           if (!is_large) throw;
           // A large-load solve that does not converge is reported, not fatal to the study.
-          runs.push_back({{"model", m}, {"resolution", rn}, {"variant", "large-load"}, {"failed", e.what()}});
+          runs.push_back(
+              {{"model", m}, {"resolution", rn}, {"variant", "large-load"}, {"failed", e.what()}});
           progress.step(m + " " + rn + " large: FAILED (" + std::string(e.what()) + ")");
           continue;
         }
-        const Eigen::MatrixX3d ref_u = is_large ? Eigen::MatrixX3d(u_ref * large_scale) : u_ref;
+        const Eigen::MatrixX3d& ref_u = is_large ? u_large : u_ref;
         const NodeErrors e = node_errors(run.u, ref_u, excluded);
         CsvTable& table = is_large ? large : summary;
         table.add({m, rn, static_cast<long long>(p.mesh.num_nodes()), e.rel.mean, e.rel.sd,
                    e.rel.max, e.nrm.mean, e.nrm.sd, e.nrm.max, run.seconds});
-        if (o.node_files && !is_large)
-          write_node_files(o.out + "/" + spec.name + "_" + m + "_" + rn, p, run.u, ref_u, e);
+        if (o.node_files)
+          write_node_files(o.out + "/" + spec.name + (is_large ? "_large_" : "_") + m + "_" + rn, p,
+                           run.u, ref_u, e);
         if (spec.per_run && !is_large) spec.per_run(m, rn, p, run.u, ref_u);
         nlohmann::json info = run.info;
         info["model"] = m;
@@ -221,16 +292,34 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   inputs["nu"] = spec.nu;
   inputs["large_load_scale"] = large_scale;
   j["inputs"] = inputs;
-  nlohmann::json table = nlohmann::json::array();
-  for (const auto& row : ref.table)
-    table.push_back({{"degree", row.degree}, {"refinements", row.refinements}, {"dofs", row.dofs},
-                     {"change", row.change}, {"max_abs_u", row.max_abs_u},
-                     {"iterations", row.iterations}, {"seconds", row.seconds}, {"solver", row.solver}});
-  j["reference"] = {{"converged", ref.converged}, {"final_change", ref.final_change},
-                    {"tolerance", co.tolerance}, {"dofs", ref.solution.dofs},
+  const nlohmann::json table = table_json(ref.table);
+  if (o.large_load) {
+    const auto& fs = large_ref.solution;
+    j["large_load_reference"] = {{"law", fs.law},
+                                 {"load_factor", large_scale},
+                                 {"converged", large_ref.converged},
+                                 {"final_change", large_ref.final_change},
+                                 {"tolerance", large_co.tolerance},
+                                 {"max_dofs", large_co.max_dofs},
+                                 {"dofs", fs.fem.dofs},
+                                 {"degree", fs.fem.degree},
+                                 {"refinements", fs.fem.refinements},
+                                 {"max_abs_u", fs.fem.max_abs_u},
+                                 {"newton_iterations", fs.newton_iterations},
+                                 {"load_increments", fs.steps.size()},
+                                 {"failed_increments", fs.failures},
+                                 {"min_det_F", fs.min_J},
+                                 {"initial_load_steps", large_fs.load_steps},
+                                 {"newton_rtol", large_fs.newton_rtol},
+                                 {"seconds", large_ref_seconds},
+                                 {"coarse_mesh", ref_mesh},
+                                 {"convergence_table", table_json(large_ref.table)}};
+  }
+  j["reference"] = {{"converged", ref.converged},    {"final_change", ref.final_change},
+                    {"tolerance", co.tolerance},     {"dofs", ref.solution.dofs},
                     {"degree", ref.solution.degree}, {"refinements", ref.solution.refinements},
-                    {"max_abs_u", ref_max}, {"seconds", ref_seconds},
-                    {"coarse_mesh", ref_mesh}, {"convergence_table", table}};
+                    {"max_abs_u", ref_max},          {"seconds", ref_seconds},
+                    {"coarse_mesh", ref_mesh},       {"convergence_table", table}};
   j["runs"] = runs;
   if (spec.finish) spec.finish(o.out, j);
   write_json(o.out + "/" + spec.name + ".json", j);

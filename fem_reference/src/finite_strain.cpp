@@ -351,7 +351,8 @@ bool FiniteStrainProblem::newton(const double s, LoadStepReport& rep, PassInfo& 
     Vec du(owned, comm);
     if (rhs.l2_norm() > 0) {
       const detail::LinearSolveReport r = detail::solve_linear_system(
-          matrix, rhs, du, dof_handler, mapping, p.mesh.nodes.colwise().mean().transpose(), o);
+          matrix, rhs, du, dof_handler, mapping, p.mesh.nodes.colwise().mean().transpose(), o,
+          /*spd=*/true);
       sol.solver = r.solver;
       sol.iterations += r.iterations;
     }

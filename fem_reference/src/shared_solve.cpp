@@ -2,6 +2,7 @@
 // CG with ML AMG on the rigid-body modes (step-40's set-up), and point sampling.
 #include "shared_solve.hpp"
 
+#include <Epetra_CrsMatrix.h>
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/mpi_remote_point_evaluation.h>
@@ -18,6 +19,8 @@
 #include <deal.II/lac/vector.h>
 #include <deal.II/numerics/vector_tools_evaluate.h>
 
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
 #include <Teuchos_ParameterList.hpp>
 #include <algorithm>
 #include <map>
@@ -34,18 +37,33 @@ using namespace dealii;
 namespace {
 constexpr int dim = 3;
 
+// f(row, column, value) for every stored entry of the rows this rank owns, through Epetra's
+// row views (TrilinosWrappers::SparseMatrix's iterators copy each row and search the maps per
+// entry: 30x slower, seconds for a few thousand DOFs).
+template <class F>
+void for_each_entry(const TrilinosWrappers::SparseMatrix& A, F&& f) {
+  const Epetra_CrsMatrix& M = A.trilinos_matrix();
+  for (int lr = 0; lr < M.NumMyRows(); ++lr) {
+    int n = 0;
+    double* values = nullptr;
+    int* columns = nullptr;
+    M.ExtractMyRowView(lr, n, values, columns);
+    const auto row = static_cast<types::global_dof_index>(M.GRID64(lr));
+    for (int k = 0; k < n; ++k)
+      f(row, static_cast<types::global_dof_index>(M.GCID64(columns[k])), values[k]);
+  }
+}
+
 // Serial direct solve: the Trilinos matrix copied into a deal.II SparseMatrix for UMFPACK.
 void solve_umfpack(const TrilinosWrappers::SparseMatrix& A,
                    const TrilinosWrappers::MPI::Vector& rhs, TrilinosWrappers::MPI::Vector& x) {
   const auto n = A.m();
   DynamicSparsityPattern dsp(n);
-  for (types::global_dof_index r = 0; r < n; ++r)
-    for (auto e = A.begin(r); e != A.end(r); ++e) dsp.add(r, e->column());
+  for_each_entry(A, [&](auto r, auto c, double) { dsp.add(r, c); });
   SparsityPattern spp;
   spp.copy_from(dsp);
   SparseMatrix<double> a(spp);
-  for (types::global_dof_index r = 0; r < n; ++r)
-    for (auto e = A.begin(r); e != A.end(r); ++e) a.set(r, e->column(), e->value());
+  for_each_entry(A, [&](auto r, auto c, double v) { a.set(r, c, v); });
   Vector<double> b(n);
   for (types::global_dof_index r = 0; r < n; ++r) b[r] = rhs[r];
   SparseDirectUMFPACK umf;
@@ -60,6 +78,28 @@ void solve_umfpack(const TrilinosWrappers::SparseMatrix& A,
   }
   for (types::global_dof_index r = 0; r < n; ++r) x[r] = b[r];
   x.compress(VectorOperation::insert);
+}
+
+// Serial Cholesky (CHOLMOD supernodal, lower triangle of A); false if A is not positive definite.
+bool solve_cholmod(const TrilinosWrappers::SparseMatrix& A,
+                   const TrilinosWrappers::MPI::Vector& rhs, TrilinosWrappers::MPI::Vector& x) {
+  const auto n = static_cast<Eigen::Index>(A.m());
+  std::vector<Eigen::Triplet<double>> lower;
+  lower.reserve(A.n_nonzero_elements() / 2 + A.m());
+  for_each_entry(A, [&](auto r, auto c, double v) {
+    if (c <= r) lower.emplace_back(static_cast<int>(r), static_cast<int>(c), v);
+  });
+  Eigen::SparseMatrix<double> a(n, n);
+  a.setFromTriplets(lower.begin(), lower.end());
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt(a);
+  if (llt.info() != Eigen::Success) return false;
+  Eigen::VectorXd b(n);
+  for (Eigen::Index r = 0; r < n; ++r) b[r] = rhs[static_cast<types::global_dof_index>(r)];
+  const Eigen::VectorXd y = llt.solve(b);
+  if (llt.info() != Eigen::Success || !y.allFinite()) return false;
+  for (Eigen::Index r = 0; r < n; ++r) x[static_cast<types::global_dof_index>(r)] = y[r];
+  x.compress(VectorOperation::insert);
+  return true;
 }
 
 void solve_amesos_klu(const TrilinosWrappers::SparseMatrix& A,
@@ -148,14 +188,16 @@ LinearSolveReport solve_linear_system(const TrilinosWrappers::SparseMatrix& A,
                                       const TrilinosWrappers::MPI::Vector& b,
                                       TrilinosWrappers::MPI::Vector& x, const DoFHandler<dim>& dofs,
                                       const Mapping<dim>& mapping, const Eigen::Vector3d& centre,
-                                      const FemOptions& o) {
+                                      const FemOptions& o, const bool spd) {
   const unsigned n_ranks = Utilities::MPI::n_mpi_processes(A.get_mpi_communicator());
   FemOptions::Solver which = o.solver;
   if (which == FemOptions::Solver::Auto)
     which = static_cast<long long>(dofs.n_dofs()) <= o.direct_max_dofs ? FemOptions::Solver::Direct
                                                                        : FemOptions::Solver::AmgCg;
   LinearSolveReport r;
-  if (which == FemOptions::Solver::Direct && n_ranks == 1) {
+  if (which == FemOptions::Solver::Direct && n_ranks == 1 && spd && solve_cholmod(A, b, x)) {
+    r.solver = "direct-cholmod";
+  } else if (which == FemOptions::Solver::Direct && n_ranks == 1) {
     r.solver = "direct-umfpack";
     solve_umfpack(A, b, x);
   } else if (which == FemOptions::Solver::Direct) {

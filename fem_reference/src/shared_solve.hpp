@@ -16,13 +16,14 @@
 namespace mssfem::fem_reference::detail {
 
 struct LinearSolveReport {
-  std::string solver;  ///< "direct-umfpack", "direct-amesos-klu" or "amg-cg"
+  std::string solver;  ///< "direct-umfpack", "direct-cholmod", "direct-amesos-klu" or "amg-cg"
   int iterations = 0;  ///< CG iterations (0 for direct)
 };
 
 /// Solves A x = b (x: owned, non-ghosted, any initial value) by the solver o.solver selects
-/// (Auto: direct when dofs.n_dofs() <= o.direct_max_dofs): UMFPACK on one rank, Amesos KLU
-/// when distributed, or CG + ML AMG whose near-null space is the six rigid-body modes about
+/// (Auto: direct when dofs.n_dofs() <= o.direct_max_dofs): on one rank UMFPACK, or CHOLMOD's
+/// supernodal Cholesky when `spd` (UMFPACK if A turns out not positive definite); Amesos KLU
+/// when distributed; or CG + ML AMG whose near-null space is the six rigid-body modes about
 /// `centre` at the DOFs' support points. Throws SolverError when a direct solver fails or CG
 /// does not reach o.cg_rtol |b| within o.max_iterations. b must be non-zero.
 LinearSolveReport solve_linear_system(const dealii::TrilinosWrappers::SparseMatrix& A,
@@ -30,7 +31,8 @@ LinearSolveReport solve_linear_system(const dealii::TrilinosWrappers::SparseMatr
                                       dealii::TrilinosWrappers::MPI::Vector& x,
                                       const dealii::DoFHandler<3>& dofs,
                                       const dealii::Mapping<3>& mapping,
-                                      const Eigen::Vector3d& centre, const FemOptions& o);
+                                      const Eigen::Vector3d& centre, const FemOptions& o,
+                                      bool spd = false);
 
 /// The displacement field u (ghosted: owned + relevant DOFs of `dofs`) at each sample point,
 /// #P by 3, on every rank. On one rank, when the points are exactly the nodes of p.mesh (which

@@ -154,14 +154,31 @@ TEST(Studies, CantileverConvergesWithNeutralAxisAndLargeLoad) {
     if (std::abs(curve.num(r, "x") - 0.4) < 1e-12) {
       EXPECT_NEAR(curve.num(r, "uy_eq12"), -4.7088e-4, 1e-8);
     }
-  // Every geometrically nonlinear model at both resolutions; the small-strain ones are skipped.
+  // Every geometrically nonlinear model at both resolutions, and the scaled linear reference
+  // as a row of its own; the small-strain models are skipped.
   const auto large = read_csv(o.out + "/cantilever_large.csv");
   size_t nonlinear = 0;
   for (const auto& e : model_registry().entries()) nonlinear += e.geometrically_nonlinear ? 1 : 0;
-  EXPECT_EQ(nonlinear, 5u);  // baudet, vangelder, springs-volume, springs-fitted, mss-mc
-  EXPECT_EQ(large.rows.size(), 2 * nonlinear);
-  for (size_t r = 0; r < large.rows.size(); ++r)
-    EXPECT_TRUE(model_registry().at(large.rows[r].at("model")).geometrically_nonlinear);
+  EXPECT_EQ(nonlinear, 6u);  // baudet, vangelder, springs-volume, springs-fitted, mss-mc, fem-q1-svk
+  EXPECT_EQ(large.rows.size(), 2 * nonlinear + 2);
+  for (size_t r = 0; r < large.rows.size(); ++r) {
+    const std::string m = large.rows[r].at("model");
+    if (m == "linear-reference") {
+      // At 160x the study's load (tip deflection ~20 % of the length) linear theory misses the
+      // finite rotation: several percent per node against the finite-strain reference.
+      EXPECT_GT(large.num(r, "mean_rel"), 0.02);
+      continue;
+    }
+    EXPECT_TRUE(model_registry().at(m).geometrically_nonlinear) << m;
+  }
+  // The finite-strain reference is recorded with its law, load factor and convergence table.
+  const auto j = nlohmann::json::parse(test_util::slurp(o.out + "/cantilever.json"));
+  const auto& fs = j.at("large_load_reference");
+  EXPECT_EQ(fs.at("law"), "svk");
+  EXPECT_EQ(fs.at("load_factor"), 160.0);
+  EXPECT_TRUE(fs.at("converged").get<bool>());
+  EXPECT_LT(fs.at("final_change").get<double>(), 1e-3);
+  EXPECT_GE(fs.at("convergence_table").size(), 2u);
 }
 
 TEST(Studies, PoissonShowsVolumetricLockingOfQ1Only) {

@@ -4,3 +4,4 @@ mssfem_add_test(models_brick_fem SOURCES test_brick_fem.cpp LIBS mssfem::models 
 mssfem_add_test(models_springs_fitted SOURCES test_springs_fitted.cpp LIBS mssfem::models LABELS unit)
 mssfem_add_test(models_mode_corrected SOURCES test_mode_corrected.cpp LIBS mssfem::models LABELS unit)
 mssfem_add_test(models_linear_dynamics SOURCES test_linear_dynamics.cpp LIBS mssfem::models LABELS unit)
+mssfem_add_test(models_brick_svk SOURCES test_brick_svk.cpp LIBS mssfem::models LABELS unit)

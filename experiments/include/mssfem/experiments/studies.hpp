@@ -35,6 +35,10 @@ void run_table1(const CommonOptions& o);
 void run_tensile(const CommonOptions& o);
 void run_shear_element(const CommonOptions& o);
 
+/// The finite-strain reference of the large-load variants stops refining at this DOF count
+/// (each step is a Newton solve; the L-shape's re-entrant edge would need 624k DOFs for 0.1 %).
+inline constexpr long long kFiniteStrainMaxDofs = 150000;
+
 /// A structural study: a problem per resolution, compared against one converged reference.
 struct StructuralSpec {
   std::string name;  ///< output stem, e.g. "shear-beam"
@@ -47,7 +51,10 @@ struct StructuralSpec {
   std::vector<std::string> models;  ///< registered model names; empty: every registered model
   std::string corrective = "deformation";
   std::string mc_base = "springs-volume";  ///< mss-mc's spring brick
-  double characteristic_length = 1.0;  ///< the height: large-load max |u| = 20 % of it
+  double characteristic_length = 1.0;  ///< m, the length scale of the sample-point keys
+  /// The large-load variant multiplies every load (and Dirichlet value) by this; 0: the factor
+  /// that makes the linear reference's max |u| 20 % of characteristic_length.
+  double large_load_factor = 0;
   double nu = 0.3, E = 1.0;            ///< recorded
   std::function<void(nlohmann::json&)> describe;  ///< adds geometry/load inputs to the JSON
   /// Called after each small-load run (model, resolution name, problem, u, u_ref), e.g. for the
@@ -63,7 +70,11 @@ StructuralSpec l_shape_spec(const CommonOptions& o);
 StructuralSpec cantilever_spec(const CommonOptions& o);
 /// Writes <name>.csv (one row per model and resolution: model, resolution, nodes, mean/sd/max
 /// of err_rel and err_nrm, solve_s), <name>_large.csv, <name>.json and the per-node files, and
-/// returns the small-load rows of <name>.csv.
+/// returns the small-load rows of <name>.csv. The large-load rows (geometrically nonlinear
+/// models, up to 10,000 nodes, and the row `linear-reference`: the linear reference scaled by
+/// the load factor) are measured against a finite-strain St. Venant-Kirchhoff reference
+/// converged on the same coarse mesh (at most kFiniteStrainMaxDofs DOFs; its table and
+/// whether it converged are in the JSON).
 CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o);
 
 /// ν ∈ {0, 0.2, 0.3, 0.4, 0.45, 0.49} (and 0.499 with `all`) on the cantilever (16x4x4,
