@@ -377,6 +377,51 @@ void cook(Study& st, Progress& progress, const std::vector<int>& sides) {
   st.md << "\n";
 }
 
+// Cook's membrane at finite strain: the deal.II reference's Newton solver with the gallery's
+// law, beside the gallery's published tip displacements.
+void cook_finite_strain(Study& st, Progress& progress, const std::vector<int>& sides) {
+  fem_reference::FemOptions fo;
+  fo.direct_max_dofs = 300000;  // the thin slab stalls ML-AMG (see cook above)
+  fem_reference::FiniteStrainOptions fs;
+  fs.law = materials::HyperelasticLaw::decoupled_neo_hookean;
+  Eigen::MatrixX3d point(1, 3);
+  point.row(0) = kCookGalleryPoint.transpose();
+  st.md << "## Cook's membrane at finite strain\n\n"
+        << "The deal.II code gallery's case (mm geometry, 1 mm thick, mu = 422.5 kPa, nu = 0.3, "
+           "decoupled neo-Hookean, 1 N dead shear load, plane strain): u_y (mm) at (48, 52) mm "
+           "from the finite-strain reference, and the gallery's value.\n\n"
+        << "| elements per edge | Q1 | gallery Q1 | Q2 | gallery Q2 |\n|---|---|---|---|---|\n";
+  for (int n : sides) {
+    const mesh::Problem p = cook_finite_strain_problem(n);
+    const auto at = std::find(std::begin(kCookGallerySides), std::end(kCookGallerySides), n);
+    const size_t k = static_cast<size_t>(at - std::begin(kCookGallerySides));
+    const std::string mesh = std::to_string(n) + "x" + std::to_string(n) + "x1";
+    st.md << "| " << n << " |";
+    for (int degree : {1, 2}) {
+      fo.degree = degree;
+      const auto t0 = std::chrono::steady_clock::now();
+      const fem_reference::FiniteStrainSolution r =
+          fem_reference::solve_fem_finite_strain(p, fo, fs, point);
+      const double v = 1e3 * r.fem.u_at_points(0, 1);
+      const double gallery = at == std::end(kCookGallerySides)
+                                 ? kNaN
+                                 : (degree == 1 ? kCookGalleryQ1[k] : kCookGalleryQ2[k]);
+      const std::string model = "fem-reference-q" + std::to_string(degree) + "-" + r.law;
+      st.row("cook-finite-strain", model, mesh, "tip_uy_mm", v, gallery, "");
+      st.runs.push_back(
+          {{"case", "cook-finite-strain"}, {"model", model}, {"mesh", mesh},
+           {"dofs", r.fem.dofs}, {"newton_iterations", r.newton_iterations},
+           {"load_increments", r.steps.size()}, {"failed_increments", r.failures},
+           {"solver", r.fem.solver},
+           {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
+      st.md << " " << fixed(v, 3) << " | " << fixed(gallery, 2) << " |";
+      progress.step("cook finite strain Q" + std::to_string(degree) + " " + mesh);
+    }
+    st.md << "\n";
+  }
+  st.md << "\n";
+}
+
 }  // namespace
 
 void run_verification(const CommonOptions& o) {
@@ -389,9 +434,12 @@ void run_verification(const CommonOptions& o) {
   check_models(st.models, "--model");
   const std::vector<int> grids = o.quick ? std::vector<int>{4, 8} : std::vector<int>{4, 8, 16, 32};
   const std::vector<int> sides = o.quick ? std::vector<int>{2, 4, 8} : std::vector<int>{2, 4, 8, 16, 32};
+  const std::vector<int> fs_sides =
+      o.quick ? std::vector<int>{2, 4} : std::vector<int>{2, 4, 8, 16, 32};
   const int M = static_cast<int>(st.models.size());
   Progress progress("verification", M * (2 + static_cast<int>(grids.size()) + 16 +
-                                         static_cast<int>(sides.size())) + 9);
+                                         static_cast<int>(sides.size())) +
+                                        9 + 2 * static_cast<int>(fs_sides.size()));
 
   st.md << "# Verification\n\n"
         << "Every registered model on the standard battery of brick elements, in its linear "
@@ -402,6 +450,7 @@ void run_verification(const CommonOptions& o) {
   manufactured(st, progress, grids);
   macneal_harder(st, progress);
   cook(st, progress, sides);
+  cook_finite_strain(st, progress, fs_sides);
   if (!st.notes.empty()) {
     st.md << "## Refusals\n\n";
     for (const auto& [m, note] : st.notes) st.md << "- " << m << ": " << note << "\n";
@@ -422,7 +471,11 @@ void run_verification(const CommonOptions& o) {
                  {"patch", "2x2x2 of the unit cube: boxes at x=0.4, y=0.55, z=0.35; distorted "
                            "interior node (0.41, 0.58, 0.37); E = 1000, nu = 0.3"},
                  {"macneal_harder", "6.0 x 0.2 x 0.1, E = 1e7, nu = 0.3"},
-                 {"cook", "E = 1, nu = 1/3, thickness 1"}};
+                 {"cook", "E = 1, nu = 1/3, thickness 1"},
+                 {"cook_finite_strain",
+                  "deal.II code gallery: mm geometry, thickness 1 mm, mu = 422.5 kPa, nu = 0.3, "
+                  "decoupled neo-Hookean, 1 N dead traction, plane strain; u_y at (48, 52) mm"},
+                 {"cook_finite_strain_sides", fs_sides}};
   j["runs"] = st.runs;
   write_json(o.out + "/verification.json", j);
 }

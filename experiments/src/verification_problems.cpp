@@ -258,6 +258,25 @@ mesh::Problem cook_problem(int n) {
   return p;
 }
 
+mesh::Problem cook_finite_strain_problem(int n) {
+  mesh::Problem p;
+  mesh::BlockCorners X;
+  X << 0, 0, 0, 48, 44, 0, 0, 44, 0, 48, 60, 0, 0, 0, 1, 48, 44, 1, 0, 44, 1, 48, 60, 1;
+  p.mesh = mesh::mapped_block(X * 1e-3, {n, n, 1});
+  const double mu = 422.5e3, nu = 0.3;
+  p.material = {2 * mu * (1 + nu), nu, 0.0};
+  std::map<std::string, mesh::BoundarySet> faces = mesh::block_faces(p.mesh);
+  p.sets["clamped"] = faces.at("s1=0");
+  p.sets["loaded"] = faces.at("s1=1");
+  p.sets["z0"] = faces.at("s3=0");
+  p.sets["z1"] = faces.at("s3=1");
+  p.dirichlet.push_back({"clamped", {true, true, true}, Eigen::Vector3d::Zero(), {}});
+  p.dirichlet.push_back({"z0", {false, false, true}, Eigen::Vector3d::Zero(), {}});
+  p.dirichlet.push_back({"z1", {false, false, true}, Eigen::Vector3d::Zero(), {}});
+  p.tractions.push_back({"loaded", Eigen::Vector3d(0, 1.0 / (16e-3 * 1e-3), 0), {}});
+  return p;
+}
+
 double cook_corner_value(const mesh::Problem& p, const Eigen::MatrixX3d& u) {
   double s = 0;
   int count = 0;

@@ -158,7 +158,7 @@ Eigen::Matrix3d HyperelasticBrickModel::deformation_gradient(const Corners& ue, 
                                                              bool require_positive) const {
   // F = I + Grad u, F_iJ = delta_iJ + u_ai g_aJ (= x_ai g_aJ; exactly I at rest).
   const Eigen::Matrix3d F = Eigen::Matrix3d::Identity() + ue.transpose() * grad_[8 * un(b) + un(q)];
-  if (require_positive && law_ == materials::HyperelasticLaw::neo_hookean) {
+  if (require_positive && law_ != materials::HyperelasticLaw::svk) {
     const double det = F.determinant();
     if (!(det > 0)) {
       std::ostringstream msg;

@@ -7,6 +7,7 @@
 
 #include "mssfem/experiments/model_list.hpp"
 #include "mssfem/experiments/verification.hpp"
+#include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
 
 namespace mssfem::experiments {
@@ -115,6 +116,31 @@ TEST(Verification, BoxBrickModelsRefuseMappedMeshesNamingTheBrick) {
   const mesh::Problem cubes = macneal_harder_problem(MhShape::cubic, MhLoad::extension);
   const Eigen::MatrixX3d u = model_registry().solve_linear("springs-volume", cubes, {}).u;
   EXPECT_NEAR(mh_tip_value(cubes, MhLoad::extension, u) / mh_theory(MhLoad::extension), 1.0, 0.01);
+}
+
+}  // namespace
+}  // namespace mssfem::experiments
+
+namespace mssfem::experiments {
+namespace {
+
+TEST(Verification, FiniteStrainCookMembraneMatchesTheDealIIGallery) {
+  // The gallery's tip displacement at 16 elements per edge, to 0.5 % (its values are rounded
+  // to 0.01 mm, 0.04 %): 14.49 mm (Q1) and 14.73 mm (Q2).
+  fem_reference::FemOptions fo;
+  fo.direct_max_dofs = 300000;
+  fem_reference::FiniteStrainOptions fs;
+  fs.law = materials::HyperelasticLaw::decoupled_neo_hookean;
+  Eigen::MatrixX3d point(1, 3);
+  point.row(0) = kCookGalleryPoint.transpose();
+  const mesh::Problem p = cook_finite_strain_problem(16);
+  for (int degree : {1, 2}) {
+    fo.degree = degree;
+    const double v =
+        1e3 * fem_reference::solve_fem_finite_strain(p, fo, fs, point).fem.u_at_points(0, 1);
+    const double gallery = degree == 1 ? kCookGalleryQ1[3] : kCookGalleryQ2[3];
+    EXPECT_NEAR(v / gallery, 1.0, 5e-3) << "Q" << degree << ": " << v << " mm";
+  }
 }
 
 }  // namespace

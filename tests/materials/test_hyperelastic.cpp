@@ -12,7 +12,8 @@
 namespace mssfem::materials {
 namespace {
 
-constexpr HyperelasticLaw kLaws[] = {HyperelasticLaw::svk, HyperelasticLaw::neo_hookean};
+constexpr HyperelasticLaw kLaws[] = {HyperelasticLaw::svk, HyperelasticLaw::neo_hookean,
+                                     HyperelasticLaw::decoupled_neo_hookean};
 
 /// A finite, non-symmetric deformation gradient with det F ~ 1.1 (stretch, shear, rotation).
 Matrix3 sample_F() {
@@ -116,6 +117,7 @@ TEST(Hyperelastic, BadInputIsRefused) {
   EXPECT_THROW(lame(1000, 0.5), InputError);
   EXPECT_THROW(parse_law("mooney"), InputError);
   EXPECT_EQ(parse_law("neo-hookean"), HyperelasticLaw::neo_hookean);
+  EXPECT_EQ(parse_law("decoupled-neo-hookean"), HyperelasticLaw::decoupled_neo_hookean);
   EXPECT_THROW(uniaxial_stress(HyperelasticLaw::svk, 1000, 0.45, 1.9), InputError);
   EXPECT_THROW(uniaxial_stress(HyperelasticLaw::svk, 1000, 0.3, -1), InputError);
 }

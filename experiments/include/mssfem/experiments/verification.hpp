@@ -90,6 +90,21 @@ double cook_corner_value(const mesh::Problem& p, const Eigen::MatrixX3d& u);
 /// little; the study's converged reference is computed on the slab).
 inline constexpr double kCookPublished = 23.96;
 
+/// Cook's membrane at finite strain as in the deal.II code gallery's "Quasi-static finite-strain
+/// compressible elasticity": the same corners in mm (scaled to m), thickness 1 mm with one
+/// brick through it, n x n x 1 bricks, mu = 422.5 kPa, nu = 0.3 (decoupled neo-Hookean),
+/// x = 0 clamped, u_z = 0 on both z faces (plane strain), dead traction 62.5 kPa (+y) on the
+/// x = 48 mm face (1 N in total).
+mesh::Problem cook_finite_strain_problem(int n);
+/// The gallery's evaluation point (48, 52, 1) mm, the middle of the loaded edge (Miehe 1994,
+/// Fig. 5), and its README's u_y (mm) there for 2 to 64 elements per edge, Q1 and Q2 (the
+/// table since the gallery's 2021 revision, which moved the point and made the 3D plane-strain
+/// case the default).
+inline const Eigen::Vector3d kCookGalleryPoint(48e-3, 52e-3, 1e-3);
+inline constexpr int kCookGallerySides[] = {2, 4, 8, 16, 32, 64};
+inline constexpr double kCookGalleryQ1[] = {8.638, 12.07, 13.86, 14.49, 14.67, 14.72};
+inline constexpr double kCookGalleryQ2[] = {14.30, 14.65, 14.71, 14.73, 14.74, 14.74};
+
 // ---- The study --------------------------------------------------------------------------------
 
 /// verification.csv (case,model,mesh,quantity,value,reference,ratio,note), verification.md and

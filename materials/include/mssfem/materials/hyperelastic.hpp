@@ -9,14 +9,17 @@
 //                  S = lambda tr(E) I + 2 mu E, P = F S. Defined for any F (also J <= 0).
 //  - neo_hookean:  compressible neo-Hookean, W = mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2,
 //                  P = mu (F - F^-T) + lambda ln J F^-T. Defined for J = det F > 0 only.
+//  - decoupled_neo_hookean: the isochoric/volumetric split of Miehe (1994) used by the deal.II
+//                  code gallery's finite-strain Cook membrane, W = mu/2 (J^-2/3 I1 - 3)
+//                  + kappa/4 (J^2 - 1 - 2 ln J), kappa = lambda + 2 mu / 3. J > 0 only.
 #include <Eigen/Core>
 #include <string>
 
 namespace mssfem::materials {
 
-enum class HyperelasticLaw { svk, neo_hookean };
+enum class HyperelasticLaw { svk, neo_hookean, decoupled_neo_hookean };
 
-/// "svk" | "neo-hookean".
+/// "svk" | "neo-hookean" | "decoupled-neo-hookean".
 const char* law_name(HyperelasticLaw law);
 /// Inverse of law_name; InputError naming the accepted names otherwise.
 HyperelasticLaw parse_law(const std::string& name);
@@ -32,18 +35,18 @@ using Matrix3 = Eigen::Matrix3d;
 /// A(3 i + J, 3 k + L) = dP_iJ / dF_kL, Pa (major symmetric: A = A^T).
 using Tangent = Eigen::Matrix<double, 9, 9>;
 
-/// Strain energy density W(F), J/m^3 (neo_hookean: +inf for det F <= 0).
+/// Strain energy density W(F), J/m^3 (the neo-Hookean laws: +inf for det F <= 0).
 double strain_energy_density(HyperelasticLaw law, const Lame& c, const Matrix3& F);
-/// First Piola-Kirchhoff stress P(F), Pa. neo_hookean requires det F > 0 (caller checks).
+/// First Piola-Kirchhoff stress P(F), Pa. The neo-Hookean laws require det F > 0 (caller checks).
 Matrix3 first_piola(HyperelasticLaw law, const Lame& c, const Matrix3& F);
-/// dP/dF at F (layout of Tangent). neo_hookean requires det F > 0.
+/// dP/dF at F (layout of Tangent). The neo-Hookean laws require det F > 0.
 Tangent first_piola_tangent(HyperelasticLaw law, const Lame& c, const Matrix3& F);
 
 /// Uniaxial stress along x: the lateral stretch lambda_2 at which P_yy = P_zz = 0 for the axial
 /// stretch `stretch` (> 0), and the nominal (first Piola) stress P_xx there, Pa. SVK in closed
-/// form (lambda_2^2 = 1 - nu (stretch^2 - 1), P_xx = E stretch (stretch^2 - 1) / 2); neo-Hookean
-/// by Newton on the scalar lateral equation to machine precision. InputError when no lateral
-/// stretch exists (SVK: stretch^2 >= 1 + 1/nu).
+/// form (lambda_2^2 = 1 - nu (stretch^2 - 1), P_xx = E stretch (stretch^2 - 1) / 2); the
+/// neo-Hookean laws by a safeguarded scalar Newton iteration on P_yy(lambda_2) = 0 to machine
+/// precision. InputError when no lateral stretch exists (SVK: stretch^2 >= 1 + 1/nu).
 struct UniaxialState {
   double lateral_stretch = 1;
   double nominal_stress = 0;
