@@ -196,8 +196,12 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   large_fs.law = materials::HyperelasticLaw::svk;
   double large_ref_seconds = 0;
   if (o.large_load) {
-    large_co.max_dofs = std::min(co.max_dofs, kFiniteStrainMaxDofs);
+    // --quick (smoke tests): the first steps only, not converged (recorded as such).
+    large_co.max_dofs = std::min(co.max_dofs, o.quick ? 4000 : kFiniteStrainMaxDofs);
     large_co.require_converged = false;  // recorded in the JSON and the progress line
+    // Newton solves one SPD system per iteration: CHOLMOD's factorization beats an AMG set-up
+    // plus CG up to ~1e5 DOFs here (8k Q2: 0.1 s against 0.25 s per iteration).
+    large_co.fem.direct_max_dofs = 100000;
     const auto t0 = std::chrono::steady_clock::now();
     large_ref = fem_reference::converged_finite_strain(scaled_loads(ref_problem, large_scale),
                                                        samples.points, large_co, large_fs);
@@ -244,14 +248,24 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
         }
         const mesh::Problem& pv = is_large ? scaled_loads(p, large_scale) : p;
         ModelRun run;
-        try {
-          run = run_model(m, pv, spec, is_large ? kLargeLoadSteps : 1);
-        } catch (const SolverError& e) {
-          if (!is_large) throw;
-          // A large-load solve that does not converge is reported, not fatal to the study.
+        std::string failure;
+        // A large-load solve that does not converge is retried once with twice the load steps,
+        // then reported, not fatal to the study.
+        for (int steps = is_large ? kLargeLoadSteps : 1;; steps *= 2) {
+          try {
+            run = run_model(m, pv, spec, steps);
+            failure.clear();
+            break;
+          } catch (const SolverError& e) {
+            if (!is_large) throw;
+            failure = std::string(e.what()) + " (" + std::to_string(steps) + " load steps)";
+            if (steps >= 2 * kLargeLoadSteps) break;
+          }
+        }
+        if (!failure.empty()) {
           runs.push_back(
-              {{"model", m}, {"resolution", rn}, {"variant", "large-load"}, {"failed", e.what()}});
-          progress.step(m + " " + rn + " large: FAILED (" + std::string(e.what()) + ")");
+              {{"model", m}, {"resolution", rn}, {"variant", "large-load"}, {"failed", failure}});
+          progress.step(m + " " + rn + " large: FAILED (" + failure + ")");
           continue;
         }
         const Eigen::MatrixX3d& ref_u = is_large ? u_large : u_ref;

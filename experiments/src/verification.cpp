@@ -257,9 +257,12 @@ std::map<MhShape, double> mh_references(Study& st, MhLoad load, Progress& progre
       for (int n : p.set("tip").nodes) samples.row(r++) = p.mesh.nodes.row(n);
     const fem_reference::ConvergedReference ref =
         fem_reference::converged_reference(macneal_harder_problem(coarse, load), samples, co);
-    st.runs.push_back({{"case", "macneal-harder"}, {"reference", mh_shape_name(coarse)},
-                       {"load", mh_load_name(load)}, {"table", ref.table_text()},
-                       {"dofs", ref.solution.dofs}, {"final_change", ref.final_change}});
+    st.runs.push_back({{"case", "macneal-harder"},
+                       {"reference", mh_shape_name(coarse)},
+                       {"load", mh_load_name(load)},
+                       {"table", ref.table_text()},
+                       {"dofs", ref.solution.dofs},
+                       {"final_change", ref.final_change}});
     r = 0;
     for (size_t i = 0; i < ps.size(); ++i) {
       Eigen::MatrixX3d u = Eigen::MatrixX3d::Zero(ps[i].mesh.num_nodes(), 3);
@@ -302,7 +305,8 @@ void macneal_harder(Study& st, Progress& progress) {
            "(rectangular, trapezoidal, parallelogram) and 60x2x1 cubes. Entry: tip value / "
            "published theory (3.0e-5, 0.1081, 0.4321, 0.03208 rad). Extension, in-plane shear, "
            "out-of-plane shear, twist.\n\n";
-  st.md << "| model | rectangular | trapezoidal | parallelogram | cubes 60x2x1 |\n|---|---|---|---|---|\n";
+  st.md << "| model | rectangular | trapezoidal | parallelogram | cubes 60x2x1 "
+           "|\n|---|---|---|---|---|\n";
   const auto group = [&](const std::map<MhLoad, std::string>& c) {
     std::string s;
     for (MhLoad l : loads) s += (s.empty() ? "" : " / ") + c.at(l);
@@ -345,15 +349,18 @@ void cook(Study& st, Progress& progress, const std::vector<int>& sides) {
   const fem_reference::ConvergedReference ref =
       fem_reference::converged_reference(coarse, samples, co);
   const double v_ref = 0.5 * (ref.solution.u_at_points(0, 1) + ref.solution.u_at_points(1, 1));
-  st.runs.push_back({{"case", "cook"}, {"reference", st.o.quick ? "4x4x1, Q2" : "16x16x1 refined"},
+  st.runs.push_back({{"case", "cook"},
+                     {"reference", st.o.quick ? "4x4x1, Q2" : "16x16x1 refined"},
                      {"table", ref.table_text()},
-                     {"dofs", ref.solution.dofs}, {"final_change", ref.final_change}});
+                     {"dofs", ref.solution.dofs},
+                     {"final_change", ref.final_change}});
   progress.step("cook reference");
   st.md << "## Cook's membrane\n\n"
         << "Corners (0,0), (48,44), (48,60), (0,44), one brick through the unit thickness, E = 1, "
            "nu = 1/3, left edge clamped, unit shear on the right edge. Vertical displacement of "
-           "the top-right corner; converged reference on the slab " << fixed(v_ref, 3)
-        << " (last change " << sci(ref.final_change) << " at " << ref.solution.dofs << " DOFs)"
+           "the top-right corner; converged reference on the slab "
+        << fixed(v_ref, 3) << " (last change " << sci(ref.final_change) << " at "
+        << ref.solution.dofs << " DOFs)"
         << ", published plane-stress value " << fixed(kCookPublished, 2) << ".\n\n| model |";
   for (int n : sides) st.md << " " << n << " |";
   st.md << "\n|---|";
@@ -409,11 +416,16 @@ void cook_finite_strain(Study& st, Progress& progress, const std::vector<int>& s
       const std::string model = "fem-reference-q" + std::to_string(degree) + "-" + r.law;
       st.row("cook-finite-strain", model, mesh, "tip_uy_mm", v, gallery, "");
       st.runs.push_back(
-          {{"case", "cook-finite-strain"}, {"model", model}, {"mesh", mesh},
-           {"dofs", r.fem.dofs}, {"newton_iterations", r.newton_iterations},
-           {"load_increments", r.steps.size()}, {"failed_increments", r.failures},
+          {{"case", "cook-finite-strain"},
+           {"model", model},
+           {"mesh", mesh},
+           {"dofs", r.fem.dofs},
+           {"newton_iterations", r.newton_iterations},
+           {"load_increments", r.steps.size()},
+           {"failed_increments", r.failures},
            {"solver", r.fem.solver},
-           {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
+           {"seconds",
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
       st.md << " " << fixed(v, 3) << " | " << fixed(gallery, 2) << " |";
       progress.step("cook finite strain Q" + std::to_string(degree) + " " + mesh);
     }
@@ -433,13 +445,14 @@ void run_verification(const CommonOptions& o) {
   st.models = o.models.empty() ? model_registry().names() : o.models;
   check_models(st.models, "--model");
   const std::vector<int> grids = o.quick ? std::vector<int>{4, 8} : std::vector<int>{4, 8, 16, 32};
-  const std::vector<int> sides = o.quick ? std::vector<int>{2, 4, 8} : std::vector<int>{2, 4, 8, 16, 32};
+  const std::vector<int> sides =
+      o.quick ? std::vector<int>{2, 4, 8} : std::vector<int>{2, 4, 8, 16, 32};
   const std::vector<int> fs_sides =
       o.quick ? std::vector<int>{2, 4} : std::vector<int>{2, 4, 8, 16, 32};
   const int M = static_cast<int>(st.models.size());
-  Progress progress("verification", M * (2 + static_cast<int>(grids.size()) + 16 +
-                                         static_cast<int>(sides.size())) +
-                                        9 + 2 * static_cast<int>(fs_sides.size()));
+  Progress progress("verification",
+                    M * (2 + static_cast<int>(grids.size()) + 16 + static_cast<int>(sides.size())) +
+                        9 + 2 * static_cast<int>(fs_sides.size()));
 
   st.md << "# Verification\n\n"
         << "Every registered model on the standard battery of brick elements, in its linear "
@@ -468,8 +481,9 @@ void run_verification(const CommonOptions& o) {
                  {"models", st.models},
                  {"manufactured_grids", grids},
                  {"cook_sides", sides},
-                 {"patch", "2x2x2 of the unit cube: boxes at x=0.4, y=0.55, z=0.35; distorted "
-                           "interior node (0.41, 0.58, 0.37); E = 1000, nu = 0.3"},
+                 {"patch",
+                  "2x2x2 of the unit cube: boxes at x=0.4, y=0.55, z=0.35; distorted "
+                  "interior node (0.41, 0.58, 0.37); E = 1000, nu = 0.3"},
                  {"macneal_harder", "6.0 x 0.2 x 0.1, E = 1e7, nu = 0.3"},
                  {"cook", "E = 1, nu = 1/3, thickness 1"},
                  {"cook_finite_strain",

@@ -17,9 +17,12 @@ const double kPhi[3][3] = {{0.3, 0.8, 0.5}, {0.6, 0.2, 0.9}, {0.4, 0.7, 0.1}};
 double dsin(double k, double phi, double x, int order) {
   const double a = k * x + phi;
   switch (order) {
-    case 0: return std::sin(a);
-    case 1: return k * std::cos(a);
-    default: return -k * k * std::sin(a);
+    case 0:
+      return std::sin(a);
+    case 1:
+      return k * std::cos(a);
+    default:
+      return -k * k * std::sin(a);
   }
 }
 
@@ -70,10 +73,10 @@ Eigen::Vector3d ManufacturedSolution::body_force(const Eigen::Vector3d& x) const
 
 mesh::Problem manufactured_problem(const ManufacturedSolution& s, int n) {
   mesh::Problem p;
-  p.mesh = mesh::mapped_block(
-      (mesh::BlockCorners() << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1)
-          .finished(),
-      {n, n, n});
+  p.mesh = mesh::mapped_block((mesh::BlockCorners() << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 1,
+                               1, 0, 1, 0, 1, 1, 1, 1, 1)
+                                  .finished(),
+                              {n, n, n});
   p.material = s.material;
   add_boundary_set(p);
   mesh::Dirichlet d;
@@ -86,10 +89,13 @@ mesh::Problem manufactured_problem(const ManufacturedSolution& s, int n) {
 
 // ---- Patch tests -----------------------------------------------------------------------------
 
-std::string patch_name(PatchKind k) { return k == PatchKind::boxes ? "boxes" : "distorted"; }
+std::string patch_name(PatchKind k) {
+  return k == PatchKind::boxes ? "boxes" : "distorted";
+}
 
 Eigen::Matrix3d patch_strain(int state) {
-  if (state < 0 || state > 5) throw InputError("patch test: strain state " + std::to_string(state) + " (0..5)");
+  if (state < 0 || state > 5)
+    throw InputError("patch test: strain state " + std::to_string(state) + " (0..5)");
   Eigen::Matrix3d eps = Eigen::Matrix3d::Zero();
   if (state < 3) {
     eps(state, state) = kPatchStrain;
@@ -132,42 +138,55 @@ mesh::Problem patch_problem(PatchKind k, int state) {
 
 std::string mh_shape_name(MhShape s) {
   switch (s) {
-    case MhShape::rectangular: return "rectangular";
-    case MhShape::trapezoidal: return "trapezoidal";
-    case MhShape::parallelogram: return "parallelogram";
-    default: return "cubic";
+    case MhShape::rectangular:
+      return "rectangular";
+    case MhShape::trapezoidal:
+      return "trapezoidal";
+    case MhShape::parallelogram:
+      return "parallelogram";
+    default:
+      return "cubic";
   }
 }
 
 std::string mh_load_name(MhLoad l) {
   switch (l) {
-    case MhLoad::extension: return "extension";
-    case MhLoad::in_plane_shear: return "in-plane shear";
-    case MhLoad::out_of_plane_shear: return "out-of-plane shear";
-    default: return "twist";
+    case MhLoad::extension:
+      return "extension";
+    case MhLoad::in_plane_shear:
+      return "in-plane shear";
+    case MhLoad::out_of_plane_shear:
+      return "out-of-plane shear";
+    default:
+      return "twist";
   }
 }
 
 double mh_theory(MhLoad l) {
   switch (l) {
-    case MhLoad::extension: return 3.0e-5;
-    case MhLoad::in_plane_shear: return 0.1081;
-    case MhLoad::out_of_plane_shear: return 0.4321;
-    default: return 0.03208;
+    case MhLoad::extension:
+      return 3.0e-5;
+    case MhLoad::in_plane_shear:
+      return 0.1081;
+    case MhLoad::out_of_plane_shear:
+      return 0.4321;
+    default:
+      return 0.03208;
   }
 }
 
 mesh::Problem macneal_harder_problem(MhShape s, MhLoad l) {
   mesh::Problem p;
   if (s == MhShape::cubic) {
-    p.mesh = mesh::structured_grid({60, 2, 1}, [](int i, int j, int k) {
-      return Eigen::Vector3d(0.1 * i, 0.1 * j, 0.1 * k);
-    });
+    p.mesh = mesh::structured_grid(
+        {60, 2, 1}, [](int i, int j, int k) { return Eigen::Vector3d(0.1 * i, 0.1 * j, 0.1 * k); });
   } else {
     // Station i's cross face runs from x = i - d_i (y = 0) to x = i + d_i (y = 0.2).
     const double d_trap[7] = {0, 0.1, -0.1, 0.1, -0.1, 0.1, 0};
     p.mesh = mesh::structured_grid({6, 1, 1}, [&](int i, int j, int k) {
-      const double d = s == MhShape::rectangular ? 0.0 : s == MhShape::trapezoidal ? d_trap[i] : 0.1;
+      const double d = s == MhShape::rectangular   ? 0.0
+                       : s == MhShape::trapezoidal ? d_trap[i]
+                                                   : 0.1;
       return Eigen::Vector3d(i + (j == 0 ? -d : d), 0.2 * j, 0.1 * k);
     });
   }
@@ -203,10 +222,14 @@ mesh::Problem macneal_harder_problem(MhShape s, MhLoad l) {
   };
   // Moments of the unit fields t = (0, 0, y'), (0, 0, x'), (0, -z', 0), (0, x', 0):
   const auto off = [centre](const Eigen::Vector3d& x) { return (x - centre).eval(); };
-  const Eigen::Vector3d My = moment_of([&](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, 0, off(x)(1)); });
-  const Eigen::Vector3d Mx = moment_of([&](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, 0, off(x)(0)); });
-  const Eigen::Vector3d Mz = moment_of([&](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, -off(x)(2), 0); });
-  const Eigen::Vector3d Mxy = moment_of([&](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, off(x)(0), 0); });
+  const Eigen::Vector3d My =
+      moment_of([&](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, 0, off(x)(1)); });
+  const Eigen::Vector3d Mx =
+      moment_of([&](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, 0, off(x)(0)); });
+  const Eigen::Vector3d Mz =
+      moment_of([&](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, -off(x)(2), 0); });
+  const Eigen::Vector3d Mxy =
+      moment_of([&](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, off(x)(0), 0); });
   // t_z = y' - alpha x': moment about y zero; t_y = -(z' - beta x'): moment about z zero.
   const double alpha = std::abs(Mx(1)) > 1e-14 * std::abs(My(0)) ? My(1) / Mx(1) : 0.0;
   const double beta = std::abs(Mxy(2)) > 1e-14 * std::abs(My(0)) ? -Mz(2) / Mxy(2) : 0.0;

@@ -30,7 +30,7 @@ TEST(Verification, ManufacturedBodyForceBalancesTheFiniteDifferenceStress) {
   const ManufacturedSolution s;
   const double h = 1e-4;
   for (const Eigen::Vector3d& x : {Eigen::Vector3d(0.3, 0.6, 0.2), Eigen::Vector3d(0.9, 0.1, 0.7),
-                                  Eigen::Vector3d(0.5, 0.5, 0.5)}) {
+                                   Eigen::Vector3d(0.5, 0.5, 0.5)}) {
     Eigen::Vector3d div = Eigen::Vector3d::Zero();  // div sigma by central differences
     for (int j = 0; j < 3; ++j) {
       const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(j);
@@ -43,7 +43,8 @@ TEST(Verification, ManufacturedBodyForceBalancesTheFiniteDifferenceStress) {
 }
 
 TEST(Verification, FemFormulationsPassTheDistortedPatchTest) {
-  for (const std::string& m : {std::string("fem-q1"), std::string("fem-q1-bbar"), std::string("fem-q1i"), std::string("fem-q2")}) {
+  for (const std::string& m : {std::string("fem-q1"), std::string("fem-q1-bbar"),
+                               std::string("fem-q1i"), std::string("fem-q2")}) {
     ASSERT_TRUE(model_registry().at(m).passes_patch_test) << m;
     for (int state = 0; state < 6; ++state) {
       const mesh::Problem p = patch_problem(PatchKind::distorted, state);
@@ -109,7 +110,8 @@ TEST(Verification, BoxBrickModelsRefuseMappedMeshesNamingTheBrick) {
     FAIL() << "baudet accepted a mapped mesh";
   } catch (const InputError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("model 'baudet' takes axis-aligned box bricks only"), std::string::npos) << what;
+    EXPECT_NE(what.find("model 'baudet' takes axis-aligned box bricks only"), std::string::npos)
+        << what;
     EXPECT_NE(what.find("brick 0"), std::string::npos) << what;
   }
   // The same box-only model on the MacNeal-Harder cubes (box bricks) runs.

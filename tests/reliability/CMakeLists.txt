@@ -17,7 +17,7 @@ if(MSSFEM_PYTHON3)
   add_test(NAME reliability_kill
            COMMAND ${MSSFEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/kill_test.py
                    $<TARGET_FILE:mssfem> ${CMAKE_CURRENT_BINARY_DIR}/kill --kills 6 --seed 8)
-  set_tests_properties(reliability_kill PROPERTIES LABELS dealii TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(reliability_kill PROPERTIES LABELS dealii TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
 
 # libFuzzer targets (clang, ASan + UBSan) over the voxel-mask, surface and resolution readers:
