@@ -23,20 +23,6 @@ constexpr double kGauss = 0.577350269189625764509148780502;  // 1/sqrt(3), 2-poi
 using Grad8 = Eigen::Matrix<double, 8, 3>;  // row a: gradient of N_a (reference or physical)
 using Elasticity = Eigen::Matrix<double, 6, 6>;
 
-/// Reference gradients dN_a/dxi_j of the trilinear shape functions
-/// N_a = 1/8 (1 + xi xi_a)(1 + eta eta_a)(1 + zeta zeta_a), corner a = sx + 2 sy + 4 sz.
-Grad8 reference_gradients(const Eigen::Vector3d& xi) {
-  Grad8 g;
-  for (int a = 0; a < 8; ++a) {
-    const double s0 = (a & 1) ? 1.0 : -1.0, s1 = (a & 2) ? 1.0 : -1.0, s2 = (a & 4) ? 1.0 : -1.0;
-    const double f0 = 1 + s0 * xi(0), f1 = 1 + s1 * xi(1), f2 = 1 + s2 * xi(2);
-    g(a, 0) = s0 * f1 * f2 / 8;
-    g(a, 1) = f0 * s1 * f2 / 8;
-    g(a, 2) = f0 * f1 * s2 / 8;
-  }
-  return g;
-}
-
 /// Isotropic Hooke matrix in Voigt notation with engineering shears: D = lambda m m^T + mu
 /// diag(2, 2, 2, 1, 1, 1), m = (1 1 1 0 0 0).
 Elasticity hooke(double E, double nu) {
@@ -93,7 +79,7 @@ GaussData gauss_data(const BrickNodes& X) {
   GaussData d;
   for (int g = 0; g < 8; ++g) {
     d.xi[g] = kGauss * Eigen::Vector3d((g & 1) ? 1 : -1, (g & 2) ? 1 : -1, (g & 4) ? 1 : -1);
-    const Grad8 dN_dxi = reference_gradients(d.xi[g]);
+    const Grad8 dN_dxi = trilinear_reference_gradients(d.xi[g]);
     const Eigen::Matrix3d J = jacobian(dN_dxi, X, names[g], d.det[g]);
     // dN/dxi_j = sum_i dN/dx_i J(j, i), so dN/dx = dN/dxi J^-T.
     d.dN_dx[g] = dN_dxi * J.inverse().transpose();
@@ -137,8 +123,8 @@ BrickMatrix brick_stiffness(const BrickNodes& X, double E, double nu, BrickFormu
   Eigen::Matrix3d J0_invT = Eigen::Matrix3d::Identity();
   double det0 = 1;
   if (f == BrickFormulation::q1i) {
-    const Eigen::Matrix3d J0 =
-        jacobian(reference_gradients(Eigen::Vector3d::Zero()), X, "the element centre", det0);
+    const Eigen::Matrix3d J0 = jacobian(trilinear_reference_gradients(Eigen::Vector3d::Zero()), X,
+                                        "the element centre", det0);
     J0_invT = J0.inverse().transpose();
   }
 
@@ -385,6 +371,18 @@ std::unique_ptr<mss::ForceModel> make_brick_fem_model(const mesh::HexMesh& mesh,
                                                       BrickFormulation f) {
   mesh::validate(material);
   return std::make_unique<LinearBrickModel>(mesh, material, f);
+}
+
+Eigen::Matrix<double, 8, 3> trilinear_reference_gradients(const Eigen::Vector3d& xi) {
+  Eigen::Matrix<double, 8, 3> g;
+  for (int a = 0; a < 8; ++a) {
+    const double s0 = (a & 1) ? 1.0 : -1.0, s1 = (a & 2) ? 1.0 : -1.0, s2 = (a & 4) ? 1.0 : -1.0;
+    const double f0 = 1 + s0 * xi(0), f1 = 1 + s1 * xi(1), f2 = 1 + s2 * xi(2);
+    g(a, 0) = s0 * f1 * f2 / 8;
+    g(a, 1) = f0 * s1 * f2 / 8;
+    g(a, 2) = f0 * f1 * s2 / 8;
+  }
+  return g;
 }
 
 }  // namespace mssfem::models

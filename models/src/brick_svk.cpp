@@ -12,6 +12,7 @@
 #include <string>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/registry.hpp"
 
 namespace mssfem::models {
@@ -21,20 +22,6 @@ constexpr double kGauss = 0.577350269189625764509148780502;  // 1/sqrt(3), 2-poi
 constexpr const char* kWho = "HyperelasticBrickModel: ";
 
 using ElementMatrix = Eigen::Matrix<double, 24, 24, Eigen::RowMajor>;
-
-/// dN_a/dxi_j of N_a = 1/8 (1 + xi xi_a)(1 + eta eta_a)(1 + zeta zeta_a), a = sx + 2 sy + 4 sz
-/// (as in brick_fem.cpp).
-Eigen::Matrix<double, 8, 3> reference_gradients(const Eigen::Vector3d& xi) {
-  Eigen::Matrix<double, 8, 3> g;
-  for (int a = 0; a < 8; ++a) {
-    const double s0 = (a & 1) ? 1.0 : -1.0, s1 = (a & 2) ? 1.0 : -1.0, s2 = (a & 4) ? 1.0 : -1.0;
-    const double f0 = 1 + s0 * xi(0), f1 = 1 + s1 * xi(1), f2 = 1 + s2 * xi(2);
-    g(a, 0) = s0 * f1 * f2 / 8;
-    g(a, 1) = f0 * s1 * f2 / 8;
-    g(a, 2) = f0 * f1 * s2 / 8;
-  }
-  return g;
-}
 
 std::string brick_prefix(int b) {
   return kWho + std::string("brick ") + std::to_string(b);
@@ -71,7 +58,7 @@ HyperelasticBrickModel::HyperelasticBrickModel(const mesh::HexMesh& mesh,
   // q = qx + 2 qy + 4 qz, xi = (2 q - 1) / sqrt 3.
   Eigen::Matrix<double, 8, 3> dN_dxi[8];
   for (int q = 0; q < 8; ++q)
-    dN_dxi[q] = reference_gradients(
+    dN_dxi[q] = trilinear_reference_gradients(
         kGauss * Eigen::Vector3d((q & 1) ? 1 : -1, (q & 2) ? 1 : -1, (q & 4) ? 1 : -1));
   grad_.resize(8 * un(B));
   weight_.resize(8 * un(B));

@@ -29,6 +29,10 @@ enum class BrickFormulation { q1, q1i, q1_bbar };
 using BrickNodes = Eigen::Matrix<double, 8, 3>;     ///< corner positions, one row per corner
 using BrickMatrix = Eigen::Matrix<double, 24, 24>;  ///< element stiffness, DOF 3 a + r
 
+/// Reference gradients dN_a/dxi_j (row a) of the trilinear shape functions
+/// N_a = 1/8 (1 + xi xi_a)(1 + eta eta_a)(1 + zeta zeta_a), corner a = sx + 2 sy + 4 sz.
+Eigen::Matrix<double, 8, 3> trilinear_reference_gradients(const Eigen::Vector3d& xi);
+
 /// Element stiffness K_e = int B^T D B dV (q1i: condensed, K = Kuu - Kua Kaa^-1 Kau) of the
 /// brick with corners X, N/m. Not symmetrized: symmetric up to round-off. Throws InputError if
 /// E <= 0, nu outside (-1, 0.5), or det J <= 0 or not finite at a Gauss point (or, q1i, at the
