@@ -8,7 +8,8 @@ add_library(mssfem_fem_reference
   src/convergence.cpp
   src/modal.cpp
   src/shared_solve.cpp
-  src/finite_strain.cpp)
+  src/finite_strain.cpp
+  src/nested_iteration.cpp)
 add_library(mssfem::fem_reference ALIAS mssfem_fem_reference)
 target_include_directories(mssfem_fem_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 mssfem_setup_dealii_target(mssfem_fem_reference)

@@ -52,7 +52,9 @@ void add_common(CLI::App* app, CommonOptions& o, std::vector<std::string>& resol
   app->add_flag("--quick", o.quick, "Reduced parameter sets and resolutions (smoke tests)");
   app->add_flag(
       "--all", o.all,
-      "Extended parameter sets beyond reproduce's 30-minute budget (poisson: nu = 0.499)");
+      "Extended parameter sets beyond reproduce's 30-minute budget (poisson: nu = 0.499; "
+      "large-load variants: the finite-strain reference refined up to the linear one's DOF "
+      "cap)");
   app->add_flag("--no-node-files", no_node_files, "Skip per-node CSV/VTU files");
   app->add_flag("--no-large-load", no_large, "Skip the large-load (nonlinear) variant");
   app->add_option("--reference-tolerance", o.reference_tolerance,

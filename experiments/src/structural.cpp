@@ -69,17 +69,20 @@ mesh::Problem scaled_loads(mesh::Problem p, double s) {
   return p;
 }
 
-nlohmann::json table_json(const std::vector<fem_reference::ConvergenceRow>& rows) {
+nlohmann::json table_json(const std::vector<fem_reference::ConvergenceRow>& rows,
+                          const bool finite_strain = false) {
   nlohmann::json table = nlohmann::json::array();
-  for (const auto& row : rows)
-    table.push_back({{"degree", row.degree},
-                     {"refinements", row.refinements},
-                     {"dofs", row.dofs},
-                     {"change", row.change},
-                     {"max_abs_u", row.max_abs_u},
-                     {"iterations", row.iterations},
-                     {"seconds", row.seconds},
-                     {"solver", row.solver}});
+  for (const auto& row : rows) {
+    nlohmann::json r = {{"degree", row.degree},       {"refinements", row.refinements},
+                        {"dofs", row.dofs},           {"change", row.change},
+                        {"max_abs_u", row.max_abs_u}, {"iterations", row.iterations},
+                        {"seconds", row.seconds},     {"solver", row.solver}};
+    if (finite_strain) {
+      r["newton_iterations"] = row.newton_iterations;
+      r["from_previous_level"] = row.nested;
+    }
+    table.push_back(r);
+  }
   return table;
 }
 
@@ -163,6 +166,11 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   // nodes (2.1e-3 change at Q2 r3, 82k DOFs, from its 2x2x2 coarse mesh).
   co.steps.push_back({3, 3});
   co.steps.push_back({2, 4});
+  co.on_level = [&](const fem_reference::ConvergenceRow& row) {
+    progress.note("reference Q" + std::to_string(row.degree) + " r" +
+                  std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +
+                  format_number(row.seconds) + " s, change " + format_number(row.change));
+  };
   const auto t_ref = std::chrono::steady_clock::now();
   const std::string& ref_mesh =
       spec.reference_resolution.empty() ? spec.resolutions.front() : spec.reference_resolution;
@@ -197,11 +205,19 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   double large_ref_seconds = 0;
   if (o.large_load) {
     // --quick (smoke tests): the first steps only, not converged (recorded as such).
-    large_co.max_dofs = std::min(co.max_dofs, o.quick ? 4000 : kFiniteStrainMaxDofs);
+    large_co.max_dofs = o.quick
+                            ? std::min(co.max_dofs, 4000LL)
+                            : (o.all ? co.max_dofs : std::min(co.max_dofs, kFiniteStrainMaxDofs));
     large_co.require_converged = false;  // recorded in the JSON and the progress line
     // Newton solves one SPD system per iteration: CHOLMOD's factorization beats an AMG set-up
     // plus CG up to ~1e5 DOFs here (8k Q2: 0.1 s against 0.25 s per iteration).
     large_co.fem.direct_max_dofs = 100000;
+    large_co.on_level = [&](const fem_reference::ConvergenceRow& row) {  // with Newton's count
+      progress.note("finite-strain reference Q" + std::to_string(row.degree) + " r" +
+                    std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +
+                    std::to_string(row.newton_iterations) + " Newton iterations, " +
+                    format_number(row.seconds) + " s, change " + format_number(row.change));
+    };
     const auto t0 = std::chrono::steady_clock::now();
     large_ref = fem_reference::converged_finite_strain(scaled_loads(ref_problem, large_scale),
                                                        samples.points, large_co, large_fs);
@@ -327,7 +343,7 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
                                  {"newton_rtol", large_fs.newton_rtol},
                                  {"seconds", large_ref_seconds},
                                  {"coarse_mesh", ref_mesh},
-                                 {"convergence_table", table_json(large_ref.table)}};
+                                 {"convergence_table", table_json(large_ref.table, true)}};
   }
   j["reference"] = {{"converged", ref.converged},    {"final_change", ref.final_change},
                     {"tolerance", co.tolerance},     {"dofs", ref.solution.dofs},

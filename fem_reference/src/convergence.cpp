@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <utility>
 
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
@@ -37,9 +38,10 @@ std::string table_text(const std::vector<ConvergenceRow>& table, bool converged,
 
 // Refines along options.steps until the sampled displacements change by < tolerance: solve(o)
 // returns a result, fem_of(result) its FemSolution; ref gets the table and the last result.
-template <class Result, class Solve, class Fem>
+template <class Result, class Solve, class Fem, class Annotate>
 void converge(const mesh::Problem& problem, const Eigen::MatrixX3d& sample_points,
-              const ConvergenceOptions& options, Solve solve, Fem fem_of, Result& ref) {
+              const ConvergenceOptions& options, Solve solve, Fem fem_of, Annotate annotate,
+              Result& ref) {
   if (options.steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
   if (!(options.tolerance > 0))
     throw InputError("fem_reference: convergence tolerance must be > 0");
@@ -67,8 +69,10 @@ void converge(const mesh::Problem& problem, const Eigen::MatrixX3d& sample_point
       ref.final_change = row.change;
     }
     previous = s.u_at_points;
+    annotate(result, row);
     ref.solution = std::move(result);
     ref.table.push_back(row);
+    if (options.on_level) options.on_level(row);
     if (options.fem.verbose && mpi_rank() == 0)
       std::cerr << "fem_reference: convergence step Q" << row.degree << " r" << row.refinements
                 << ": " << row.dofs << " DOFs, change " << row.change << "\n";
@@ -98,7 +102,8 @@ ConvergedReference converged_reference(const mesh::Problem& problem,
   converge(
       problem, sample_points, options,
       [&](const FemOptions& o) { return solve_fem(problem, o, sample_points); },
-      [](const FemSolution& s) -> const FemSolution& { return s; }, ref);
+      [](const FemSolution& s) -> const FemSolution& { return s; },
+      [](const FemSolution&, ConvergenceRow&) {}, ref);
   return ref;
 }
 
@@ -107,12 +112,21 @@ ConvergedFiniteStrain converged_finite_strain(const mesh::Problem& problem,
                                               const ConvergenceOptions& options,
                                               const FiniteStrainOptions& finite_strain) {
   ConvergedFiniteStrain ref;
+  FiniteStrainOptions fs = finite_strain;
+  fs.keep_field = true;
   converge(
       problem, sample_points, options,
       [&](const FemOptions& o) {
-        return solve_fem_finite_strain(problem, o, finite_strain, sample_points);
+        FiniteStrainSolution s = solve_fem_finite_strain(problem, o, fs, sample_points);
+        fs.initial_guess = std::move(s.field);  // nested iteration: the next level starts here
+        return s;
       },
-      [](const FiniteStrainSolution& s) -> const FemSolution& { return s.fem; }, ref);
+      [](const FiniteStrainSolution& s) -> const FemSolution& { return s.fem; },
+      [](const FiniteStrainSolution& s, ConvergenceRow& row) {
+        row.newton_iterations = s.newton_iterations;
+        row.nested = s.from_initial_guess;
+      },
+      ref);
   return ref;
 }
 

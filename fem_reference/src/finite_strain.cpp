@@ -38,6 +38,7 @@
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "nested_iteration.hpp"
 #include "problem_input.hpp"
 #include "shared_solve.hpp"
 
@@ -350,8 +351,12 @@ bool FiniteStrainProblem::newton(const double s, LoadStepReport& rep, PassInfo& 
     const auto t_solve = Clock::now();
     Vec du(owned, comm);
     if (rhs.l2_norm() > 0) {
+      // Inexact Newton (an iterative solver): CG to 1e-2 of the relative residual, within
+      // [cg_rtol, 1e-4]; the quadratic phase is kept, the early steps cost fewer CG iterations.
+      FemOptions ok = o;
+      ok.cg_rtol = std::clamp(1e-2 * rel, o.cg_rtol, std::max(o.cg_rtol, 1e-4));
       const detail::LinearSolveReport r = detail::solve_linear_system(
-          matrix, rhs, du, dof_handler, mapping, p.mesh.nodes.colwise().mean().transpose(), o,
+          matrix, rhs, du, dof_handler, mapping, p.mesh.nodes.colwise().mean().transpose(), ok,
           /*spd=*/true);
       sol.solver = r.solver;
       sol.iterations += r.iterations;
@@ -425,11 +430,34 @@ FiniteStrainSolution FiniteStrainProblem::run(const Eigen::MatrixX3d& pts,
   out.law = materials::law_name(fs.law);
   const double full = 1.0 / fs.load_steps;
   double s = 0, inc = full;
+  PassInfo last, inverted;  // inverted: the attempts' worst det F since the last success
+  std::vector<double> residuals;
+  // Nested iteration: the full load at once from the coarser level's field (Dirichlet values
+  // imposed); on failure, the load stepping from u = 0.
+  if (fs.initial_guess && detail::interpolate_cellwise(*fs.initial_guess, dof_handler, u_owned)) {
+    for (const auto& [dof, g] : prescribed)
+      if (owned.is_element(dof)) u_owned[dof] = g;
+    u_owned.compress(VectorOperation::insert);
+    LoadStepReport rep;
+    if (newton(1.0, rep, last, residuals)) {
+      rep.load_factor = rep.increment = 1;
+      out.newton_iterations = rep.newton_iterations;
+      out.steps.push_back(rep);
+      out.from_initial_guess = true;
+      s = 1;
+    } else {
+      out.newton_iterations = rep.newton_iterations;  // the failed attempt's work counts
+      u_owned = 0;
+    }
+    if (talk)
+      std::cerr << where() << "  from the Q" << fs.initial_guess->degree << " r"
+                << fs.initial_guess->refinements << " solution: " << rep.newton_iterations
+                << " Newton iterations, " << (s == 1 ? "converged" : "failed; load stepping")
+                << "\n";
+  }
   // The smallest increment tried: max_halvings halvings of the initial one.
   const double min_increment = std::ldexp(full, -fs.max_halvings) * (1 - 1e-12);
   int failures_here = 0;
-  PassInfo last, inverted;  // inverted: the attempts' worst det F since the last success
-  std::vector<double> residuals;
   while (s < 1) {
     const double target = std::min(1.0, s + inc);
     const Vec saved = u_owned;
@@ -469,6 +497,8 @@ FiniteStrainSolution FiniteStrainProblem::run(const Eigen::MatrixX3d& pts,
   const auto t_eval = Clock::now();
   Vec u_ghost(owned, relevant, comm);
   u_ghost = u_owned;
+  if (fs.keep_field)
+    out.field = detail::cellwise_field(dof_handler, u_ghost, o.degree, o.refinements);
   sol.u_at_points = detail::sample_displacements(p, static_cast<bool>(o.vertex_transform),
                                                  dof_handler, mapping, u_ghost, pts);
   if (pts.rows() > 0) sol.max_abs_u = sol.u_at_points.rowwise().norm().maxCoeff();

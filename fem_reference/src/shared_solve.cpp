@@ -91,7 +91,9 @@ bool solve_cholmod(const TrilinosWrappers::SparseMatrix& A,
   });
   Eigen::SparseMatrix<double> a(n, n);
   a.setFromTriplets(lower.begin(), lower.end());
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt(a);
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
+  llt.cholmod().print = 0;  // "not positive definite" is an answer here (UMFPACK follows)
+  llt.compute(a);
   if (llt.info() != Eigen::Success) return false;
   Eigen::VectorXd b(n);
   for (Eigen::Index r = 0; r < n; ++r) b[r] = rhs[static_cast<types::global_dof_index>(r)];

@@ -168,7 +168,21 @@ double baudet_max_edge_length(double j, double k, double nu) {
   // p = j^2 k^2 (eq. 10 numerator, expanded).
   const double s = j * j + k * k, p = j * j * k * k;
   const double b = (1 - nu) * s, c = nu * s * s + 6 * p * (1 + nu);
+  // c <= 0 (to round-off): no positive root t, so no size along i works.
+  if (!(c > 1e-12 * (std::abs(nu) * s * s + 6 * p * (1 + nu)))) return 0;
   return std::sqrt((-b + std::sqrt(b * b + 4 * c)) / 2);
+}
+
+double baudet_min_nu(const Eigen::Vector3d& L) {
+  const double D = L.squaredNorm();
+  double nu_min = -1;
+  for (int i = 0; i < 3; ++i) {
+    const double t = L(i) * L(i), j2 = L((i + 1) % 3) * L((i + 1) % 3),
+                 k2 = L((i + 2) % 3) * L((i + 2) % 3);
+    // eq. (10) numerator: (6 j^2 k^2 - t D) + nu (6 j^2 k^2 + (j^2 + k^2) D)
+    nu_min = std::max(nu_min, (t * D - 6 * j2 * k2) / (6 * j2 * k2 + (j2 + k2) * D));
+  }
+  return nu_min;
 }
 
 SpringSet brick_pair_springs(const mesh::HexMesh& mesh,
@@ -194,12 +208,19 @@ SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu, Negativ
     for (int i = 0; i < 3; ++i) {
       if (st.k_edge(i) > 0) continue;
       std::ostringstream os;
+      const double a_max = baudet_max_edge_length(L((i + 1) % 3), L((i + 2) % 3), nu);
       os << "baudet_springs: brick " << b << " (sizes " << sizes_text(L) << ", nu = " << nu
          << ") has a non-positive eq. (10) edge stiffness along " << kAxis[i]
-         << " (k = " << st.k_edge(i) << " N/m): the size along " << kAxis[i] << " must be < "
-         << baudet_max_edge_length(L((i + 1) % 3), L((i + 2) % 3), nu)
-         << " m for this cross-section (model.md section 5: 1x1xa needs a < 1.38 / 1.54 / 1.65 "
-            "at nu = 0.1 / 0.3 / 0.45)";
+         << " (k = " << st.k_edge(i) << " N/m): ";
+      if (a_max > 0)
+        os << "the size along " << kAxis[i] << " must be < " << a_max
+           << " m for this cross-section, or nu > " << baudet_min_nu(L)
+           << " for these sizes (model.md section 5: 1x1xa needs a < 1.38 / 1.54 / 1.65 "
+              "at nu = 0.1 / 0.3 / 0.45)";
+      else
+        os << "no size along " << kAxis[i] << " gives a positive stiffness at this nu; eq. (10) "
+           << "needs nu > " << baudet_min_nu(L) << " for these sizes (-0.25 for a cube; "
+           << "docs/models.md)";
       if (policy == NegativeStiffness::reject) throw InputError(os.str());
       if (policy == NegativeStiffness::warn) std::cerr << "warning: " << os.str() << "\n";
     }

@@ -1,6 +1,7 @@
 // The finite-strain reference against closed forms and the linear reference: homogeneous
 // uniaxial stretch (both laws), quadratic Newton convergence (a consistent tangent), the
-// small-load limit, objectivity under a 90 degree rotation, and a load no increment can carry.
+// small-load limit, objectivity under a 90 degree rotation, nested iteration's transfer between
+// levels, and a load no increment can carry.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -64,6 +65,46 @@ TEST(FemFiniteStrain, NewtonConvergesQuadratically) {
     EXPECT_GT(tip, 0.05);
     EXPECT_LT(tip, 0.12);
   }
+}
+
+TEST(FemFiniteStrain, NestedIterationStartsFromTheCoarserLevel) {
+  // The large-load cantilever. (a) Restarting from the level's own solution transfers it
+  // exactly: Newton has nothing left to do (0 iterations) and the sampled field is the same to
+  // round-off. (b) The Q3 r1 level from the Q2 r0 solution converges in one full-load increment
+  // to the solution of the load stepping from u = 0 (the same equilibrium: both stop at 1e-12 of
+  // the force scale, so they agree to ~1e-10 of max |u|; tolerance 1e-8), in fewer iterations.
+  mesh::Problem p = testing::cantilever({4, 1, 1});
+  p.material.rho = 2.0;
+  FiniteStrainOptions fs;
+  fs.newton_rtol = 1e-12;
+  fs.keep_field = true;
+  FemOptions q2;
+  q2.degree = 2;
+  const FiniteStrainSolution coarse = solve_fem_finite_strain(p, q2, fs, p.mesh.nodes);
+  ASSERT_TRUE(coarse.field);
+  EXPECT_EQ(coarse.field->degree, 2);
+  EXPECT_FALSE(coarse.from_initial_guess);
+
+  FiniteStrainOptions again = fs;
+  again.initial_guess = coarse.field;
+  const FiniteStrainSolution same = solve_fem_finite_strain(p, q2, again, p.mesh.nodes);
+  EXPECT_TRUE(same.from_initial_guess);
+  EXPECT_EQ(same.newton_iterations, 0);
+  EXPECT_LT(testing::relative_difference(same.fem.u_at_points, coarse.fem.u_at_points), 1e-12);
+
+  FemOptions q3 = q2;
+  q3.degree = 3;
+  q3.refinements = 1;
+  FiniteStrainOptions plain = fs;
+  plain.keep_field = false;
+  const FiniteStrainSolution stepped = solve_fem_finite_strain(p, q3, plain, p.mesh.nodes);
+  FiniteStrainOptions nested = plain;
+  nested.initial_guess = coarse.field;
+  const FiniteStrainSolution fine = solve_fem_finite_strain(p, q3, nested, p.mesh.nodes);
+  EXPECT_TRUE(fine.from_initial_guess);
+  EXPECT_EQ(fine.steps.size(), 1u);
+  EXPECT_LT(fine.newton_iterations, stepped.newton_iterations);
+  EXPECT_LT(testing::relative_difference(fine.fem.u_at_points, stepped.fem.u_at_points), 1e-8);
 }
 
 TEST(FemFiniteStrain, SmallLoadEqualsLinearReference) {

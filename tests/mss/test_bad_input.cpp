@@ -87,6 +87,17 @@ TEST(BadInput, NegativeEq10StiffnessNamesBrickAndLimit) {
   // At the limit the stiffness is zero (the root of the eq. 10 numerator).
   const double a = baudet_max_edge_length(1, 1, 0.3);
   EXPECT_NEAR(baudet_brick_stiffness(Eigen::Vector3d(1, 1, a), 1000.0, 0.3).k_edge(2), 0.0, 1e-9);
+  // The nu limit, linear in nu: -1/4 for a cube, k_edge = 0 there; below it no size works.
+  EXPECT_NEAR(baudet_min_nu(Eigen::Vector3d(1, 1, 1)), -0.25, 1e-15);
+  for (const Eigen::Vector3d& L : {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(1, 2, 0.5)}) {
+    const double nu0 = baudet_min_nu(L);
+    EXPECT_NEAR(baudet_brick_stiffness(L, 1000.0, nu0).k_edge.minCoeff(), 0.0, 1e-9);
+    EXPECT_GT(baudet_brick_stiffness(L, 1000.0, nu0 + 1e-6).k_edge.minCoeff(), 0.0);
+  }
+  const std::string cube = error_of<InputError>([&] {
+    make_model(block(1, 1, 1, Eigen::Vector3d::Ones()), mesh::Material{1000.0, -0.6, 0.0});
+  });
+  EXPECT_TRUE(has(cube, "needs nu > -0.25") && !has(cube, "nan")) << cube;
   // The warn policy builds the model anyway.
   ModelOptions mo;
   mo.negative_stiffness = NegativeStiffness::allow;

@@ -36,7 +36,9 @@ void run_tensile(const CommonOptions& o);
 void run_shear_element(const CommonOptions& o);
 
 /// The finite-strain reference of the large-load variants stops refining at this DOF count
-/// (each step is a Newton solve; the L-shape's re-entrant edge would need 624k DOFs for 0.1 %).
+/// (each level a Newton solve from the previous level's solution). The L-shape's re-entrant
+/// edge needs 624k DOFs for 0.1 %, as the linear reference does: `--all` lifts the cap to
+/// reference_max_dofs (about 15 more minutes on 2 cores).
 inline constexpr long long kFiniteStrainMaxDofs = 150000;
 
 /// A structural study: a problem per resolution, compared against one converged reference.

@@ -74,6 +74,19 @@ struct RefinementStep {
   int refinements = 0;
 };
 
+struct ConvergenceRow {
+  int degree = 0;
+  int refinements = 0;
+  long long dofs = 0;
+  double change = -1;  ///< relative change vs the previous row (-1 for the first)
+  double max_abs_u = 0;
+  int iterations = 0;  ///< of the linear solver (0: direct), summed over Newton's steps
+  int newton_iterations = 0;  ///< finite strain: over all load increments
+  bool nested = false;        ///< finite strain: converged from the previous row's solution
+  double seconds = 0;  ///< wall time of solve_fem
+  std::string solver;
+};
+
 struct ConvergenceOptions {
   /// Tried in order until converged; steps whose estimated DOF count exceeds max_dofs are skipped.
   std::vector<RefinementStep> steps = {{2, 0}, {2, 1}, {3, 1}, {2, 2}, {3, 2}, {2, 3}};
@@ -81,18 +94,10 @@ struct ConvergenceOptions {
   long long max_dofs = 1500000;
   bool require_converged = true;  ///< throw SolverError (with the table) when not converged
   FemOptions fem;                 ///< solver settings; degree/refinements are overwritten
+  /// Called after each level with its row (progress of a long reference); may be empty.
+  std::function<void(const ConvergenceRow&)> on_level;
 };
 
-struct ConvergenceRow {
-  int degree = 0;
-  int refinements = 0;
-  long long dofs = 0;
-  double change = -1;  ///< relative change vs the previous row (-1 for the first)
-  double max_abs_u = 0;
-  int iterations = 0;
-  double seconds = 0;  ///< wall time of solve_fem
-  std::string solver;
-};
 
 struct ConvergedReference {
   FemSolution solution;  ///< the finest solution computed (the reference)
@@ -238,6 +243,18 @@ ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
 // and loads. Loads are dead loads (fixed in the reference configuration, as the MSS applies
 // them); Dirichlet values are applied with the load factor.
 
+/// A Q_p displacement field on the mesh refined r times, stored cell by cell (serial runs): a
+/// coarser level's solution from which nested iteration starts a finer level's Newton.
+struct CellwiseField {
+  int degree = 0;         ///< p of FE_Q(p)^3
+  int refinements = 0;    ///< r: every cell is on level r
+  int coarse_cells = 0;   ///< the bricks of the mesh
+  int dofs_per_cell = 0;  ///< 3 (p+1)^3, in deal.II's FESystem(FE_Q(p), 3) cell order
+  /// coarse_cells 8^r dofs_per_cell displacement values, m: the cell reached from coarse cell c
+  /// by the child indices k_1 .. k_r starts at ((c 8^r) + k_1 8^(r-1) + .. + k_r) dofs_per_cell.
+  std::vector<double> values;
+};
+
 struct FiniteStrainOptions {
   materials::HyperelasticLaw law = materials::HyperelasticLaw::svk;
   int load_steps = 4;         ///< initial equal load increments (>= 1)
@@ -249,6 +266,11 @@ struct FiniteStrainOptions {
   /// Newton stops when |R_free| <= newton_rtol max(|s f_ext|, |f_int|), or the increment's
   /// largest entry is below 1e-13 of the mesh's bounding-box diagonal.
   double newton_rtol = 1e-10;
+  /// Nested iteration (serial runs): Newton first tries the full load in one increment from
+  /// this coarser level's field (interpolated, Dirichlet values imposed); if that fails, the
+  /// load stepping above from u = 0. Ignored when it is not on a coarser level of this mesh.
+  std::shared_ptr<const CellwiseField> initial_guess;
+  bool keep_field = false;  ///< return the solution as FiniteStrainSolution::field (serial runs)
 };
 
 /// One converged load increment.
@@ -271,6 +293,8 @@ struct FiniteStrainSolution {
   double min_J = 1;           ///< smallest det F at a quadrature point of the solution
   /// |R_free| / scale after each Newton iteration of the last increment (quadratic convergence).
   std::vector<double> last_residuals;
+  bool from_initial_guess = false;  ///< converged in one increment from options.initial_guess
+  std::shared_ptr<const CellwiseField> field;  ///< with options.keep_field, on one rank
 };
 
 /// Static equilibrium at finite strain: R(u) = int P(F) : Grad N dV - f_ext = 0, F = I + Grad u,
@@ -295,7 +319,8 @@ struct ConvergedFiniteStrain {
   std::string table_text() const;
 };
 
-/// converged_reference for the finite-strain solve (same steps, tolerance and DOF cap).
+/// converged_reference for the finite-strain solve (same steps, tolerance and DOF cap). Each
+/// level after the first starts from the previous one's solution (nested iteration).
 ConvergedFiniteStrain converged_finite_strain(const mesh::Problem& problem,
                                               const Eigen::MatrixX3d& sample_points,
                                               const ConvergenceOptions& options,

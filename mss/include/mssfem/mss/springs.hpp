@@ -46,8 +46,14 @@ struct BrickStiffness {
 };
 BrickStiffness baudet_brick_stiffness(const Eigen::Vector3d& L, double E, double nu);
 
-/// Largest rest size along axis i for which eq. (10) keeps k_i > 0, given the other two sizes.
+/// Largest rest size along axis i for which eq. (10) keeps k_i > 0, given the other two sizes;
+/// 0 when no size does (nu <= baudet_min_nu of the brick with that size).
 double baudet_max_edge_length(double j, double k, double nu);
+
+/// The smallest Poisson's ratio for which eq. (10) keeps all three edge stiffnesses of a brick
+/// with sizes L positive: k_i > 0 <=> nu > (l_i^2 D - 6 l_j^2 l_k^2) / (6 l_j^2 l_k^2 +
+/// (l_j^2 + l_k^2) D), D = |L|^2 (the numerator is linear in nu); -1/4 for a cube.
+double baudet_min_nu(const Eigen::Vector3d& L);
 
 /// What to do when eq. (10) gives an edge stiffness <= 0 (model.md section 5).
 /// `allow` builds silently (e.g. nu < -1/4 for a cube, whose edge springs are then negative but
