@@ -2,6 +2,7 @@
 // converged deal.II reference, at every resolution (model.md section 7).
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -67,6 +68,13 @@ mesh::Problem scaled_loads(mesh::Problem p, double s) {
     d.field = scaled(d.field, s);
   }
   return p;
+}
+
+// Three significant digits, for progress lines.
+std::string short_number(const double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
 }
 
 nlohmann::json table_json(const std::vector<fem_reference::ConvergenceRow>& rows,
@@ -169,7 +177,7 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
   co.on_level = [&](const fem_reference::ConvergenceRow& row) {
     progress.note("reference Q" + std::to_string(row.degree) + " r" +
                   std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +
-                  format_number(row.seconds) + " s, change " + format_number(row.change));
+                  short_number(row.seconds) + " s, change " + short_number(row.change));
   };
   const auto t_ref = std::chrono::steady_clock::now();
   const std::string& ref_mesh =
@@ -215,8 +223,9 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
     large_co.on_level = [&](const fem_reference::ConvergenceRow& row) {  // with Newton's count
       progress.note("finite-strain reference Q" + std::to_string(row.degree) + " r" +
                     std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +
-                    std::to_string(row.newton_iterations) + " Newton iterations, " +
-                    format_number(row.seconds) + " s, change " + format_number(row.change));
+                    std::to_string(row.newton_iterations) + " Newton iterations" +
+                    (row.nested ? " from the previous level, " : " in load increments, ") +
+                    short_number(row.seconds) + " s, change " + short_number(row.change));
     };
     const auto t0 = std::chrono::steady_clock::now();
     large_ref = fem_reference::converged_finite_strain(scaled_loads(ref_problem, large_scale),

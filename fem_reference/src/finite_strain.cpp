@@ -96,7 +96,8 @@ class FiniteStrainProblem {
   /// Dirichlet rows with the inhomogeneity s g - u (what is left to apply), plus hanging nodes.
   AffineConstraints<double> gap_constraints(const Vec& u_ghost, double s, double& max_gap) const;
   /// Newton at load factor s from u_owned (updated); false if it fails (failure info in `last`).
-  bool newton(double s, LoadStepReport& rep, PassInfo& last, std::vector<double>& residuals);
+  bool newton(double s, LoadStepReport& rep, PassInfo& last, std::vector<double>& residuals,
+              int max_iterations);
   std::string failure_message(double s, double increment, const PassInfo& last,
                               double last_rel) const;
   void output_results(const std::string& vtu_path, const Vec& u_ghost) const;
@@ -328,12 +329,12 @@ AffineConstraints<double> FiniteStrainProblem::gap_constraints(const Vec& u_ghos
 }
 
 bool FiniteStrainProblem::newton(const double s, LoadStepReport& rep, PassInfo& last,
-                                 std::vector<double>& residuals) {
+                                 std::vector<double>& residuals, const int max_iterations) {
   residuals.clear();
   PassInfo cur = assemble(u_owned, s, homogeneous, false);
   last = cur;
   const double f_ext_norm = s * f_ext.l2_norm();
-  for (int it = 0; it <= fs.max_newton_iterations; ++it) {
+  for (int it = 0; it <= max_iterations; ++it) {
     Vec u_ghost(owned, relevant, comm);
     u_ghost = u_owned;
     double max_gap = 0;
@@ -344,7 +345,7 @@ bool FiniteStrainProblem::newton(const double s, LoadStepReport& rep, PassInfo& 
     rep.relative_residual = rel;
     rep.min_J = cur.min_J;
     if (max_gap == 0 && rel <= fs.newton_rtol) return true;
-    if (it == fs.max_newton_iterations) break;
+    if (it == max_iterations) break;
     const auto t_asm = Clock::now();
     assemble(u_owned, s, c, true);
     sol.assemble_s += seconds_since(t_asm);
@@ -439,7 +440,8 @@ FiniteStrainSolution FiniteStrainProblem::run(const Eigen::MatrixX3d& pts,
       if (owned.is_element(dof)) u_owned[dof] = g;
     u_owned.compress(VectorOperation::insert);
     LoadStepReport rep;
-    if (newton(1.0, rep, last, residuals)) {
+    if (newton(1.0, rep, last, residuals,
+               std::min(fs.max_newton_iterations, fs.max_nested_iterations))) {
       rep.load_factor = rep.increment = 1;
       out.newton_iterations = rep.newton_iterations;
       out.steps.push_back(rep);
@@ -462,7 +464,7 @@ FiniteStrainSolution FiniteStrainProblem::run(const Eigen::MatrixX3d& pts,
     const double target = std::min(1.0, s + inc);
     const Vec saved = u_owned;
     LoadStepReport rep;
-    if (newton(target, rep, last, residuals)) {
+    if (newton(target, rep, last, residuals, fs.max_newton_iterations)) {
       rep.load_factor = target;
       rep.increment = target - s;
       rep.failures = failures_here;
@@ -551,6 +553,9 @@ FiniteStrainSolution solve_fem_finite_strain(const mesh::Problem& problem,
   if (f.max_halvings < 0 || f.max_halvings > 40)
     throw InputError(where() + "finite strain: max_halvings " + std::to_string(f.max_halvings) +
                      " is not in [0, 40]");
+  if (f.max_nested_iterations < 1 || f.max_nested_iterations > 1000)
+    throw InputError(where() + "finite strain: max_nested_iterations " +
+                     std::to_string(f.max_nested_iterations) + " is not in [1, 1000]");
   if (f.max_newton_iterations < 1 || f.max_newton_iterations > 1000)
     throw InputError(where() + "finite strain: max_newton_iterations " +
                      std::to_string(f.max_newton_iterations) + " is not in [1, 1000]");

@@ -86,7 +86,8 @@ bool interpolate_cellwise(const CellwiseField& from, const DoFHandler<dim>& dofs
   std::vector<types::global_dof_index> indices(n);
   for (const auto& cell : dofs.active_cell_iterators()) {
     // The cell's reference cell inside its level-from.refinements ancestor's: lo + h [0, 1]^3.
-    const auto children = cell->id().get_child_indices();
+    const CellId id = cell->id();  // the view below points into it
+    const auto children = id.get_child_indices();
     Point<dim> lo;
     double h = 1;
     for (int l = from.refinements; l < cell->level(); ++l) {

@@ -103,7 +103,13 @@ TEST(FemFiniteStrain, NestedIterationStartsFromTheCoarserLevel) {
   const FiniteStrainSolution fine = solve_fem_finite_strain(p, q3, nested, p.mesh.nodes);
   EXPECT_TRUE(fine.from_initial_guess);
   EXPECT_EQ(fine.steps.size(), 1u);
+  // From a guess in Newton's basin the convergence is quadratic from the first step: 4
+  // iterations to 1e-12 (measured; relative residuals 0.51, 2e-2, 2e-5, 6e-11, 2e-13), against
+  // 18 for the four increments from u = 0. A wrong transfer starts at ~1 and needs ~10.
+  EXPECT_LE(fine.newton_iterations, 6);
   EXPECT_LT(fine.newton_iterations, stepped.newton_iterations);
+  ASSERT_FALSE(fine.last_residuals.empty());
+  EXPECT_LT(fine.last_residuals.front(), 0.8);
   EXPECT_LT(testing::relative_difference(fine.fem.u_at_points, stepped.fem.u_at_points), 1e-8);
 }
 

@@ -270,6 +270,9 @@ struct FiniteStrainOptions {
   /// this coarser level's field (interpolated, Dirichlet values imposed); if that fails, the
   /// load stepping above from u = 0. Ignored when it is not on a coarser level of this mesh.
   std::shared_ptr<const CellwiseField> initial_guess;
+  /// The attempt from initial_guess gives up after this many iterations (then load stepping):
+  /// a start that needs more is cheaper to redo in increments.
+  int max_nested_iterations = 8;
   bool keep_field = false;  ///< return the solution as FiniteStrainSolution::field (serial runs)
 };
 
