@@ -16,9 +16,17 @@ add_library(mssfem::suitesparse ALIAS mssfem_suitesparse)
 target_include_directories(mssfem_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(mssfem_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
 
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry IOPLY
-  RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle IOImage
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy IOGeometry
+  IOPLY RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle IOImage
   FiltersCore)
+
+# Gmsh's C++ API (libgmsh-dev, for reading .msh files) ships no CMake config either.
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+add_library(mssfem_gmsh INTERFACE)
+add_library(mssfem::gmsh ALIAS mssfem_gmsh)
+target_include_directories(mssfem_gmsh SYSTEM INTERFACE ${GMSH_INCLUDE_DIR})
+target_link_libraries(mssfem_gmsh INTERFACE ${GMSH_LIBRARY})
 
 find_package(GTest REQUIRED)
 find_package(benchmark QUIET)

@@ -3,6 +3,7 @@ add_library(mssfem_mesh
   src/geometry.cpp
   src/hex_mesh.cpp
   src/mapped_block.cpp
+  src/mesh_import.cpp
   src/problem.cpp
   src/skin.cpp
   src/surface.cpp
@@ -15,5 +16,6 @@ add_library(mssfem::mesh ALIAS mssfem_mesh)
 target_include_directories(mssfem_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mssfem_mesh
   PUBLIC Eigen3::Eigen
-  PRIVATE mssfem::options OpenMP::OpenMP_CXX
-          VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOGeometry VTK::IOPLY)
+  PRIVATE mssfem::options mssfem::gmsh OpenMP::OpenMP_CXX
+          VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOLegacy VTK::IOGeometry
+          VTK::IOPLY)

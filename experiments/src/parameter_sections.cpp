@@ -67,7 +67,8 @@ const Keyword<GeometryType> kGeometryTypes[] = {{GeometryType::box, "box"},
                                                 {GeometryType::l_shape, "l-shape"},
                                                 {GeometryType::voxel_mask, "voxel-mask"},
                                                 {GeometryType::surface, "surface"},
-                                                {GeometryType::mapped_block, "mapped-block"}};
+                                                {GeometryType::mapped_block, "mapped-block"},
+                                                {GeometryType::mesh_file, "mesh-file"}};
 const Keyword<Drive> kDrives[] = {{Drive::displacement, "displacement"}, {Drive::force, "force"}};
 const Keyword<LoadPath> kPaths[] = {{LoadPath::linear_ramp, "linear-ramp"},
                                     {LoadPath::smooth_ramp, "smooth-ramp"},
@@ -278,11 +279,12 @@ void Study::parse_parameters(ParameterHandler& prm) {
 void StudyGeometry::declare_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Geometry");
   prm.declare_entry(
-      "Type", "box", Selection("box|l-shape|voxel-mask|surface|mapped-block"),
+      "Type", "box", Selection("box|l-shape|voxel-mask|surface|mapped-block|mesh-file"),
       "box: [Lower, Upper]; l-shape: box minus [Notch x, Upper x] x [Notch y, Upper y]; "
       "voxel-mask: Mask file; surface: Surface file voxelized at Brick sizes; mapped-block: "
       "the trilinear block of Block corners, subdivided at Resolutions (general bricks: "
-      "models that take box bricks only are skipped)");
+      "models that take box bricks only are skipped); mesh-file: the hexahedral meshes of "
+      "Mesh files, with their boundary sets");
   prm.declare_entry("Lower corner", "0, 0, 0", Anything(), "x, y, z in m");
   prm.declare_entry("Upper corner", "0.1, 0.1, 0.3", Anything(), "x, y, z in m");
   prm.declare_entry("Notch x", "2", Double(), "l-shape: x where the notch starts, m");
@@ -290,6 +292,10 @@ void StudyGeometry::declare_parameters(ParameterHandler& prm) {
   prm.declare_entry("Mask file", "", FileName(),
                     "voxel-mask: text file (mesh/geometry.hpp format)");
   prm.declare_entry("Surface file", "", FileName(), "surface: OFF, STL, OBJ or PLY, m");
+  prm.declare_entry("Mesh files", "", Anything(),
+                    "mesh-file: comma-separated .vtu, .vtk or .msh files of linear hexahedra (m), "
+                    "coarsest first: the study's resolutions, labelled by file stem; their "
+                    "tagged boundary quads are the sets (README: Your own mesh)");
   prm.declare_entry("Block corners",
                     "0, 0, 0; 1, 0, 0; 0, 1, 0; 1, 1, 0; 0, 0, 1; 1, 0, 1; 0, 1, 1; 1, 1, 1",
                     Anything(),
@@ -309,6 +315,7 @@ void StudyGeometry::parse_parameters(ParameterHandler& prm) {
   notch_y = get_double(prm, "Geometry", "Notch y");
   mask_file = prm.get("Mask file");
   surface_file = prm.get("Surface file");
+  mesh_files = split(prm.get("Mesh files"), ',');
   const std::vector<std::string> points = split(prm.get("Block corners"), ';');
   if (points.size() != 8)
     throw InputError("parameter 'Geometry/Block corners' has " + std::to_string(points.size()) +
@@ -323,7 +330,7 @@ void StudyBoundary::declare_parameters(ParameterHandler& prm) {
   prm.declare_entry("Sets", "base: z=0; top: z=0.3", Anything(),
                     "Named boundary face sets, 'name: axis=value; ...' with axis x, y or z "
                     "(the boundary faces on that plane), or 'name: s1=0' ... 's3=1' (a face of "
-                    "a mapped block)");
+                    "a mapped block); a mesh-file geometry adds the files' sets");
   prm.declare_entry("Clamped", "base", Anything(), "Comma-separated sets with u = 0");
   prm.declare_entry("Prescribed displacement", "", Anything(),
                     "'set: ux, uy, uz; ...' (m) prescribed on all three components");

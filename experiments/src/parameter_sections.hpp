@@ -83,7 +83,7 @@ struct Study {
 };
 
 /// Key "Geometry/Type" of the run file.
-enum class GeometryType { box, l_shape, voxel_mask, surface, mapped_block };
+enum class GeometryType { box, l_shape, voxel_mask, surface, mapped_block, mesh_file };
 std::string to_string(GeometryType t);  ///< the Selection keyword ("l-shape", ...)
 
 /// Section "Geometry" of the run file.
@@ -95,6 +95,8 @@ struct StudyGeometry {
   /// mapped-block: 8 by 3 corner points (order a = sx + 2 sy + 4 sz), m
   Eigen::Matrix<double, 8, 3> block_corners = Eigen::Matrix<double, 8, 3>::Zero();
   std::string mask_file, surface_file;
+  /// mesh-file: .vtu, .vtk or .msh paths (mesh/mesh_import.hpp), coarsest first
+  std::vector<std::string> mesh_files;
   static void declare_parameters(ParameterHandler& prm);
   void parse_parameters(ParameterHandler& prm);
 };

@@ -2,12 +2,16 @@
 // range and documentation; `mssfem run --print-parameters` prints the annotated defaults). The
 // sections are the structs of parameter_sections.hpp (Study, StudyGeometry, Material, ...).
 #include <cmath>
+#include <filesystem>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/mapped_block.hpp"
+#include "mssfem/mesh/mesh_import.hpp"
 #include "mssfem/mesh/surface.hpp"
 #include "parameter_sections.hpp"
 #include "parameter_text.hpp"
@@ -40,6 +44,54 @@ struct RunSections {
     parameters::Reference::declare_parameters(prm);
   }
 };
+
+/// mesh-file: every file of 'Geometry/Mesh files' read (and checked) now, by resolution label
+/// (the file's stem).
+struct MeshFiles {
+  std::map<std::string, mesh::ImportedMesh> meshes;
+  std::map<std::string, std::string> paths;
+  std::vector<std::string> labels;  ///< in the parameter's order
+};
+
+std::shared_ptr<const MeshFiles> read_mesh_files(const std::vector<std::string>& files) {
+  if (files.empty())
+    throw InputError(
+        "parameter 'Geometry/Mesh files' must list at least one .vtu, .vtk or .msh "
+        "file for a mesh-file geometry");
+  auto out = std::make_shared<MeshFiles>();
+  for (const auto& f : files) {
+    const std::string label = detail::file_name(
+        std::filesystem::path(f).stem().string(),
+        "parameter 'Geometry/Mesh files': '" + f + "' gives the resolution label (its stem)");
+    if (out->paths.count(label))
+      throw InputError("parameter 'Geometry/Mesh files': '" + out->paths.at(label) + "' and '" + f +
+                       "' have the same stem '" + label + "' (the resolution label)");
+    out->meshes[label] = mesh::read_hex_mesh(f);
+    out->paths[label] = f;
+    out->labels.push_back(label);
+  }
+  return out;
+}
+
+/// mesh-file: InputError unless every set the conditions name is defined, listing those that are.
+void require_sets(const mesh::Problem& p, const std::string& file, const std::string& key,
+                  const std::vector<std::string>& names) {
+  for (const auto& name : names) {
+    if (p.sets.count(name)) continue;
+    std::string known;
+    for (const auto& [n, s] : p.sets) known += (known.empty() ? "'" : ", '") + n + "'";
+    throw InputError(
+        "parameter '" + key + "': set '" + name + "' is not a set of mesh file '" + file +
+        "' nor of 'Boundary/Sets' (defined: " + (known.empty() ? "none" : known) + ")");
+  }
+}
+
+template <class Items>
+std::vector<std::string> names_of(const Items& items) {
+  std::vector<std::string> out;
+  for (const auto& [name, value] : items) out.push_back(name);
+  return out;
+}
 
 }  // namespace
 
@@ -112,6 +164,10 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
   if (type == GeometryType::voxel_mask)
     (void)mesh::read_voxel_mask(mask_file);  // refuse a bad mask now
 
+  // mesh-file: read now, so that a bad file is refused before any work.
+  std::shared_ptr<const MeshFiles> mesh_files;
+  if (type == GeometryType::mesh_file) mesh_files = read_mesh_files(in.geometry.mesh_files);
+
   // Geometry per resolution label.
   std::shared_ptr<mesh::TriangleSurface> surface;
   if (type == GeometryType::surface) {
@@ -132,15 +188,22 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
     for (const auto& b : brick_sizes) s.resolutions.push_back("h=" + b);
   } else if (type == GeometryType::voxel_mask) {
     s.resolutions = {"mask"};
+  } else if (type == GeometryType::mesh_file) {
+    s.resolutions = mesh_files->labels;
   } else {
     if (grid_res.empty())
       throw InputError("parameter 'Study/Resolutions' must list at least one resolution");
     for (const auto& r : grid_res) mesh::parse_resolution(r);  // validate now
     s.resolutions = grid_res;
   }
-  s.characteristic_length = type == GeometryType::mapped_block
-                                ? (block.colwise().maxCoeff() - block.colwise().minCoeff()).maxCoeff()
-                                : (hi - lo).maxCoeff();
+  auto extent = [](const Eigen::MatrixX3d& x) {
+    return (x.colwise().maxCoeff() - x.colwise().minCoeff()).maxCoeff();
+  };
+  s.characteristic_length =
+      type == GeometryType::mapped_block ? extent(block)
+      : type == GeometryType::mesh_file
+          ? extent(mesh_files->meshes.at(mesh_files->labels.front()).mesh.nodes)
+          : (hi - lo).maxCoeff();
   s.build = [=](const std::string& label) {
     mesh::Problem p;
     if (type == GeometryType::box) {
@@ -152,6 +215,10 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
       p.mesh = mesh::build_hex_mesh(mesh::read_voxel_mask(mask_file));
     } else if (type == GeometryType::mapped_block) {
       p.mesh = mesh::mapped_block(block, mesh::parse_resolution(label));
+    } else if (type == GeometryType::mesh_file) {
+      const mesh::ImportedMesh& m = mesh_files->meshes.at(label);
+      p.mesh = m.mesh;
+      p.sets = m.sets;
     } else {
       double h = 0;
       try {
@@ -170,6 +237,10 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
     }
     p.material = mat;
     for (const auto& [name, plane] : sets) {
+      if (mesh_files && mesh_files->meshes.at(label).sets.count(name))
+        throw InputError("parameter 'Boundary/Sets': set '" + name +
+                         "' is also a set of mesh file '" + mesh_files->paths.at(label) +
+                         "' (leave 'Boundary/Sets' empty to use the file's sets)");
       const std::vector<std::string> words = split(plane, ' ');
       const std::string face = words.size() == 1 ? words.front() : "";
       if (face.size() == 4 && face[0] == 's' && face[2] == '=') {  // s1=0 ... s3=1
@@ -198,6 +269,12 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
                          plane.substr(eq + 1) + "' is not a number");
       }
       p.sets[name] = mesh::faces_on_plane(p.mesh, axis[0] - 'x', value);
+    }
+    if (type == GeometryType::mesh_file) {
+      const std::string& file = mesh_files->paths.at(label);
+      require_sets(p, file, "Boundary/Clamped", clamped);
+      require_sets(p, file, "Boundary/Prescribed displacement", names_of(prescribed));
+      require_sets(p, file, "Loads/Traction resultant", names_of(tractions));
     }
     for (const auto& c : clamped)
       p.dirichlet.push_back({c, {true, true, true}, Eigen::Vector3d::Zero()});

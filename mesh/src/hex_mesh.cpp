@@ -201,6 +201,25 @@ Eigen::Vector3d face_centroid(const HexMesh& mesh, const BrickFace& f) {
   return c / 4.0;
 }
 
+std::string trilinear_defect(const Eigen::Matrix<double, 8, 3>& X) {
+  double h = 0;
+  for (int a = 1; a < 8; ++a) h = std::max(h, (X.row(a) - X.row(0)).norm());
+  for (int q = 0; q < 9; ++q) {
+    const Eigen::Vector3d s = q < 8 ? corner_s(q) : Eigen::Vector3d::Constant(0.5);
+    const double det = jacobian(X, s).determinant();
+    if (!(det > 1e-12 * h * h * h)) {
+      std::ostringstream msg;
+      msg << "has det J = " << det << " <= 0 at "
+          << (q < 8 ? "corner " + std::to_string(q) : std::string("its centre"))
+          << " (corner 0 at (" << X.row(0)
+          << ")): the brick is inverted or degenerate, or its corners are not in the order "
+             "a = sx + 2 sy + 4 sz";
+      return msg.str();
+    }
+  }
+  return {};
+}
+
 void validate(const HexMesh& mesh) {
   const int n = mesh.num_nodes();
   if (mesh.num_bricks() == 0) throw InputError("mesh: no bricks");
@@ -222,22 +241,8 @@ void validate(const HexMesh& mesh) {
     }
     if (!box) {
       // General trilinear brick: det J > 0 at the corners and the centre.
-      const Eigen::Matrix<double, 8, 3> X = brick_nodes(mesh, b);
-      double h = 0;
-      for (int a = 1; a < 8; ++a) h = std::max(h, (X.row(a) - X.row(0)).norm());
-      for (int q = 0; q < 9; ++q) {
-        const Eigen::Vector3d s = q < 8 ? corner_s(q) : Eigen::Vector3d::Constant(0.5);
-        const double det = jacobian(X, s).determinant();
-        if (!(det > 1e-12 * h * h * h)) {
-          std::ostringstream msg;
-          msg << "mesh: brick " << b << " has det J = " << det << " <= 0 at "
-              << (q < 8 ? "corner " + std::to_string(q) : std::string("its centre"))
-              << " (corner 0 at (" << X.row(0)
-              << ")): the brick is inverted or degenerate, or its corners are not in the order "
-                 "a = sx + 2 sy + 4 sz";
-          throw InputError(msg.str());
-        }
-      }
+      const std::string defect = trilinear_defect(brick_nodes(mesh, b));
+      if (!defect.empty()) throw InputError("mesh: brick " + std::to_string(b) + " " + defect);
       continue;
     }
     for (int d = 0; d < 3; ++d) {

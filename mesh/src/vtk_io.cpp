@@ -19,9 +19,6 @@
 namespace mssfem::mesh {
 namespace {
 
-// VTK_HEXAHEDRON vertex k is our corner kVtkToLex[k] (a = sx + 2 sy + 4 sz).
-constexpr int kVtkToLex[8] = {0, 1, 3, 2, 4, 5, 7, 6};
-
 vtkNew<vtkDoubleArray> to_vtk(const std::string& name, const Eigen::MatrixXd& m) {
   vtkNew<vtkDoubleArray> a;
   a->SetName(name.c_str());
@@ -60,7 +57,7 @@ void write_vtu(const std::string& path, const HexMesh& mesh, const Fields& point
   grid->Allocate(mesh.num_bricks());
   for (int b = 0; b < mesh.num_bricks(); ++b) {
     vtkIdType ids[8];
-    for (int k = 0; k < 8; ++k) ids[k] = mesh.bricks(b, kVtkToLex[k]);
+    for (int k = 0; k < 8; ++k) ids[k] = mesh.bricks(b, kVtkHexCorner[static_cast<size_t>(k)]);
     grid->InsertNextCell(VTK_HEXAHEDRON, 8, ids);
   }
   for (const auto& [name, m] : point_fields) {
@@ -104,7 +101,8 @@ VtuData read_vtu(const std::string& path) {
   for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c) {
     g->GetCellPoints(c, ids);
     if (ids->GetNumberOfIds() != 8) throw InputError("vtu '" + path + "': cell " + std::to_string(c) + " is not a hexahedron");
-    for (int k = 0; k < 8; ++k) d.cells(c, kVtkToLex[k]) = static_cast<int>(ids->GetId(k));
+    for (int k = 0; k < 8; ++k)
+      d.cells(c, kVtkHexCorner[static_cast<size_t>(k)]) = static_cast<int>(ids->GetId(k));
   }
   d.point_fields = from_vtk(g->GetPointData());
   d.cell_fields = from_vtk(g->GetCellData());

@@ -25,6 +25,7 @@ from ._mssfem import (  # noqa: F401
     commit,
     models,
     node_errors,
+    read_hex_mesh,
     reference,
     solve,
 )

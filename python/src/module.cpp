@@ -18,6 +18,7 @@
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
+#include "mssfem/mesh/mesh_import.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/registry.hpp"
 
@@ -236,6 +237,18 @@ PYBIND11_MODULE(_mssfem, m) {
           py::arg("g"), "Body force rho g (m/s^2)")
       .def("nodal_loads", &mesh::consistent_nodal_loads, "#N x 3 consistent nodal loads, N")
       .def("validate", &check, "Raise ValueError naming the first bad item");
+  m.def(
+      "read_hex_mesh",
+      [](const std::string& path) {
+        mesh::ImportedMesh r = mesh::read_hex_mesh(path);
+        mesh::Problem p;
+        p.mesh = std::move(r.mesh);
+        p.sets = std::move(r.sets);
+        return p;
+      },
+      py::arg("path"),
+      "A Problem on the linear hexahedra of a .vtu, .vtk or .msh file (m), with the file's "
+      "boundary sets (tagged quads; README: Your own mesh)");
 
   py::class_<Model>(m, "Model", "A registered model built on a problem (mss::ForceModel)")
       .def_readonly("name", &Model::name)

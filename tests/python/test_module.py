@@ -64,6 +64,46 @@ class Module(unittest.TestCase):
             mssfem.build_model("fem-q1", cantilever([2, 1, 1]))
         self.assertNotEqual(mssfem.run("cantilever", "--nu", "2", "--quiet"), 0)
 
+    def test_read_hex_mesh_equals_the_box(self):
+        # A 4x1x1 beam written as legacy VTK with its x = 0 faces tagged 1: the same nodes,
+        # bricks and set, and the same solution. Dyadic lengths, so that the brick sizes the
+        # reader takes from the corners are exactly L / n (an ulp off, the beam's conditioning
+        # would amplify them to ~1e-10 of max |u|).
+        p = mssfem.Problem.box([0, 0, 0], [0.5, 0.125, 0.125], [4, 1, 1])
+        p.set_material(E=1000.0, nu=0.3, rho=0.0125)
+        p.add_faces_on_plane("clamped_end", axis=0, value=0.0)
+        p.fix("clamped_end")
+        p.set_gravity([0, -9.81, 0])
+        vtk_order = [0, 1, 3, 2, 4, 5, 7, 6]
+        x0_face = [0, 4, 6, 2]  # corners of a brick's x = 0 face
+        bricks = p.bricks
+        quads = [b[x0_face] for b in bricks if np.all(p.nodes[b[x0_face], 0] == 0.0)]
+        with tempfile.TemporaryDirectory() as out:
+            path = os.path.join(out, "box.vtk")
+            with open(path, "w") as f:
+                f.write("# vtk DataFile Version 3.0\nbox\nASCII\nDATASET UNSTRUCTURED_GRID\n")
+                f.write(f"POINTS {p.num_nodes} double\n")
+                f.writelines(" ".join(repr(float(c)) for c in x) + "\n" for x in p.nodes)
+                n = len(bricks) + len(quads)
+                f.write(f"CELLS {n} {9 * len(bricks) + 5 * len(quads)}\n")
+                f.writelines("8 " + " ".join(str(v) for v in b[vtk_order]) + "\n" for b in bricks)
+                f.writelines("4 " + " ".join(str(v) for v in q) + "\n" for q in quads)
+                f.write(f"CELL_TYPES {n}\n" + "12\n" * len(bricks) + "9\n" * len(quads))
+                f.write(f"CELL_DATA {n}\nSCALARS set int 1\nLOOKUP_TABLE default\n")
+                f.write("0\n" * len(bricks) + "1\n" * len(quads))
+            q = mssfem.read_hex_mesh(path)
+            with self.assertRaisesRegex(ValueError, "mesh file '.*missing.vtu': no such file"):
+                mssfem.read_hex_mesh(os.path.join(out, "missing.vtu"))
+        np.testing.assert_allclose(q.nodes, p.nodes, rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(q.bricks, p.bricks)
+        self.assertEqual(q.sets["1"], p.sets["clamped_end"])
+        q.set_material(E=1000.0, nu=0.3, rho=0.0125)
+        q.fix("1")
+        q.set_gravity([0, -9.81, 0])
+        u_p, _ = mssfem.solve("baudet", p)
+        u_q, _ = mssfem.solve("baudet", q)
+        self.assertLess(np.abs(u_p - u_q).max(), 1e-12 * np.abs(u_p).max())
+
     def test_tangent_is_minus_the_force_derivative(self):
         # Central differences of the forces at a deformed state (truncation ~h^2, round-off
         # ~eps |f| / h): agreement to 1e-6 of |K|.

@@ -12,6 +12,11 @@ namespace mssfem::mesh {
 /// #B by 8 brick corner indices; corner a = sx + 2 sy + 4 sz (model.md section 1).
 using BrickCorners = Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor>;
 
+/// Vertex k of a VTK_HEXAHEDRON or a Gmsh hexahedron (element type 5) -- bottom face 0-3
+/// counter-clockwise seen from the top, top face 4-7 above them -- is corner kVtkHexCorner[k]
+/// (a = sx + 2 sy + 4 sz). The permutation is its own inverse.
+inline constexpr std::array<int, 8> kVtkHexCorner = {0, 1, 3, 2, 4, 5, 7, 6};
+
 /// A hexahedral brick mesh, shared nodes merged. Each brick is the trilinear image of the unit
 /// cube: x(s) = sum_a N_a(s) x_a, N_a the trilinear shape functions, s in [0,1]^3. A *box mesh*
 /// has every brick an axis-aligned box at rest (voxel grids); a general mesh (mapped blocks,
@@ -89,6 +94,12 @@ Eigen::Vector3d face_centroid(const HexMesh& mesh, const BrickFace& f);
 Eigen::Matrix<double, 4, 3> face_field_loads(
     const HexMesh& mesh, const BrickFace& f,
     const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& field);
+
+/// Why the trilinear brick with corners X (one row per corner a = sx + 2 sy + 4 sz, metres) is
+/// not admissible: "has det J = ... <= 0 at corner q (corner 0 at (...)): the brick is inverted
+/// or degenerate, ..." when det J <= 1e-12 h^3 (h its largest corner distance) at one of the 8
+/// corners or the centre; empty when it is admissible.
+std::string trilinear_defect(const Eigen::Matrix<double, 8, 3>& X);
 
 /// Checks finite coordinates, valid corner indices and no unused nodes; on a box mesh, sizes > 0
 /// and corner positions consistent with the sizes; on a general mesh, det J > 0 at the 8 corners
