@@ -6,6 +6,7 @@ add_library(mssfem_mss
   src/tangent_assembly.cpp
   src/lattice_springs.cpp
   src/lattice_soa.cpp
+  src/lattice_soa_layout.cpp
   src/explicit_stepper.cpp
   src/modes.cpp
   src/modal.cpp

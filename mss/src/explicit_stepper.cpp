@@ -23,21 +23,24 @@ ExplicitStepper::ExplicitStepper(const MassSpringModel& model, const Eigen::Vect
     if (!(minv(d) >= 0 && std::isfinite(minv(d))))
       throw InputError("ExplicitStepper: minv(" + std::to_string(d) +
                        ") = " + std::to_string(minv(d)) + " must be finite and >= 0");
-  const LatticeSprings* L = model.corrective() ? nullptr : model.lattice();
-  if (!L) {
+  const CorrectiveSet* cs = model.corrective() ? &*model.corrective() : nullptr;
+  soa_ = lattice_soa(model.rest_, model.springs_, cs, model.load_scale_);
+  if (soa_ && cs && corrective_law(cs->rule).acts() && !soa_->bricks) soa_.reset();
+  if (!soa_) {
     x_ = x;
     v_ = v;
     minv_ = minv;
     f_ext_ = f_ext;
     return;
   }
-  soa_ = std::make_unique<LatticeSoA>(lattice_soa(*L));
-  const Eigen::Index len = soa_->len, n = soa_->n;
-  buf_ = Eigen::VectorXd::Zero(12 * len);  // the padding stays zero
+  const Eigen::Index len = soa_->len;
+  buf_ = Eigen::VectorXd::Zero(12 * len);  // holes and padding stay zero
   const Eigen::VectorXd* src[4] = {&x, &v, &minv, &f_ext};
+  const Eigen::Index nn = model.num_nodes();
   for (int q = 0; q < 4; ++q)
     for (int r = 0; r < 3; ++r)
-      for (Eigen::Index i = 0; i < n; ++i) buf_((3 * q + r) * len + i) = (*src[q])(3 * i + r);
+      for (Eigen::Index i = 0; i < nn; ++i)
+        buf_((3 * q + r) * len + soa_->point[static_cast<size_t>(i)]) = (*src[q])(3 * i + r);
 }
 
 ExplicitStepper::~ExplicitStepper() = default;
@@ -61,20 +64,21 @@ void ExplicitStepper::step(double dt, int steps) {
   for (int s = 0; s < steps; ++s) lattice_soa_symplectic_euler(*soa_, st, dt);
 }
 
-Eigen::VectorXd ExplicitStepper::positions() const {
-  if (!soa_) return x_;
-  Eigen::VectorXd x(3 * static_cast<Eigen::Index>(soa_->n));
+Eigen::VectorXd ExplicitStepper::gather(int first) const {
+  const Eigen::Index nn = model_.num_nodes();
+  Eigen::VectorXd out(3 * nn);
   for (int r = 0; r < 3; ++r)
-    for (Eigen::Index i = 0; i < soa_->n; ++i) x(3 * i + r) = buf_(r * soa_->len + i);
-  return x;
+    for (Eigen::Index i = 0; i < nn; ++i)
+      out(3 * i + r) = buf_((first + r) * soa_->len + soa_->point[static_cast<size_t>(i)]);
+  return out;
+}
+
+Eigen::VectorXd ExplicitStepper::positions() const {
+  return soa_ ? gather(0) : x_;
 }
 
 Eigen::VectorXd ExplicitStepper::velocities() const {
-  if (!soa_) return v_;
-  Eigen::VectorXd v(3 * static_cast<Eigen::Index>(soa_->n));
-  for (int r = 0; r < 3; ++r)
-    for (Eigen::Index i = 0; i < soa_->n; ++i) v(3 * i + r) = buf_((3 + r) * soa_->len + i);
-  return v;
+  return soa_ ? gather(3) : v_;
 }
 
 double ExplicitStepper::step_bytes() const {

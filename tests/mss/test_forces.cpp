@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <random>
 
 #include "mss_test_util.hpp"
@@ -341,8 +342,10 @@ void expect_three_steps_match(const MassSpringModel& model, unsigned seed, Steps
     steps(xs[t - 1], vs[t - 1], dt, minv, fe);
   }
   omp_set_num_threads(saved);
+  // x + dt v rounds to x's last bit: one ulp of |x| beside the change's round-off.
+  const double ulp = std::numeric_limits<double>::epsilon() * xr.cwiseAbs().maxCoeff();
   EXPECT_LT((vs[0] - vr).cwiseAbs().maxCoeff(), 1e-12 * (vr - v0).cwiseAbs().maxCoeff());
-  EXPECT_LT((xs[0] - xr).cwiseAbs().maxCoeff(), 1e-12 * (xr - x0).cwiseAbs().maxCoeff());
+  EXPECT_LE((xs[0] - xr).cwiseAbs().maxCoeff(), 1e-12 * (xr - x0).cwiseAbs().maxCoeff() + ulp);
   EXPECT_EQ((xs[0] - xs[1]).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((vs[0] - vs[1]).cwiseAbs().maxCoeff(), 0.0);
   for (int d = 0; d < 3 * n; d += 5) {
@@ -373,23 +376,43 @@ TEST(SymplecticEuler, FusedStepMatchesForcesThenUpdate) {
   }
 }
 
-// The stepper's structure-of-arrays lattice path (a box of 14,079 nodes, not a multiple of the
-// 8-node chunk) and its flat fallbacks (an L-shape; the box with corrective forces) against
-// forces-then-update.
+// The stepper's structure-of-arrays lattice path against forces-then-update: springs only and
+// with the corrective forces of every rule on a box of 14,079 nodes (not a multiple of the
+// 8-node chunk), and on an L-shape (a lattice with holes: the box's other points); the flat
+// fallback on a graded box (not a lattice).
 TEST(ExplicitStepper, MatchesForcesThenUpdateOnEveryLayout) {
   const mesh::Material mat{1000.0, 0.3, 1.0};
   const mesh::HexMesh box = block(18, 18, 38, Eigen::Vector3d(0.01, 0.01, 0.01));
   const mesh::HexMesh ell = mesh::build_hex_mesh(mesh::l_shape_grid(
       Eigen::Vector3d::Zero(), Eigen::Vector3d(0.4, 0.4, 0.4), 0.2, 0.2, {12, 12, 12}));
-  ModelOptions springs_only;
-  springs_only.rule = CorrectiveRule::none;
+  mesh::HexMesh graded = block(6, 5, 7, Eigen::Vector3d(0.01, 0.01, 0.01));
+  for (int i = 0; i < graded.num_nodes(); ++i) graded.nodes(i, 0) *= 1 + 3 * graded.nodes(i, 0);
+  for (int b = 0; b < graded.num_bricks(); ++b)
+    for (int i = 0; i < 3; ++i)
+      graded.sizes(b, i) =
+          graded.nodes(graded.bricks(b, 1 << i), i) - graded.nodes(graded.bricks(b, 0), i);
+  auto rule = [](CorrectiveRule r, const mesh::HexMesh* m = nullptr) {
+    ModelOptions o;
+    o.rule = r;
+    if (m)
+      o.applied_face_forces = perturbed(Eigen::VectorXd::Zero(3 * m->num_bricks()), 0.02, 5)
+                                  .reshaped<Eigen::RowMajor>(m->num_bricks(), 3);
+    return o;
+  };
   struct Run {
     const mesh::HexMesh* mesh;
     ModelOptions opt;
     bool soa;
   };
-  for (const Run& run : {Run{&box, springs_only, true}, Run{&ell, springs_only, false},
-                         Run{&box, ModelOptions{}, false}}) {
+  for (const Run& run : {Run{&box, rule(CorrectiveRule::none), true},
+                         Run{&box, rule(CorrectiveRule::deformation), true},
+                         Run{&box, rule(CorrectiveRule::trace), true},
+                         Run{&box, rule(CorrectiveRule::applied, &box), true},
+                         Run{&ell, rule(CorrectiveRule::none), true},
+                         Run{&ell, rule(CorrectiveRule::deformation), true},
+                         Run{&graded, rule(CorrectiveRule::deformation), false}}) {
+    SCOPED_TRACE("rule " + to_string(run.opt.rule) + ", " + std::to_string(run.mesh->num_nodes()) +
+                 " nodes");
     auto model = make_model(*run.mesh, mat, run.opt);
     expect_three_steps_match(*model, 21,
                              [&](Eigen::VectorXd& x, Eigen::VectorXd& v, double dt,

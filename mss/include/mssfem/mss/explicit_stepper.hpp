@@ -1,9 +1,11 @@
 #pragma once
-// Many symplectic Euler steps with the state kept inside (issue 6, item 1): the fast path of
-// long explicit runs. On a springs-only model over a full box lattice (every `box_grid` of equal
-// bricks) x and v are held as structure of arrays, one array per axis, and the stiffnesses
-// blocked 8 nodes by direction, so the force pass reads only contiguous vector runs; any other
-// model steps flat 3N state through MassSpringModel::symplectic_euler_step.
+// Many symplectic Euler steps with the state kept inside: the fast path of long explicit runs.
+// When the nodes are points of a brick lattice (any `box_grid` of equal bricks, or a voxel mask
+// of them: the lattice's other points are holes) x and v are held as structure of arrays, one
+// array per axis, the stiffnesses blocked 8 nodes by direction, and the corrective forces of
+// every rule evaluated across 8 bricks at once in the same pass, so the step reads only
+// contiguous vector runs; any other model steps flat 3N state through
+// MassSpringModel::symplectic_euler_step.
 #include <Eigen/Core>
 #include <memory>
 
@@ -24,19 +26,21 @@ class ExplicitStepper {
   ExplicitStepper(const ExplicitStepper&) = delete;
   ExplicitStepper& operator=(const ExplicitStepper&) = delete;
 
-  /// `steps` steps of v += dt minv (forces(x) + f_ext), x += dt v. Without corrective forces on
-  /// a lattice, each node's force is summed in a fixed order (bitwise independent of the thread
-  /// count) that may differ from forces(x) in the last bits. Throws InputError for dt <= 0.
+  /// `steps` steps of v += dt minv (forces(x) + f_ext), x += dt v. On a lattice each node's
+  /// force is summed in a fixed order (bitwise independent of the thread count) that may differ
+  /// from forces(x) in the last bits. Throws InputError for dt <= 0.
   void step(double dt, int steps = 1);
   Eigen::VectorXd positions() const;   ///< flat 3N, m
   Eigen::VectorXd velocities() const;  ///< flat 3N, m/s
-  /// True when the state is held as structure of arrays (the lattice path).
+  /// True when the state is held as structure of arrays (the lattice path, corrective forces
+  /// included).
   bool structure_of_arrays() const { return soa_ != nullptr; }
   /// Bytes one step reads and writes (arrays touched once each): the lattice path's k per slot
   /// (8) and x, v, minv, f_ext (144 per node), else MassSpringModel::fused_step_bytes.
   double step_bytes() const;
 
  private:
+  Eigen::VectorXd gather(int first) const;  // lattice: arrays first..first+2 as flat 3N
   const MassSpringModel& model_;
   std::unique_ptr<LatticeSoA> soa_;
   Eigen::VectorXd buf_;                   // lattice: x, y, z, vx, vy, vz, minv (3), f_ext (3)
