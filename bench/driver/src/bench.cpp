@@ -144,6 +144,7 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
   rep.add(b, "bricks", m.num_bricks(), "");
   rep.add(b, "nodes", m.num_nodes(), "");
   const int max_threads = std::max(1, std::min(2, omp_get_num_procs()));
+  double step_seconds[2][2] = {{0, 0}, {0, 0}};  // [springs only, full model][threads - 1]
   for (mss::CorrectiveRule rule : {mss::CorrectiveRule::none, mss::CorrectiveRule::deformation}) {
     mss::ModelOptions mo;
     mo.rule = rule;
@@ -162,16 +163,16 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
     Eigen::VectorXd x0 = X;
     for (Eigen::Index i = 0; i < x0.size(); ++i) x0(i) += 0.01 * h * std::sin(0.37 * i);
     const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(X.size());
-    const int steps = rule == mss::CorrectiveRule::none ? (o.quick ? 20 : 40) : (o.quick ? 4 : 8);
+    const int steps = o.quick ? 20 : 40;
     for (int threads = 1; threads <= max_threads; ++threads) {
       omp_set_num_threads(threads);
-      // The stepper (structure of arrays on this lattice without corrective forces) after a
+      // The stepper (structure of arrays on this lattice, corrective forces included) after a
       // warm-up step. Springs only: kRounds rounds, each a STREAM triad (best of 3 passes) and
       // then `steps` steps; the fraction is the best round's step against the best triad (the
       // STREAM convention for both), and the per-round fractions' median is printed beside it.
       // Interleaving puts both figures in the same phases of this VM, whose bandwidth drifts.
       const bool springs_only = rule == mss::CorrectiveRule::none;
-      const int rounds = springs_only ? kRounds : 3;
+      const int rounds = kRounds;
       std::optional<StreamTriad> triad;
       if (springs_only) triad.emplace(threads);
       omp_set_num_threads(threads);
@@ -193,6 +194,7 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
       if (!stepper.positions().allFinite()) throw SolverError("bench: explicit step produced NaN");
       const std::string th = "_" + std::to_string(threads) + "t";
       rep.add(b, "seconds_per_step" + tag + th, best, "s");
+      step_seconds[springs_only ? 0 : 1][threads - 1] = best;
       rep.add(b, "bricks_per_second" + tag + th, m.num_bricks() / best, "1/s");
       rep.add(b, "springs_per_second" + tag + th, S / best, "1/s");
       if (springs_only) {
@@ -219,6 +221,16 @@ void bench_explicit(const BenchOptions& o, Report& rep) {
       }
     }
   }
+  // The full model (springs and the `deformation` rule's corrective forces) in one sweep.
+  const std::string bf = "explicit_step_full";
+  for (int t = 1; t <= max_threads; ++t) {
+    const std::string th = "_" + std::to_string(t) + "t";
+    rep.add(bf, "seconds_per_step" + th, step_seconds[1][t - 1], "s");
+    rep.add(bf, "bricks_per_second" + th, m.num_bricks() / step_seconds[1][t - 1], "1/s");
+    rep.add(bf, "ratio_to_springs_only" + th, step_seconds[1][t - 1] / step_seconds[0][t - 1], "");
+  }
+  rep.add(bf, "ratio_to_springs_only",
+          step_seconds[1][max_threads - 1] / step_seconds[0][max_threads - 1], "");
   omp_set_num_threads(max_threads);
 }
 
