@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <utility>
 
 #include "integrator_loop.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mss/explicit_stepper.hpp"
 #include "mssfem/mss/modes.hpp"
 #include "mssfem/mss/reduced.hpp"
 
@@ -71,9 +73,11 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
   };
 
   if (opt.integrator == Integrator::newmark)
-    throw InputError("simulate_driven: integrator newmark is not available for prescribed "
-                     "motions; use velocity_verlet or implicit_euler");
+    throw InputError(
+        "simulate_driven: integrator newmark is not available for prescribed "
+        "motions; use velocity_verlet or implicit_euler");
   detail::DofMasses masses = detail::dof_masses(model, rs, "simulate_driven");
+  const Eigen::VectorXd Minv = masses.Minv;
   const bool expl = opt.integrator != Integrator::implicit_euler;
   DrivenResult res;
   res.stable_dt = stable_time_step(model, all_fixed, opt.alpha, opt.beta);
@@ -121,31 +125,34 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
   double drive_work = 0, dissipated = 0;
   int newton_its = 0;
   detail::StepHooks hooks;
-  hooks.report = [&](int step, double t) {
+  // The state of step `step` at time t: x, v and the spring energy W(x) there.
+  auto emit = [&](int step, double t, const Eigen::VectorXd& xs, const Eigen::VectorXd& vs,
+                  double W) {
     DrivenState st;
     st.step = step;
     st.time = t;
-    st.x = &x;
-    st.v = &v;
-    st.kinetic = 0.5 * v.dot(Mv.cwiseProduct(v));
-    st.spring_energy = model.energy(x);
-    st.total_energy = st.kinetic + st.spring_energy - f.dot(x - X);
+    st.x = &xs;
+    st.v = &vs;
+    st.kinetic = 0.5 * vs.dot(Mv.cwiseProduct(vs));
+    st.spring_energy = W;
+    st.total_energy = st.kinetic + st.spring_energy - f.dot(xs - X);
     st.drive_work = drive_work;
     st.dissipated = dissipated;
     st.newton_iterations = newton_its;
-    if (!std::isfinite(st.total_energy) || !x.allFinite())
+    if (!std::isfinite(st.total_energy) || !xs.allFinite())
       throw SolverError("simulate_driven: " + at(step, t) +
                         ": the state became NaN or Inf (unstable time step or inverted brick)");
     res.total_energy.push_back(st.total_energy);
     return opt.callback ? opt.callback(st) : true;
   };
+  hooks.report = [&](int step, double t) { return emit(step, t, x, v, model.energy(x)); };
   // Residual at the prescribed DOFs = their reaction (force the drive applies).
   auto reaction_work = [&](const Eigen::VectorXd& R, const Eigen::VectorXd& dx) {
     double w = 0;
     for (int d : fixed) w += R(d) * dx(d);
     return w;
   };
-  Eigen::VectorXd F_now, a;
+  Eigen::VectorXd F_now, a, vh_last;
   hooks.start = [&] {
     if (expl) a = loop.accel(x, v, f, &F_now);
   };
@@ -170,6 +177,7 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
         drive_work += reaction_work(-0.5 * (Fo + F1), x - xo);
         if (loop.damped()) dissipated += dt * vh.dot(loop.damping(vh));
         v = verlet ? Eigen::VectorXd(vh + 0.5 * dt * a) : vh;
+        vh_last = vh;
         for (int d : all_fixed) v(d) = vh(d);
         F_now = F1;
         break;
@@ -191,7 +199,96 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
     }
     f = f1;
   };
-  res.steps = loop.run(opt.steps, hooks);
+  // Steps 2.. of an explicit scheme through `fast`, from the state of step 1 (x, v, vh_last,
+  // F_now, f); returns the last step reported.
+  std::unique_ptr<ExplicitStepper> fast;
+  auto run_lattice = [&]() {
+    const bool verlet = opt.integrator == Integrator::velocity_verlet;
+    std::vector<int> every(static_cast<size_t>(n));
+    for (int d = 0; d < n; ++d) every[static_cast<size_t>(d)] = d;
+    Eigen::VectorXd w = verlet ? vh_last : v;  // the stepper's velocity: vh_{n-1/2} or v_n
+    fast->set_dofs(every, x, w);
+    fast->set_damping(opt.alpha);
+    const auto nf = static_cast<Eigen::Index>(all_fixed.size());
+    const auto np = static_cast<Eigen::Index>(fixed.size());
+    Eigen::VectorXd fint, xn, wn, xf(nf), wf(nf), x_prev = x, f_set = Eigen::VectorXd::Zero(n);
+    Eigen::VectorXd F_pre(np), F_cur(np);  // total force at the prescribed DOFs, steps n-1, n
+    for (Eigen::Index i = 0; i < np; ++i) F_pre(i) = F_now(fixed[static_cast<size_t>(i)]);
+    double W = 0;
+    auto total_force = [&](const Eigen::VectorXd& fi, const Eigen::VectorXd& vel) {
+      for (Eigen::Index i = 0; i < np; ++i) {
+        const int d = fixed[static_cast<size_t>(i)];
+        F_cur(i) = fi(i) + f(d) - opt.alpha * Mv(d) * vel(d);
+      }
+    };
+    auto add_drive_work = [&] {  // midpoint reactions of step n-1 -> n, as above
+      for (Eigen::Index i = 0; i < np; ++i) {
+        const int d = fixed[static_cast<size_t>(i)];
+        drive_work -= 0.5 * (F_pre(i) + F_cur(i)) * (x(d) - x_prev(d));
+      }
+    };
+    for (int step = 1; step < opt.steps; ++step) {
+      const double t1 = (step + 1) * dt;
+      if (f_ext_fn && f != f_set) {
+        fast->set_external_forces(f);
+        f_set = f;
+      }
+      fast->step_reporting(dt, fixed, fint, W);  // f(x_n) at `fixed`, W(x_n); x_{n+1}, w_{n+1}
+      fast->state(xn, wn);
+      impose(xn, t1);
+      for (Eigen::Index i = 0; i < nf; ++i) {
+        const int d = all_fixed[static_cast<size_t>(i)];
+        xf(i) = xn(d);
+        wf(i) = wn(d) = (xn(d) - x(d)) / dt;
+      }
+      fast->set_dofs(all_fixed, xf, wf);
+      // Step n's report (step 1's came from the first step).
+      if (step >= 2) {
+        total_force(fint, w);
+        if (verlet) {
+          v = 0.5 * (w + wn);  // vh_{n-1/2} + dt a_n / 2
+          for (int d : all_fixed) v(d) = w(d);
+        } else {
+          v = w;
+        }
+        add_drive_work();
+        F_pre.swap(F_cur);
+        if (!emit(step, step * dt, x, v, W)) return step;
+      }
+      // Step n -> n+1.
+      if (opt.alpha > 0) dissipated += dt * opt.alpha * wn.dot(Mv.cwiseProduct(wn));
+      x_prev.swap(x);
+      x.swap(xn);
+      w.swap(wn);
+      f = fext(t1);
+    }
+    // The last step's report: its acceleration from one more force evaluation.
+    Eigen::VectorXd F1;
+    const Eigen::VectorXd aN = loop.accel(x, w, f, &F1);
+    v = verlet ? Eigen::VectorXd(w + 0.5 * dt * aN) : w;
+    for (int d : all_fixed) v(d) = w(d);
+    for (Eigen::Index i = 0; i < np; ++i) F_cur(i) = F1(fixed[static_cast<size_t>(i)]);
+    add_drive_work();
+    emit(opt.steps, opt.steps * dt, x, v, model.energy(x));
+    return opt.steps;
+  };
+  // Explicit schemes on a brick lattice with mass-proportional damping only: step 1 as above,
+  // then every step in one structure-of-arrays pass (ExplicitStepper), each step's report
+  // completed from the next pass (its forces and energy at x_n, and for velocity Verlet
+  // v_n = vh_{n-1/2} + dt a_n / 2 from the two half-step velocities).
+  auto* msm = dynamic_cast<MassSpringModel*>(&model);
+  if (expl && opt.beta == 0 && msm && opt.steps >= 2 && opt.lattice_stepper) {
+    fast = std::make_unique<ExplicitStepper>(*msm, X, Eigen::VectorXd::Zero(n), Minv,
+                                             Eigen::VectorXd::Zero(n));
+    if (!fast->structure_of_arrays()) fast.reset();
+  }
+  if (!fast) {
+    res.steps = loop.run(opt.steps, hooks);
+  } else {
+    res.steps = loop.run(1, hooks);
+    if (res.steps == 1) res.steps = run_lattice();
+    res.lattice_stepper = true;
+  }
   res.time = res.steps * dt;
   res.x = x;
   res.v = v;

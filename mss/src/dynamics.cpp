@@ -21,8 +21,9 @@ Integrator parse_integrator(const std::string& name) {
   if (name == "velocity_verlet" || name == "verlet") return Integrator::velocity_verlet;
   if (name == "implicit_euler") return Integrator::implicit_euler;
   if (name == "newmark") return Integrator::newmark;
-  throw InputError("integrator '" + name +
-                   "' is unknown; expected symplectic_euler, velocity_verlet, implicit_euler or newmark");
+  throw InputError(
+      "integrator '" + name +
+      "' is unknown; expected symplectic_euler, velocity_verlet, implicit_euler or newmark");
 }
 
 namespace {
@@ -154,7 +155,8 @@ Eigen::VectorXd TimeLoop::implicit_euler(Eigen::VectorXd& x, const Eigen::Vector
   Eigen::VectorXd R;
   for (int it = 0; it < o.max_iterations || (o.test_after_last_update && it == o.max_iterations);
        ++it) {
-    const Eigen::VectorXd vv = a0 ? Eigen::VectorXd(2 * (x - xo) / dt - vo) : Eigen::VectorXd((x - xo) / dt);
+    const Eigen::VectorXd vv =
+        a0 ? Eigen::VectorXd(2 * (x - xo) / dt - vo) : Eigen::VectorXd((x - xo) / dt);
     const Eigen::VectorXd fint = model_.forces(x);
     Eigen::VectorXd inertia = masses_.M.cwiseProduct(c * (x - xo - dt * vo) / (dt * dt));
     if (a0) inertia -= masses_.M.cwiseProduct(*a0);

@@ -45,13 +45,26 @@ ExplicitStepper::ExplicitStepper(const MassSpringModel& model, const Eigen::Vect
 
 ExplicitStepper::~ExplicitStepper() = default;
 
-void ExplicitStepper::step(double dt, int steps) {
+namespace {
+void check_dt(double dt) {
   if (!(dt > 0) || !std::isfinite(dt))
     throw InputError("ExplicitStepper::step: dt = " + std::to_string(dt) + " must be > 0");
-  if (!soa_) {
-    for (int s = 0; s < steps; ++s) model_.symplectic_euler_step(x_, v_, dt, minv_, f_ext_);
+}
+}  // namespace
+
+void ExplicitStepper::flat_step(double dt, Eigen::VectorXd* f, double* W) {
+  if (!f && alpha_ == 0) {
+    model_.symplectic_euler_step(x_, v_, dt, minv_, f_ext_);
     return;
   }
+  Eigen::VectorXd fx = model_.forces(x_);
+  if (W) *W = model_.energy(x_);
+  v_ += dt * (minv_.cwiseProduct(fx + f_ext_) - alpha_ * v_);
+  x_ += dt * v_;
+  if (f) f->swap(fx);
+}
+
+void ExplicitStepper::lattice_step(double dt, bool report) {
   const Eigen::Index len = soa_->len;
   double* b = buf_.data();
   SoAState st;
@@ -61,24 +74,130 @@ void ExplicitStepper::step(double dt, int steps) {
     st.minv[r] = b + (6 + r) * len;
     st.f_ext[r] = b + (9 + r) * len;
   }
-  for (int s = 0; s < steps; ++s) lattice_soa_symplectic_euler(*soa_, st, dt);
+  st.alpha = alpha_;
+  if (report) {
+    if (force_.size() != 3 * len) force_ = Eigen::VectorXd::Zero(3 * len);
+    if (energy_.size() != len) energy_ = Eigen::VectorXd::Zero(len);
+    for (int r = 0; r < 3; ++r) st.force[r] = force_.data() + r * len;
+    st.force_chunks = force_chunks_.data();
+    st.energy = energy_.data();
+  }
+  lattice_soa_symplectic_euler(*soa_, st, dt);
 }
 
-Eigen::VectorXd ExplicitStepper::gather(int first) const {
-  const Eigen::Index nn = model_.num_nodes();
-  Eigen::VectorXd out(3 * nn);
-  for (int r = 0; r < 3; ++r)
-    for (Eigen::Index i = 0; i < nn; ++i)
-      out(3 * i + r) = buf_((first + r) * soa_->len + soa_->point[static_cast<size_t>(i)]);
-  return out;
+void ExplicitStepper::step(double dt, int steps) {
+  check_dt(dt);
+  for (int s = 0; s < steps; ++s) {
+    if (soa_)
+      lattice_step(dt, false);
+    else
+      flat_step(dt, nullptr, nullptr);
+  }
+}
+
+void ExplicitStepper::step_reporting(double dt, const std::vector<int>& dofs, Eigen::VectorXd& f,
+                                     double& W) {
+  check_dt(dt);
+  for (const int d : dofs)
+    if (d < 0 || d >= model_.num_dofs())
+      throw InputError("ExplicitStepper::step_reporting: DOF " + std::to_string(d) +
+                       " out of range");
+  f.resize(static_cast<Eigen::Index>(dofs.size()));
+  if (!soa_) {
+    Eigen::VectorXd fx;
+    flat_step(dt, &fx, &W);
+    for (size_t i = 0; i < dofs.size(); ++i) f(static_cast<Eigen::Index>(i)) = fx(dofs[i]);
+    return;
+  }
+  if (dofs != report_dofs_ || force_chunks_.empty()) {
+    report_dofs_ = dofs;
+    force_chunks_.assign(static_cast<size_t>(soa_->len / 8), 0);
+    for (const int d : dofs)
+      force_chunks_[static_cast<size_t>(soa_->point[static_cast<size_t>(d / 3)] / 8)] = 1;
+  }
+  lattice_step(dt, true);
+  const Eigen::Index len = soa_->len;
+  for (size_t i = 0; i < dofs.size(); ++i)
+    f(static_cast<Eigen::Index>(i)) =
+        force_((dofs[i] % 3) * len + soa_->point[static_cast<size_t>(dofs[i] / 3)]);
+  W = 0;
+  for (Eigen::Index p = 0; p < soa_->n; ++p) W += energy_(p);  // one order for any thread count
+}
+
+void ExplicitStepper::set_damping(double alpha) {
+  if (!(alpha >= 0) || !std::isfinite(alpha))
+    throw InputError("ExplicitStepper: damping alpha = " + std::to_string(alpha) +
+                     " must be finite and >= 0");
+  alpha_ = alpha;
+}
+
+void ExplicitStepper::set_external_forces(const Eigen::VectorXd& f_ext) {
+  const Eigen::Index m = model_.num_dofs();
+  if (f_ext.size() != m || !f_ext.allFinite())
+    throw InputError("ExplicitStepper: f_ext must have 3N = " + std::to_string(m) +
+                     " finite entries");
+  if (!soa_) {
+    f_ext_ = f_ext;
+    return;
+  }
+  for (Eigen::Index i = 0; i < model_.num_nodes(); ++i) {
+    const Eigen::Index p = soa_->point[static_cast<size_t>(i)];
+    for (int r = 0; r < 3; ++r) buf_((9 + r) * soa_->len + p) = f_ext(3 * i + r);
+  }
+}
+
+void ExplicitStepper::set_dofs(const std::vector<int>& dofs, const Eigen::VectorXd& x,
+                               const Eigen::VectorXd& v) {
+  const auto n = static_cast<Eigen::Index>(dofs.size());
+  if (x.size() != n || v.size() != n)
+    throw InputError("ExplicitStepper::set_dofs: one x and one v per DOF");
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int d = dofs[static_cast<size_t>(i)];
+    if (d < 0 || d >= model_.num_dofs())
+      throw InputError("ExplicitStepper::set_dofs: DOF " + std::to_string(d) + " out of range");
+    if (!soa_) {
+      x_(d) = x(i);
+      v_(d) = v(i);
+      continue;
+    }
+    const Eigen::Index p = soa_->point[static_cast<size_t>(d / 3)];
+    buf_((d % 3) * soa_->len + p) = x(i);
+    buf_((3 + d % 3) * soa_->len + p) = v(i);
+  }
+}
+
+void ExplicitStepper::gather(int first, Eigen::VectorXd& out) const {
+  const Eigen::Index nn = model_.num_nodes(), len = soa_->len;
+  out.resize(3 * nn);
+  const double* b = buf_.data() + first * len;
+  for (Eigen::Index i = 0; i < nn; ++i) {
+    const Eigen::Index p = soa_->point[static_cast<size_t>(i)];
+    for (int r = 0; r < 3; ++r) out(3 * i + r) = b[r * len + p];
+  }
 }
 
 Eigen::VectorXd ExplicitStepper::positions() const {
-  return soa_ ? gather(0) : x_;
+  if (!soa_) return x_;
+  Eigen::VectorXd x;
+  gather(0, x);
+  return x;
 }
 
 Eigen::VectorXd ExplicitStepper::velocities() const {
-  return soa_ ? gather(3) : v_;
+  if (!soa_) return v_;
+  Eigen::VectorXd v;
+  gather(3, v);
+  return v;
+}
+
+void ExplicitStepper::state(Eigen::VectorXd& x, Eigen::VectorXd& v) const {
+  if (!soa_) {
+    x = x_;
+    v = v_;
+    return;
+  }
+  gather(0, x);
+  gather(3, v);
 }
 
 double ExplicitStepper::step_bytes() const {

@@ -34,14 +34,15 @@ struct Avx512 {
   MSSFEM_AVX512 static V sub(V a, V b) { return _mm512_sub_pd(a, b); }
   MSSFEM_AVX512 static V mul(V a, V b) { return _mm512_mul_pd(a, b); }
   MSSFEM_AVX512 static V fma(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }
-  /// k (1 - L0 / l) with l^2 = l2, 0 where l2 = 0.
-  MSSFEM_AVX512 static V coefficient(V l2, V k, double L0) {
+  /// k (1 - L0 / l) with l^2 = l2, 0 where l2 = 0; *l (if given) gets l.
+  MSSFEM_AVX512 static V coefficient(V l2, V k, double L0, V* l = nullptr) {
     const V h = _mm512_mul_pd(_mm512_set1_pd(0.5), l2), th = _mm512_set1_pd(1.5);
     V r = _mm512_maskz_rsqrt14_pd(0xFF, l2);  // (the unmasked form trips -Wmaybe-uninitialized)
     r = _mm512_mul_pd(r, _mm512_fnmadd_pd(_mm512_mul_pd(h, r), r, th));
     r = _mm512_mul_pd(r, _mm512_fnmadd_pd(_mm512_mul_pd(h, r), r, th));
-    return _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(l2, _mm512_setzero_pd(), _CMP_GT_OQ),
-                               _mm512_fnmadd_pd(k, _mm512_mul_pd(_mm512_set1_pd(L0), r), k));
+    const __mmask8 pos = _mm512_cmp_pd_mask(l2, _mm512_setzero_pd(), _CMP_GT_OQ);
+    if (l) *l = _mm512_maskz_mul_pd(pos, l2, r);
+    return _mm512_maskz_mov_pd(pos, _mm512_fnmadd_pd(k, _mm512_mul_pd(_mm512_set1_pd(L0), r), k));
   }
   /// 1 / sqrt(a) (a > 0) by the 14-bit estimate and two Newton steps.
   MSSFEM_AVX512 static V rsqrt(V a) {
@@ -49,9 +50,6 @@ struct Avx512 {
     V r = _mm512_maskz_rsqrt14_pd(0xFF, a);
     r = _mm512_mul_pd(r, _mm512_fnmadd_pd(_mm512_mul_pd(h, r), r, th));
     return _mm512_mul_pd(r, _mm512_fnmadd_pd(_mm512_mul_pd(h, r), r, th));
-  }
-  MSSFEM_AVX512 static V sqrt(V a) {  // (the unmasked form trips -Wmaybe-uninitialized)
-    return _mm512_maskz_sqrt_pd(0xFF, a);
   }
   /// w > 0 ? a : b, per lane.
   MSSFEM_AVX512 static V select_pos(V w, V a, V b) {
@@ -116,14 +114,13 @@ struct Lanes {
   static V fma(const V& x, const V& y, const V& z) {
     MSSFEM_LANES(x.a[i] * y.a[i] + z.a[i]);
   }
-  static V coefficient(const V& l2, const V& k, double L0) {
+  static V coefficient(const V& l2, const V& k, double L0, V* l = nullptr) {
+    if (l)
+      for (int i = 0; i < 8; ++i) l->a[i] = std::sqrt(l2.a[i]);
     MSSFEM_LANES(l2.a[i] > 0 ? k.a[i] - k.a[i] * (L0 / std::sqrt(l2.a[i])) : 0.0);
   }
   static V rsqrt(const V& x) {
     MSSFEM_LANES(1.0 / std::sqrt(x.a[i]));
-  }
-  static V sqrt(const V& x) {
-    MSSFEM_LANES(std::sqrt(x.a[i]));
   }
   static V select_pos(const V& w, const V& x, const V& y) {
     MSSFEM_LANES(w.a[i] > 0 ? x.a[i] : y.a[i]);
@@ -251,9 +248,10 @@ __attribute__((always_inline)) inline void chunk(const LatticeSoA& L, const SoAS
     const V l2 = O::fma(ex, ex, O::fma(ey, ey, O::mul(ez, ez)));
     const V k = O::load(kb + 8 * d);
     const double L0 = L.L0[static_cast<size_t>(d)];
-    const V c = O::coefficient(l2, k, L0);
+    V l;
+    const V c = O::coefficient(l2, k, L0, kEnergy ? &l : nullptr);
     if (kEnergy) {
-      const V e = O::sub(O::sqrt(l2), O::set1(L0));
+      const V e = O::sub(l, O::set1(L0));
       en = O::fma(O::mul(O::set1(0.5), k), O::mul(e, e), en);
     }
     const V f[3] = {O::mul(c, ex), O::mul(c, ey), O::mul(c, ez)};
@@ -311,13 +309,30 @@ __attribute__((always_inline)) inline void sweep_body(const LatticeSoA& L, const
     if (L.off[static_cast<size_t>(d)] == 1) d1 = d;
   V F[3], F1[3] = {O::zero(), O::zero(), O::zero()}, prev1[3], E = O::zero();
   if (a < b)
-    for (int p = std::max(0, (a - L.span) / 8 * 8); p < a; p += 8)
+    for (int p = std::max(0, (a - L.span) / 8 * 8); p < a; p += 8) {
+      if (!L.live[static_cast<size_t>(p / 8)]) {  // holes only: no spring, no brick
+        F1[0] = F1[1] = F1[2] = O::zero();
+        continue;
+      }
       chunk<O, true, kBricks, false>(L, st, p, p % ring.R, ring, a, d1, F, F1, &E);
+    }
   for (int r = 0; r < 3; ++r) prev1[r] = F1[r];  // lane 7: the +1 terms of a - 1 on a
 #pragma omp barrier
   const V vdt = O::set1(dt), damp = O::set1(-st.alpha * dt);
   const bool out = st.force[0] != nullptr;
   for (int p = a, sp = a % ring.R; p < b; p += 8, sp = sp + 8 == ring.R ? 0 : sp + 8) {
+    if (!L.live[static_cast<size_t>(p / 8)]) {
+      // Holes only: their state stays zero, and the ring holds only the zero forces of
+      // zero-stiffness springs.
+      for (int r = 0; r < 3; ++r) {
+        O::store(ring.a[r].data() + sp, O::zero());
+        prev1[r] = O::zero();
+        if (out && (!st.force_chunks || st.force_chunks[p / 8]))
+          O::store(st.force[r] + p, O::zero());
+      }
+      if (kEnergy) O::store(st.energy + p, O::zero());
+      continue;
+    }
     chunk<O, false, kBricks, kEnergy>(L, st, p, sp, ring, a, d1, F, F1, &E);
     if (kEnergy) O::store(st.energy + p, E);
     for (int r = 0; r < 3; ++r) {
@@ -325,7 +340,7 @@ __attribute__((always_inline)) inline void sweep_body(const LatticeSoA& L, const
       const V f = O::sub(O::add(F[r], O::load(acc)), O::shift1(prev1[r], F1[r]));
       prev1[r] = F1[r];
       O::store(acc, O::zero());
-      if (out) O::store(st.force[r] + p, f);
+      if (out && (!st.force_chunks || st.force_chunks[p / 8])) O::store(st.force[r] + p, f);
       const V v0 = O::load(st.v[r] + p);
       const V v = O::fma(O::mul(vdt, O::load(st.minv[r] + p)), O::add(f, O::load(st.f_ext[r] + p)),
                          O::fma(damp, v0, v0));

@@ -29,6 +29,7 @@ struct LatticeSoA {
   std::vector<double> kb;  ///< (len / 8 + 16) x dirs x 8 blocked stiffnesses, N/m (0: none)
   std::vector<int> point;  ///< #mesh nodes: the lattice point of each node
   bool identity = false;   ///< point[i] == i for every node and no holes
+  std::vector<unsigned char> live;  ///< len / 8: 1 if one of the chunk's 8 points is a node
 
   // Corrective forces (model.md section 4), every brick the same size; none when !bricks.
   bool bricks = false;
@@ -50,13 +51,15 @@ std::unique_ptr<LatticeSoA> lattice_soa(const Eigen::VectorXd& rest, const Sprin
                                         const CorrectiveSet* corrective, double load_scale);
 
 /// Per-axis arrays of length `len` (entries of holes and padding zero): x, v (in/out), minv,
-/// f_ext (in). Optional outputs: `force` (len per axis) gets f(x) before the update, `energy`
-/// (len) the spring energy of each lower node's springs at x (sum it in order for W(x)).
+/// f_ext (in). Optional outputs: `force` (len per axis) gets f(x) before the update (only in
+/// the chunks of 8 points flagged in `force_chunks`, if given), `energy` (len) the spring energy
+/// of each lower node's springs at x (sum it in order for W(x)).
 struct SoAState {
   std::array<double*, 3> x{}, v{};
   std::array<const double*, 3> minv{}, f_ext{};
   double alpha = 0;  ///< mass-proportional damping, 1/s: v += dt (minv (f + f_ext) - alpha v)
   std::array<double*, 3> force{};
+  const unsigned char* force_chunks = nullptr;  ///< len / 8 flags, or null: every chunk
   double* energy = nullptr;
 };
 

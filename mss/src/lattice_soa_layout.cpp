@@ -40,7 +40,8 @@ std::unique_ptr<LatticeSoA> lattice_soa(const Eigen::VectorXd& rest, const Sprin
   Eigen::Vector3d h = Eigen::Vector3d::Ones();
   for (int a = 0; a < 3; ++a) {
     if (hi(a) - lo(a) <= tol) continue;
-    std::vector<double> col(X.col(a).data(), X.col(a).data() + nn);
+    std::vector<double> col(static_cast<size_t>(nn));
+    for (Eigen::Index p = 0; p < nn; ++p) col[static_cast<size_t>(p)] = X(p, a);
     h(a) = lattice_spacing(std::move(col), tol);
     if (!(h(a) > 0)) return nullptr;
     dim[static_cast<size_t>(a)] = std::llround((hi(a) - lo(a)) / h(a)) + 1;
@@ -148,6 +149,8 @@ std::unique_ptr<LatticeSoA> lattice_soa(const Eigen::VectorXd& rest, const Sprin
     }
   }
 
+  L->live.assign(static_cast<size_t>(L->len / 8), 0);
+  for (const int p : L->point) L->live[static_cast<size_t>(p / 8)] = 1;
   L->kb.assign(static_cast<size_t>(L->len + 8 * kAhead) * static_cast<size_t>(L->dirs), 0.0);
   for (int s = 0; s < springs.num_springs(); ++s) {
     const auto [d, p] = slot[static_cast<size_t>(s)];

@@ -1,9 +1,10 @@
 // Lowest natural modes by shift-invert Lanczos (Spectra) on a sparse factorization, or densely.
 #include "mssfem/mss/modal.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
+
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -135,9 +136,8 @@ ModalResult modal_analysis(const SparseMatrix& K_full, const SparseMatrix& M_ful
                    Spectra::SortRule::SmallestAlge);
     if (solver.info() != Spectra::CompInfo::Successful)
       throw SolverError("modal_analysis: shift-invert Lanczos did not converge for " +
-                        std::to_string(o.modes) + " modes in " +
-                        std::to_string(o.max_iterations) + " restarts (tolerance " +
-                        std::to_string(o.tolerance) + ")");
+                        std::to_string(o.modes) + " modes in " + std::to_string(o.max_iterations) +
+                        " restarts (tolerance " + std::to_string(o.tolerance) + ")");
     lambda = solver.eigenvalues();
     phi = solver.eigenvectors();
     r.iterations = static_cast<int>(solver.num_iterations());

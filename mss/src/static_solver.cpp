@@ -262,8 +262,8 @@ StaticResult solve_linear_response(const ForceModel& model, const Eigen::VectorX
   Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
   for (const auto& [dof, v] : dirichlet) {
     if (dof < 0 || dof >= n)
-      throw InputError("solve_linear_response: Dirichlet DOF " + std::to_string(dof) + " outside [0, " +
-                       std::to_string(n) + ")");
+      throw InputError("solve_linear_response: Dirichlet DOF " + std::to_string(dof) +
+                       " outside [0, " + std::to_string(n) + ")");
     fixed.push_back(dof);
     u[dof] = v;
   }
@@ -282,7 +282,8 @@ StaticResult solve_linear_response(const ForceModel& model, const Eigen::VectorX
     uf = solver.solve(b, "linear response");
   } catch (const SolverError& e) {
     throw SolverError(std::string("linear response: the rest tangent is singular or cannot be "
-                                  "factored (zero-energy modes?): ") + e.what());
+                                  "factored (zero-energy modes?): ") +
+                      e.what());
   }
   const double rel = (Kff * uf - b).norm() / std::max(b.norm(), 1e-300);
   if (!uf.allFinite() || !(rel <= 1e-8)) {

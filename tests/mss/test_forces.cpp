@@ -378,13 +378,14 @@ TEST(SymplecticEuler, FusedStepMatchesForcesThenUpdate) {
 
 // The stepper's structure-of-arrays lattice path against forces-then-update: springs only and
 // with the corrective forces of every rule on a box of 14,079 nodes (not a multiple of the
-// 8-node chunk), and on an L-shape (a lattice with holes: the box's other points); the flat
-// fallback on a graded box (not a lattice).
+// 8-node chunk), on an L-shape (a lattice with holes: the box's other points) and on a box of
+// unequal spacings; the flat fallback on a graded box (not a lattice).
 TEST(ExplicitStepper, MatchesForcesThenUpdateOnEveryLayout) {
   const mesh::Material mat{1000.0, 0.3, 1.0};
   const mesh::HexMesh box = block(18, 18, 38, Eigen::Vector3d(0.01, 0.01, 0.01));
   const mesh::HexMesh ell = mesh::build_hex_mesh(mesh::l_shape_grid(
       Eigen::Vector3d::Zero(), Eigen::Vector3d(0.4, 0.4, 0.4), 0.2, 0.2, {12, 12, 12}));
+  const mesh::HexMesh flat = block(11, 7, 5, Eigen::Vector3d(0.01, 0.012, 0.008));
   mesh::HexMesh graded = block(6, 5, 7, Eigen::Vector3d(0.01, 0.01, 0.01));
   for (int i = 0; i < graded.num_nodes(); ++i) graded.nodes(i, 0) *= 1 + 3 * graded.nodes(i, 0);
   for (int b = 0; b < graded.num_bricks(); ++b)
@@ -410,6 +411,7 @@ TEST(ExplicitStepper, MatchesForcesThenUpdateOnEveryLayout) {
                          Run{&box, rule(CorrectiveRule::applied, &box), true},
                          Run{&ell, rule(CorrectiveRule::none), true},
                          Run{&ell, rule(CorrectiveRule::deformation), true},
+                         Run{&flat, rule(CorrectiveRule::deformation), true},
                          Run{&graded, rule(CorrectiveRule::deformation), false}}) {
     SCOPED_TRACE("rule " + to_string(run.opt.rule) + ", " + std::to_string(run.mesh->num_nodes()) +
                  " nodes");

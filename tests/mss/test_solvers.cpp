@@ -5,6 +5,7 @@
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/driven_dynamics.hpp"
 #include "mssfem/mss/dynamics.hpp"
 #include "mssfem/mss/reduced.hpp"
 
@@ -284,6 +285,63 @@ TEST(Dynamics, ImplicitEulerFactorReuseMatchesFullNewton) {
   EXPECT_LT((reuse.x - full.x).norm(), 1e-6 * u.norm());
   o.reuse_factor_rate = 1.0;  // outside [0, 1)
   EXPECT_THROW(simulate(*model, f, bc, o), mssfem::InputError);
+}
+
+// The explicit driven run on a brick lattice goes through ExplicitStepper's one-pass step; with
+// lattice_stepper off, through forces() and flat updates. Both agree to round-off: positions,
+// velocities, the energy history, drive work and dissipation, for both explicit schemes, with
+// damping, a dragged end and a time-dependent load.
+TEST(Driven, LatticeStepperMatchesFlatSteps) {
+  const mesh::HexMesh bar = block(8, 3, 2, Eigen::Vector3d(0.02, 0.02, 0.025));
+  auto model = make_model(bar, mesh::Material{2e5, 0.3, 1000});
+  PrescribedMotion motion;  // clamped x = 0 face; the x = max face dragged sideways and along
+  for (int i = 0; i < bar.num_nodes(); ++i)
+    if (bar.nodes(i, 0) < 1e-12 || bar.nodes(i, 0) > 0.16 - 1e-12)
+      for (int r = 0; r < 3; ++r) motion.dofs.push_back(3 * i + r);
+  motion.displacement = [&](double t) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(motion.dofs.size()));
+    for (size_t k = 0; k < motion.dofs.size(); ++k)
+      if (bar.nodes(motion.dofs[k] / 3, 0) > 0.1)
+        u(static_cast<Eigen::Index>(k)) =
+            Eigen::Vector3d(0.004, 0.01, 0)(motion.dofs[k] % 3) * std::sin(8 * t);
+    return u;
+  };
+  const int n = model->num_dofs();
+  auto load = [&](double t) {  // a pulsing downward load on every node
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n / 3; ++i) f(3 * i + 2) = -0.02 * (1 + std::cos(5 * t));
+    return f;
+  };
+  for (const Integrator in : {Integrator::velocity_verlet, Integrator::symplectic_euler}) {
+    DrivenOptions o;
+    o.integrator = in;
+    o.steps = 300;
+    o.alpha = 3;
+    const DrivenResult a = simulate_driven(*model, motion, load, o);
+    o.lattice_stepper = false;
+    const DrivenResult b = simulate_driven(*model, motion, load, o);
+    EXPECT_TRUE(a.lattice_stepper);
+    EXPECT_FALSE(b.lattice_stepper);
+    ASSERT_EQ(a.steps, 300);
+    ASSERT_EQ(b.steps, 300);
+    const double u = (a.x - model->rest_positions()).cwiseAbs().maxCoeff();
+    EXPECT_GT(u, 1e-3);
+    EXPECT_LT((a.x - b.x).cwiseAbs().maxCoeff(), 1e-11 * u);
+    EXPECT_LT((a.v - b.v).cwiseAbs().maxCoeff(), 1e-11 * a.v.cwiseAbs().maxCoeff());
+    ASSERT_EQ(a.total_energy.size(), b.total_energy.size());
+    double emax = 0, de = 0;
+    for (size_t s = 0; s < a.total_energy.size(); ++s) {
+      emax = std::max(emax, std::abs(a.total_energy[s]));
+      de = std::max(de, std::abs(a.total_energy[s] - b.total_energy[s]));
+    }
+    std::printf("%s: max |u| %.3g m, |x_a - x_b| %.2g m, energy %.2g of %.3g J\n",
+                in == Integrator::velocity_verlet ? "velocity Verlet" : "symplectic Euler", u,
+                (a.x - b.x).cwiseAbs().maxCoeff(), de, emax);
+    EXPECT_LT(de, 1e-11 * emax);
+    EXPECT_NEAR(a.drive_work, b.drive_work, 1e-11 * std::abs(a.drive_work));
+    EXPECT_NEAR(a.dissipated, b.dissipated, 1e-11 * a.dissipated);
+    EXPECT_GT(a.dissipated, 0);
+  }
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ struct DrivenState {
 
 struct DrivenOptions {
   Integrator integrator = Integrator::implicit_euler;
-  double dt = 0;        ///< s; 0: safety * stable step (explicit schemes only)
+  double dt = 0;  ///< s; 0: safety * stable step (explicit schemes only)
   double safety = 0.9;
   int steps = 100;
   double alpha = 0;  ///< mass-proportional damping, 1/s
@@ -51,6 +51,10 @@ struct DrivenOptions {
   /// this factor (0: full Newton, refactor every iteration).
   double reuse_factor_rate = 0.2;
   LinearSolver linear = LinearSolver::automatic;
+  /// Explicit schemes with beta = 0 on a brick lattice (ExplicitStepper): every step after the
+  /// first in one structure-of-arrays pass over springs and bricks. false: forces() and flat
+  /// updates (the same steps to round-off).
+  bool lattice_stepper = true;
   /// Called after every step (and at step 0); return false to stop.
   std::function<bool(const DrivenState&)> callback;
 };
@@ -63,6 +67,7 @@ struct DrivenResult {
   double drive_work = 0, dissipated = 0;
   long long newton_iterations = 0, factorizations = 0;
   std::string linear_solver;
+  bool lattice_stepper = false;  ///< the explicit steps went through ExplicitStepper's pass
 };
 
 /// Integrates M a = forces(x) + f_ext(t) - C v from rest, the prescribed DOFs at X + u_D(t).
