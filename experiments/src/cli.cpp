@@ -124,9 +124,10 @@ int cli_main(int argc, const char* const* argv) {
   bench::BenchOptions bo;
   bench->add_option("--out", bo.out, "Output directory")->capture_default_str();
   bench->add_flag("--quick", bo.quick, "Small meshes (smoke test)");
-  bench->add_option("--only", bo.only, "Sections: explicit, static, dynamics, scaling, mss-mc, voxelize")
+  bench->add_option("--only", bo.only,
+                    "Sections: explicit, static, dynamics, scaling, mss-mc, voxelize, realtime")
       ->delimiter(',')
-      ->check(CLI::IsMember({"explicit", "static", "dynamics", "scaling", "mss-mc", "voxelize"}));
+      ->check(CLI::IsMember({"explicit", "static", "dynamics", "scaling", "mss-mc", "voxelize", "realtime"}));
   bench->add_option("--max-bricks", bo.max_scaling_bricks, "Largest scaling cube, bricks")
       ->capture_default_str();
   try {

@@ -465,13 +465,17 @@ void bench_dynamics(const BenchOptions& o, Report& rep) {
   Eigen::VectorXd minv(fext.size());
   for (Eigen::Index d = 0; d < minv.size(); ++d)
     minv(d) = dir.count(static_cast<int>(d)) ? 0.0 : 1.0 / model->masses()(d / 3);
-  Eigen::VectorXd x = model->rest_positions(), v = Eigen::VectorXd::Zero(x.size());
-  model->symplectic_euler_step(x, v, dt_e, minv, fext);  // warm-up
-  x = model->rest_positions();
-  v.setZero();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(fext.size());
+  {
+    mss::ExplicitStepper warm(*model, model->rest_positions(), zero, minv, fext);
+    warm.step(dt_e);
+  }
+  // The explicit step `simulate` takes (ExplicitStepper: one pass on this lattice).
   auto t0 = Clock::now();
-  for (int s = 0; s < explicit_steps; ++s) model->symplectic_euler_step(x, v, dt_e, minv, fext);
+  mss::ExplicitStepper stepper(*model, model->rest_positions(), zero, minv, fext);
+  stepper.step(dt_e, explicit_steps);
   const double t_exp = since(t0);
+  const Eigen::VectorXd x = stepper.positions();
   mss::DynamicsOptions dop;
   dop.integrator = mss::Integrator::implicit_euler;
   dop.dt = dt_i;
@@ -529,9 +533,13 @@ void run_bench(const BenchOptions& o) {
   if (wanted(o, "dynamics")) bench_dynamics(o, rep);
   if (wanted(o, "scaling")) bench_scaling(o, rep);
   if (wanted(o, "mss-mc"))
-    for (const Figure& f : bench_mode_corrected(o.quick)) rep.add(f.bench, f.metric, f.value, f.unit);
+    for (const Figure& f : bench_mode_corrected(o.quick))
+      rep.add(f.bench, f.metric, f.value, f.unit);
   if (wanted(o, "voxelize"))
     for (const Figure& f : bench_voxelize(o.quick)) rep.add(f.bench, f.metric, f.value, f.unit);
+  if (wanted(o, "realtime"))
+    for (const Figure& f : bench_realtime_lion(o.quick))
+      rep.add(f.bench, f.metric, f.value, f.unit);
   if (getloadavg(load, 3) == 3)
     hdr << "load average at end: " << load[0] << " " << load[1] << " " << load[2] << "\n";
   rep.add("bench", "total_seconds", since(t0), "s");

@@ -1,6 +1,4 @@
 // `mssfem bench`, section "mss-mc". Timings only here, never in tests.
-#include "sections.hpp"
-
 #include <omp.h>
 
 #include <algorithm>
@@ -17,6 +15,7 @@
 #include "mssfem/mss/dynamics.hpp"
 #include "mssfem/mss/force_model.hpp"
 #include "mssfem/mss/springs_volume.hpp"
+#include "sections.hpp"
 
 namespace mssfem::bench {
 namespace {

@@ -17,5 +17,8 @@ std::vector<Figure> bench_mode_corrected(bool quick);
 /// "voxelize": the fast voxelizer on CGAL's bunny at about 1e4, 1e5, 1e6 cells (quick: 1e4, 1e5),
 /// the brute force at the smallest (not in quick), the log-log slope (voxelize_section.cpp).
 std::vector<Figure> bench_voxelize(bool quick);
+/// "realtime": examples/lion.prm with rendering and files off (quick: 0.5 s simulated instead
+/// of 2): the simulated seconds per wall second (realtime_section.cpp).
+std::vector<Figure> bench_realtime_lion(bool quick);
 
 }  // namespace mssfem::bench
