@@ -378,7 +378,7 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
   prog.note("dynamics: " + std::to_string(dr.steps) + " steps in " + fmt(res.simulate_seconds, 3) + " s (" +
             fmt(res.steps_per_second, 3) + " steps/s), " + std::to_string(dr.newton_iterations) +
             " Newton iterations, " + std::to_string(dr.factorizations) + " factorizations (" +
-            dr.linear_solver + "), energy balance error " + fmt(res.energy_drift, 3) + " of max |E|");
+            dr.linear_solver + (dr.lattice_stepper ? ", lattice stepper" : "") + "), energy balance error " + fmt(res.energy_drift, 3) + " of max |E|");
   if (spec.render) {
     const auto t_r = Clock::now();
     double smax = 0;
@@ -427,7 +427,9 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
                {"skin_extrapolated_vertices", skin.extrapolated}, {"skin_rest_error", res.rest_skin_error}};
   j["run"] = {{"steps", dr.steps}, {"dt", dt}, {"stable_explicit_dt", res.stable_dt},
               {"newton_iterations", dr.newton_iterations}, {"factorizations", dr.factorizations},
-              {"linear_solver", dr.linear_solver}, {"frames", frame},
+              {"linear_solver", dr.linear_solver},
+              {"explicit_steps", dr.lattice_stepper ? "lattice structure of arrays" : "flat"},
+              {"frames", frame},
               {"energy_balance_error", res.energy_drift}, {"max_displacement", res.max_displacement},
               {"drive_work", dr.drive_work}, {"dissipated", dr.dissipated},
               {"seconds", {{"voxelize", res.voxelize_seconds}, {"dynamics", res.simulate_seconds},

@@ -20,7 +20,8 @@ class ExplicitStepper {
  public:
   /// x, v: initial state, flat 3N (m, m/s); minv per DOF, 1/kg (0 at fixed DOFs, which then keep
   /// x and v); f_ext per DOF, N. The model must outlive the stepper. Throws InputError when a
-  /// size is not 3N, x, v or f_ext is not finite, or minv is negative or not finite.
+  /// size is not 3N, x, v or f_ext is not finite, or minv is negative or not finite. The lattice
+  /// path copies the model's load scale (rule `applied`) here.
   ExplicitStepper(const MassSpringModel& model, const Eigen::VectorXd& x, const Eigen::VectorXd& v,
                   const Eigen::VectorXd& minv, const Eigen::VectorXd& f_ext);
   ~ExplicitStepper();
@@ -53,7 +54,8 @@ class ExplicitStepper {
   /// included).
   bool structure_of_arrays() const { return soa_ != nullptr; }
   /// Bytes one step reads and writes (arrays touched once each): the lattice path's k per slot
-  /// (8) and x, v, minv, f_ext (144 per node), else MassSpringModel::fused_step_bytes.
+  /// (8), x, v, minv, f_ext (144 per lattice point) and with bricks their flag (8 per point),
+  /// else MassSpringModel::fused_step_bytes.
   double step_bytes() const;
 
  private:
