@@ -44,22 +44,46 @@ StaticSolve::StaticSolve(ForceModel& model_in, const Eigen::VectorXd& f_ext_in,
 
 namespace {
 
-/// LinearSolver::multigrid: `external` with a lattice multigrid of the DOFs solve_static
-/// eliminates (the Dirichlet ones and a planar model's z).
-StaticResult solve_with_multigrid(ForceModel& model, const Eigen::VectorXd& f_ext,
-                                  const std::map<int, double>& dirichlet_in,
-                                  const StaticOptions& opt) {
+/// The DOFs solve_static eliminates: the Dirichlet ones and a planar model's z.
+std::vector<int> eliminated_dofs(const ForceModel& model, const std::map<int, double>& dirichlet) {
   const int n = model.num_dofs();
-  std::map<int, double> d = dirichlet_in;
+  std::map<int, double> d = dirichlet;
   if (model.planar())
     for (int i = 0; i < model.num_nodes(); ++i) d.emplace(3 * i + 2, 0.0);
   std::vector<int> fixed;
   for (const auto& kv : d)
     if (kv.first >= 0 && kv.first < n) fixed.push_back(kv.first);  // others: InputError later
+  return fixed;
+}
+
+/// LinearSolver::multigrid: `external` with a lattice multigrid of the eliminated DOFs.
+StaticResult solve_with_multigrid(ForceModel& model, const Eigen::VectorXd& f_ext,
+                                  const std::map<int, double>& dirichlet_in,
+                                  const StaticOptions& opt) {
   StaticOptions o = opt;
   o.linear = LinearSolver::external;
-  o.external = make_lattice_multigrid(unflatten(model.rest_positions()), fixed, opt.multigrid);
+  o.external = make_lattice_multigrid(unflatten(model.rest_positions()),
+                                      eliminated_dofs(model, dirichlet_in), opt.multigrid);
   return solve_static(model, f_ext, dirichlet_in, o);
+}
+
+/// `automatic` on an unsymmetric 3D tangent with at least multigrid_min_dofs (and
+/// symmetrized_min_dofs) free DOFs whose nodes are on a brick lattice: the lattice multigrid;
+/// else null (the other `automatic` choices).
+std::shared_ptr<ExternalLinearSolver> automatic_multigrid(const ForceModel& model,
+                                                          const std::map<int, double>& dirichlet,
+                                                          const StaticOptions& opt) {
+  if (opt.linear != LinearSolver::automatic || opt.multigrid_min_dofs <= 0 || model.planar() ||
+      model.symmetric_tangent())
+    return nullptr;
+  const std::vector<int> fixed = eliminated_dofs(model, dirichlet);
+  const int free = model.num_dofs() - static_cast<int>(fixed.size());
+  if (free < opt.multigrid_min_dofs || free < opt.symmetrized_min_dofs) return nullptr;
+  try {
+    return make_lattice_multigrid(unflatten(model.rest_positions()), fixed, opt.multigrid);
+  } catch (const InputError&) {
+    return nullptr;  // not a brick lattice
+  }
 }
 
 /// The input checks (InputError) and the eliminated DOFs: the Dirichlet set plus a planar
@@ -244,6 +268,12 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
   namespace sp = static_phases;
   if (opt.linear == LinearSolver::multigrid)
     return sp::solve_with_multigrid(model, f_ext, dirichlet, opt);
+  if (std::shared_ptr<ExternalLinearSolver> mg = sp::automatic_multigrid(model, dirichlet, opt)) {
+    StaticOptions o = opt;
+    o.linear = LinearSolver::external;
+    o.external = std::move(mg);
+    return solve_static(model, f_ext, dirichlet, o);
+  }
   sp::StaticSolve st(model, f_ext, opt, sp::setup_system(model, f_ext, dirichlet, opt));
   sp::setup_linear_solvers(st, sp::check_zero_modes(st));
   double lambda = 0;  // load factor of the last converged load step

@@ -116,7 +116,7 @@ TEST(Multigrid, CycleDoesNotDependOnTheThreadCount) {
   EXPECT_LE((y[0] - y[1]).norm(), 1e-13 * y[0].norm());
 }
 
-// The same equilibrium as the default (CHOLMOD) path: both stop at |r| <= 1e-10 |load|, so the
+// The same equilibrium as the CHOLMOD path: both stop at |r| <= 1e-10 |load|, so the
 // displacements agree to about that times the condition number of the tangent.
 TEST(Multigrid, StaticSolveMatchesTheDirectSolver) {
   const mesh::Problem p = cantilever(32, 8, 8, 40.0);  // tip deflection ~2 % of the length
@@ -125,7 +125,9 @@ TEST(Multigrid, StaticSolveMatchesTheDirectSolver) {
   ASSERT_EQ(mg.linear, LinearSolver::multigrid);
   mg.gmres_forcing_start = 1e-2;
   const StaticResult a = solve_static(p, {}, mg);
-  const StaticResult d = solve_static(p);
+  StaticOptions direct;
+  direct.linear = LinearSolver::symmetrized;
+  const StaticResult d = solve_static(p, {}, direct);
   EXPECT_EQ(a.linear_solver, "lattice-mg-symmetrized");
   EXPECT_NE(d.linear_solver, a.linear_solver);
   const double umax = d.displacements.cwiseAbs().maxCoeff();
@@ -163,6 +165,48 @@ TEST(Multigrid, BadInputIsNamed) {
   }
   auto mg = make_lattice_multigrid(m.nodes, {}, {});
   EXPECT_THROW(mg->factor(SparseMatrix(7, 7)), InputError);
+}
+
+// The rule of `automatic` for unsymmetric tangents: UMFPACK below symmetrized_min_dofs free
+// DOFs, the lattice multigrid from multigrid_min_dofs on a brick lattice, the CHOLMOD-symmetrized
+// iteration on a large mesh that is not a lattice (coincident nodes); the multigrid's equilibrium
+// is the direct one's to the Newton tolerance.
+TEST(Multigrid, AutomaticPicksTheMultigridOnLargeLattices) {
+  const mesh::Problem small = cantilever(8, 2, 2, 1.0);    // 243 DOFs
+  const mesh::Problem large = cantilever(24, 6, 6, 10.0);  // 3,675 DOFs
+  EXPECT_EQ(solve_static(small).linear_solver, "umfpack");
+  const StaticResult a = solve_static(large);
+  EXPECT_EQ(a.linear_solver, "lattice-mg-symmetrized");
+  StaticOptions direct;
+  direct.linear = LinearSolver::symmetrized;
+  const StaticResult d = solve_static(large, {}, direct);
+  EXPECT_EQ(d.linear_solver, "cholmod-symmetrized");
+  const double umax = d.displacements.cwiseAbs().maxCoeff();
+  EXPECT_LT((a.displacements - d.displacements).cwiseAbs().maxCoeff(), 1e-8 * umax);
+  StaticOptions never;
+  never.multigrid_min_dofs = 0;
+  EXPECT_EQ(solve_static(large, {}, never).linear_solver, "cholmod-symmetrized");
+  // Not a lattice: two 12x6x6 blocks end to end with their own nodes on the common plane
+  // (two nodes at each of its points), clamped at both far ends, loaded on top.
+  mesh::Problem cut;
+  const mesh::HexMesh half = block(12, 6, 6, Eigen::Vector3d::Ones());
+  const auto nh = static_cast<int>(half.num_nodes());
+  cut.mesh = half;
+  cut.mesh.nodes.conservativeResize(2 * nh, 3);
+  cut.mesh.nodes.bottomRows(nh) = half.nodes.rowwise() + Eigen::RowVector3d(12, 0, 0);
+  cut.mesh.bricks.conservativeResize(2 * half.num_bricks(), 8);
+  cut.mesh.bricks.bottomRows(half.num_bricks()) = half.bricks.array() + nh;
+  cut.mesh.sizes.conservativeResize(2 * half.num_bricks(), 3);
+  cut.mesh.sizes.bottomRows(half.num_bricks()) = half.sizes;
+  cut.material = large.material;
+  cut.sets["left"] = mesh::faces_on_plane(cut.mesh, 0, 0.0);
+  cut.sets["right"] = mesh::faces_on_plane(cut.mesh, 0, 24.0);
+  cut.sets["top"] = mesh::faces_on_plane(cut.mesh, 1, 6.0);
+  for (const char* s : {"left", "right"})
+    cut.dirichlet.push_back(mesh::Dirichlet{s, {true, true, true}, Eigen::Vector3d::Zero()});
+  cut.tractions.push_back(mesh::SurfaceTraction{
+      "top", mesh::traction_for_resultant(cut, "top", Eigen::Vector3d(0, -10, 0))});
+  EXPECT_EQ(solve_static(cut).linear_solver, "cholmod-symmetrized");
 }
 
 }  // namespace

@@ -16,7 +16,10 @@
 namespace mssfem::mss {
 
 enum class LinearSolver {
-  automatic,  ///< CHOLMOD if the reduced tangent is symmetric (relative 1e-12), else UMFPACK
+  /// CHOLMOD if the reduced tangent is symmetric (relative 1e-12), else UMFPACK; for
+  /// unsymmetric tangents from StaticOptions::multigrid_min_dofs free DOFs on, `multigrid` on a
+  /// brick lattice and `symmetrized` elsewhere.
+  automatic,
   cholmod,    ///< Eigen::CholmodSupernodalLLT (falls back to UMFPACK if not positive definite)
   umfpack,    ///< Eigen::UmfPackLU
   iterative,  ///< CG + IncompleteCholesky (symmetric) or BiCGSTAB + IncompleteLUT
@@ -74,6 +77,11 @@ struct StaticOptions {
   /// `automatic` uses the symmetrized quasi-Newton iteration for unsymmetric tangents from this
   /// many free DOFs on (UMFPACK below).
   int symmetrized_min_dofs = 3000;
+  /// `automatic` uses `multigrid` instead of `symmetrized` from this many free DOFs on when the
+  /// nodes are on a brick lattice (3D models; 0: never). Measured on clamped cantilevers, both
+  /// with the default GMRES tolerance: 3,675 DOFs 0.080 s against 0.24 s, 8,019 DOFs 0.38 s
+  /// against 1.13 s, the same Newton iterations.
+  int multigrid_min_dofs = 3000;
   /// `symmetrized`: GMRES (relative 1e-8) on the exact tangent, preconditioned by the
   /// symmetric-part factor; refactored after a solve needing more than gmres_refactor_iterations.
   int gmres_max_iterations = 300;
