@@ -7,6 +7,7 @@ add_library(mssfem_mss
   src/lattice_springs.cpp
   src/lattice_soa.cpp
   src/lattice_soa_layout.cpp
+  src/node_lattice.cpp
   src/explicit_stepper.cpp
   src/modes.cpp
   src/modal.cpp

@@ -1,6 +1,6 @@
-// Structure-of-arrays explicit step of a box lattice (issue 6, item 1): one kernel body over
-// 8-lane vectors, instantiated with AVX-512 intrinsics and with plain 8-element loops that the
-// compiler vectorises for AVX2 or the baseline target.
+// Structure-of-arrays explicit step of a brick lattice, springs and corrective forces in one pass:
+// one kernel body over 8-lane vectors, instantiated with AVX-512 intrinsics and with plain
+// 8-element loops that the compiler vectorises for AVX2 or the baseline target.
 #include "lattice_soa.hpp"
 
 #include <immintrin.h>

@@ -28,7 +28,6 @@ struct LatticeSoA {
   std::array<double, LatticeSprings::kMaxDirections> L0{};  ///< rest length per direction, m
   std::vector<double> kb;  ///< (len / 8 + 16) x dirs x 8 blocked stiffnesses, N/m (0: none)
   std::vector<int> point;  ///< #mesh nodes: the lattice point of each node
-  bool identity = false;   ///< point[i] == i for every node and no holes
   std::vector<unsigned char> live;  ///< len / 8: 1 if one of the chunk's 8 points is a node
 
   // Corrective forces (model.md section 4), every brick the same size; none when !bricks.
@@ -44,7 +43,8 @@ struct LatticeSoA {
 };
 
 /// The lattice layout of springs (and, if `corrective` acts, its bricks) on `rest` (flat 3N, m),
-/// or null when the nodes are not distinct lattice points (or fill under 1/8 of their lattice),
+/// or null when the nodes are not distinct lattice points (or fill under 1/8 of their lattice,
+/// node_lattice.hpp),
 /// a spring is not between lattice neighbours, one direction has unequal rest lengths, or the
 /// bricks are not lattice cells of one size and one c_ij, corners ordered by model.md's signs.
 std::unique_ptr<LatticeSoA> lattice_soa(const Eigen::VectorXd& rest, const SpringSet& springs,

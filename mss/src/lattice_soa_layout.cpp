@@ -5,22 +5,14 @@
 #include <map>
 
 #include "lattice_soa.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/mss/force_model.hpp"
+#include "node_lattice.hpp"
 
 namespace mssfem::mss {
 
 namespace {
 constexpr int kAhead = 16;  // chunks of stiffnesses the kernel prefetches ahead (kb is padded)
-
-/// Spacing of the sorted coordinates v (the smallest gap above tol), or 0 for a single value.
-double lattice_spacing(std::vector<double> v, double tol) {
-  std::sort(v.begin(), v.end());
-  double h = 0;
-  for (size_t i = 1; i < v.size(); ++i) {
-    const double g = v[i] - v[i - 1];
-    if (g > tol && (h == 0 || g < h)) h = g;
-  }
-  return h;
-}
 
 bool nearly(double a, double b) {
   return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
@@ -31,42 +23,19 @@ std::unique_ptr<LatticeSoA> lattice_soa(const Eigen::VectorXd& rest, const Sprin
                                         const CorrectiveSet* corrective, double load_scale) {
   const Eigen::Index nn = rest.size() / 3;
   if (nn < 2) return nullptr;
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> X(rest.data(),
-                                                                                      nn, 3);
-  const Eigen::Vector3d lo = X.colwise().minCoeff().transpose();
-  const Eigen::Vector3d hi = X.colwise().maxCoeff().transpose();
-  const double tol = 1e-9 * std::max(1e-300, (hi - lo).maxCoeff());
-  std::array<long long, 3> dim{1, 1, 1};
-  Eigen::Vector3d h = Eigen::Vector3d::Ones();
-  for (int a = 0; a < 3; ++a) {
-    if (hi(a) - lo(a) <= tol) continue;
-    std::vector<double> col(static_cast<size_t>(nn));
-    for (Eigen::Index p = 0; p < nn; ++p) col[static_cast<size_t>(p)] = X(p, a);
-    h(a) = lattice_spacing(std::move(col), tol);
-    if (!(h(a) > 0)) return nullptr;
-    dim[static_cast<size_t>(a)] = std::llround((hi(a) - lo(a)) / h(a)) + 1;
+  NodeLattice g;
+  try {
+    g = node_lattice(unflatten(rest), "lattice_soa");
+  } catch (const InputError&) {
+    return nullptr;  // not a lattice, or too sparse a one
   }
-  const long long ni = dim[0], nj = dim[1], total = dim[0] * dim[1] * dim[2];
-  if (total > (1LL << 30) || total > 8 * static_cast<long long>(nn)) return nullptr;
-
+  const long long ni = g.n(0), nj = g.n(1);
   auto L = std::make_unique<LatticeSoA>();
-  L->n = static_cast<int>(total);
+  L->n = static_cast<int>(g.node.size());
   L->point.resize(static_cast<size_t>(nn));
-  std::vector<char> taken(static_cast<size_t>(total), 0);
-  L->identity = total == nn;
   for (Eigen::Index p = 0; p < nn; ++p) {
-    long long idx = 0, stride = 1;
-    for (int a = 0; a < 3; ++a) {
-      const double q = (X(p, a) - lo(a)) / h(a);
-      const long long i = std::llround(q);
-      if (std::abs(q - static_cast<double>(i)) > 1e-7) return nullptr;  // not a lattice point
-      idx += stride * i;
-      stride *= dim[static_cast<size_t>(a)];
-    }
-    if (taken[static_cast<size_t>(idx)]) return nullptr;  // two nodes at one point
-    taken[static_cast<size_t>(idx)] = 1;
-    L->point[static_cast<size_t>(p)] = static_cast<int>(idx);
-    L->identity = L->identity && idx == p;
+    const auto& q = g.index[static_cast<size_t>(p)];
+    L->point[static_cast<size_t>(p)] = static_cast<int>(g.point(q[0], q[1], q[2]));
   }
   const auto ijk = [&](long long idx) {
     return std::array<long long, 3>{idx % ni, (idx / ni) % nj, idx / (ni * nj)};

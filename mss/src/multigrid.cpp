@@ -12,68 +12,22 @@
 #include <string>
 
 #include "mssfem/mesh/error.hpp"
+#include "node_lattice.hpp"
 
 namespace mssfem::mss {
 namespace {
 
-/// The lattice of one level: plane coordinates per axis, the level's node at each lattice point
-/// (-1: none) and each node's free DOF per component (-1: fixed).
-struct Grid {
-  std::array<std::vector<double>, 3> coord;  // metres, increasing
-  std::vector<int> node;                     // lattice point i + n0 (j + n1 k) -> node, or -1
-  std::vector<std::array<int, 3>> index;     // node -> lattice index
-  std::vector<int> dof;                      // 3 node + c -> free DOF, or -1
+/// The lattice of one level (node_lattice.hpp: plane coordinates per axis, the level's node at
+/// each lattice point, -1: none) and each node's free DOF per component (-1: fixed).
+struct Grid : NodeLattice {
+  std::vector<int> dof;  // 3 node + c -> free DOF, or -1
   int num_dofs = 0;
-  int n(int a) const { return static_cast<int>(coord[static_cast<size_t>(a)].size()); }
-  long long point(int i, int j, int k) const {
-    return i + static_cast<long long>(n(0)) * (j + static_cast<long long>(n(1)) * k);
-  }
 };
-
-/// Distinct values of v (within tol), increasing.
-std::vector<double> planes(std::vector<double> v, double tol) {
-  std::sort(v.begin(), v.end());
-  std::vector<double> u;
-  for (double x : v)
-    if (u.empty() || x - u.back() > tol) u.push_back(x);
-  return u;
-}
 
 Grid fine_grid(const Eigen::MatrixX3d& X, const std::vector<int>& fixed) {
   const int N = static_cast<int>(X.rows());
-  if (N == 0) throw InputError("make_lattice_multigrid: the mesh has no nodes");
-  const double extent = (X.colwise().maxCoeff() - X.colwise().minCoeff()).norm();
-  const double tol = 1e-9 * std::max(extent, 1e-300);
   Grid g;
-  for (int a = 0; a < 3; ++a) {
-    std::vector<double> v(X.col(a).data(), X.col(a).data() + N);
-    g.coord[static_cast<size_t>(a)] = planes(std::move(v), tol);
-  }
-  const double points = static_cast<double>(g.n(0)) * g.n(1) * g.n(2);
-  // A jittered mesh has about one plane per node: N^2 points or more. A voxel sphere fills
-  // about half of its box.
-  if (points > 8.0 * N)
-    throw InputError("make_lattice_multigrid: the " + std::to_string(N) + " nodes have " +
-                     std::to_string(g.n(0)) + " x " + std::to_string(g.n(1)) + " x " +
-                     std::to_string(g.n(2)) +
-                     " distinct coordinates, more than 8 lattice points per node: they are not "
-                     "on a rectilinear lattice, or on one too sparse for the lattice multigrid");
-  g.node.assign(static_cast<size_t>(points), -1);
-  g.index.resize(static_cast<size_t>(N));
-  for (int p = 0; p < N; ++p) {
-    std::array<int, 3> q{};
-    for (int a = 0; a < 3; ++a) {
-      const auto& c = g.coord[static_cast<size_t>(a)];
-      const auto it = std::lower_bound(c.begin(), c.end(), X(p, a) - tol);
-      q[static_cast<size_t>(a)] = static_cast<int>(it - c.begin());
-    }
-    int& slot = g.node[static_cast<size_t>(g.point(q[0], q[1], q[2]))];
-    if (slot >= 0)
-      throw InputError("make_lattice_multigrid: nodes " + std::to_string(slot) + " and " +
-                       std::to_string(p) + " are at the same lattice point");
-    slot = p;
-    g.index[static_cast<size_t>(p)] = q;
-  }
+  static_cast<NodeLattice&>(g) = node_lattice(X, "make_lattice_multigrid");
   g.dof.assign(static_cast<size_t>(3) * N, 0);
   for (int d : fixed) {
     if (d < 0 || d >= 3 * N)

@@ -56,33 +56,25 @@ std::vector<int> eliminated_dofs(const ForceModel& model, const std::map<int, do
   return fixed;
 }
 
-/// LinearSolver::multigrid: `external` with a lattice multigrid of the eliminated DOFs.
-StaticResult solve_with_multigrid(ForceModel& model, const Eigen::VectorXd& f_ext,
-                                  const std::map<int, double>& dirichlet_in,
-                                  const StaticOptions& opt) {
-  StaticOptions o = opt;
-  o.linear = LinearSolver::external;
-  o.external = make_lattice_multigrid(unflatten(model.rest_positions()),
-                                      eliminated_dofs(model, dirichlet_in), opt.multigrid);
-  return solve_static(model, f_ext, dirichlet_in, o);
-}
-
-/// `automatic` on an unsymmetric 3D tangent with at least multigrid_min_dofs (and
-/// symmetrized_min_dofs) free DOFs whose nodes are on a brick lattice: the lattice multigrid;
-/// else null (the other `automatic` choices).
-std::shared_ptr<ExternalLinearSolver> automatic_multigrid(const ForceModel& model,
-                                                          const std::map<int, double>& dirichlet,
-                                                          const StaticOptions& opt) {
-  if (opt.linear != LinearSolver::automatic || opt.multigrid_min_dofs <= 0 || model.planar() ||
-      model.symmetric_tangent())
+/// The lattice multigrid of the eliminated DOFs for LinearSolver::multigrid (InputError if the
+/// nodes are not on a lattice) and for `automatic` on an unsymmetric 3D tangent with at least
+/// multigrid_min_dofs (and symmetrized_min_dofs) free DOFs on a lattice; else null.
+std::shared_ptr<ExternalLinearSolver> lattice_multigrid(const ForceModel& model,
+                                                        const std::map<int, double>& dirichlet,
+                                                        const StaticOptions& opt) {
+  const bool required = opt.linear == LinearSolver::multigrid;
+  if (!required && (opt.linear != LinearSolver::automatic || opt.multigrid_min_dofs <= 0 ||
+                    model.planar() || model.symmetric_tangent()))
     return nullptr;
   const std::vector<int> fixed = eliminated_dofs(model, dirichlet);
   const int free = model.num_dofs() - static_cast<int>(fixed.size());
-  if (free < opt.multigrid_min_dofs || free < opt.symmetrized_min_dofs) return nullptr;
+  if (!required && (free < opt.multigrid_min_dofs || free < opt.symmetrized_min_dofs))
+    return nullptr;
   try {
     return make_lattice_multigrid(unflatten(model.rest_positions()), fixed, opt.multigrid);
   } catch (const InputError&) {
-    return nullptr;  // not a brick lattice
+    if (required) throw;
+    return nullptr;  // not a brick lattice: the other `automatic` choices
   }
 }
 
@@ -266,9 +258,7 @@ StaticResult output_results(StaticSolve& st) {
 StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
                           const std::map<int, double>& dirichlet, const StaticOptions& opt) {
   namespace sp = static_phases;
-  if (opt.linear == LinearSolver::multigrid)
-    return sp::solve_with_multigrid(model, f_ext, dirichlet, opt);
-  if (std::shared_ptr<ExternalLinearSolver> mg = sp::automatic_multigrid(model, dirichlet, opt)) {
+  if (std::shared_ptr<ExternalLinearSolver> mg = sp::lattice_multigrid(model, dirichlet, opt)) {
     StaticOptions o = opt;
     o.linear = LinearSolver::external;
     o.external = std::move(mg);
