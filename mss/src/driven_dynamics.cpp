@@ -296,6 +296,7 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
   res.dissipated = dissipated;
   res.newton_iterations = loop.newton_iterations();
   res.factorizations = loop.factorizations();
+  res.linear_iterations = loop.linear_iterations();
   res.linear_solver = loop.linear_solver();
   return res;
 }

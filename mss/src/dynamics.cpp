@@ -9,9 +9,11 @@
 #include <sstream>
 #include <utility>
 
+#include "gmres.hpp"
 #include "integrator_loop.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mss/modes.hpp"
+#include "mssfem/mss/multigrid.hpp"
 #include "mssfem/mss/reduced.hpp"
 
 namespace mssfem::mss {
@@ -117,6 +119,19 @@ TimeLoop::~TimeLoop() = default;
 
 void TimeLoop::use_implicit_euler(ImplicitEulerOptions opt) {
   implicit_ = std::move(opt);
+  const ImplicitEulerOptions& o = implicit_;
+  const bool required = o.linear == LinearSolver::multigrid;
+  if (required ||
+      (o.linear == LinearSolver::automatic && o.multigrid_min_dofs > 0 && !model_.planar() &&
+       !model_.symmetric_tangent() && rs_.num_free() >= o.multigrid_min_dofs)) {
+    try {
+      mg_ =
+          make_lattice_multigrid(unflatten(model_.rest_positions()), rs_.fixed_dofs(), o.multigrid);
+      return;
+    } catch (const InputError& e) {
+      if (required) throw InputError(o.caller + ": " + e.what());
+    }
+  }
   lin_ = std::make_unique<LinearSolve>(implicit_.linear, StaticOptions{}, false);
 }
 
@@ -180,15 +195,36 @@ Eigen::VectorXd TimeLoop::implicit_euler(Eigen::VectorXd& x, const Eigen::Vector
     if (!have_factor_ || o.reuse_factor_rate <= 0 || slow) {
       SparseMatrix J = model_.tangent(x);
       if (beta_ > 0) J += (beta_ * dvdx) * K0_;
-      SparseMatrix Jff = rs_.extract_ff(J);
-      for (int i = 0; i < rs_.num_free(); ++i)
-        Jff.coeffRef(i, i) += Mfree_(i) * (c / (dt * dt) + alpha_ * dvdx);
-      lin_->factor(Jff, scheme + " " + where);
+      const double shift = c / (dt * dt) + alpha_ * dvdx;
+      if (mg_) {
+        if (!J_) J_ = std::make_shared<RowMajorMatrix>();
+        rs_.extract_ff_rows_into(J, *J_);
+        for (int i = 0; i < rs_.num_free(); ++i) J_->coeffRef(i, i) += Mfree_(i) * shift;
+        mg_->factor_unsymmetric(J_);
+      } else {
+        SparseMatrix Jff = rs_.extract_ff(J);
+        for (int i = 0; i < rs_.num_free(); ++i) Jff.coeffRef(i, i) += Mfree_(i) * shift;
+        lin_->factor(Jff, scheme + " " + where);
+      }
       have_factor_ = true;
       ++factorizations_;
     }
     r_prev = rn;
-    x -= rs_.scatter(lin_->solve(r, scheme + " " + where));
+    if (mg_) {
+      Eigen::VectorXd dxf;
+      const int gi = gmres(
+          *J_, r, [&](const Eigen::VectorXd& v) { return mg_->solve(v); }, o.gmres_tol,
+          o.gmres_max_iterations, o.gmres_restart, false, dxf);
+      if (gi < 0)
+        throw SolverError(o.caller + ": " + scheme + " " + where +
+                          ": GMRES with the lattice multigrid did not reach " +
+                          std::to_string(o.gmres_tol) + " in " +
+                          std::to_string(o.gmres_max_iterations) + " iterations");
+      linear_iterations_ += gi;
+      x -= rs_.scatter(dxf);
+    } else {
+      x -= rs_.scatter(lin_->solve(r, scheme + " " + where));
+    }
     ++step_iterations_;
     ++newton_iterations_;
   }
@@ -199,6 +235,7 @@ Eigen::VectorXd TimeLoop::implicit_euler(Eigen::VectorXd& x, const Eigen::Vector
 }
 
 std::string TimeLoop::linear_solver() const {
+  if (mg_) return "lattice-mg-gmres";
   return lin_ ? lin_->name() : "explicit";
 }
 
@@ -256,7 +293,7 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
   const Eigen::VectorXd& Mv = loop.M();
   if (!expl) {
     detail::ImplicitEulerOptions io;
-    io.linear = LinearSolver::automatic;
+    io.linear = opt.linear;
     io.max_iterations = opt.newton_max_iterations;
     io.rtol = opt.newton_rtol;
     io.reuse_factor_rate = opt.reuse_factor_rate;
@@ -360,6 +397,8 @@ DynamicsResult simulate(ForceModel& model, const Eigen::VectorXd& f_ext,
   res.v = v;
   res.newton_iterations = static_cast<int>(loop.newton_iterations());
   res.factorizations = static_cast<int>(loop.factorizations());
+  res.linear_iterations = loop.linear_iterations();
+  res.linear_solver = loop.linear_solver();
   return res;
 }
 

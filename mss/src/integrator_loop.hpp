@@ -38,6 +38,17 @@ struct ImplicitEulerOptions {
   /// The convergence test also follows the last of the max_iterations updates (max_iterations
   /// + 1 tests); otherwise each of the max_iterations tests is followed by an update.
   bool test_after_last_update = false;
+  /// `automatic` with an unsymmetric tangent from this many free DOFs of a 3D lattice mesh (0:
+  /// never), or `multigrid`: the Jacobian is solved by GMRES preconditioned by one V-cycle of
+  /// the lattice multigrid built from the Jacobian itself (factor_unsymmetric), and modified
+  /// Newton keeps the Jacobian and its V-cycle instead of a factor. (Measured with the default
+  /// model, implicit Euler at 100x the stable step: 1.7x faster than UMFPACK at 7,776 free DOFs,
+  /// 6.4x at 55,488.)
+  int multigrid_min_dofs = 3000;
+  MultigridOptions multigrid;
+  double gmres_tol = 1e-6;  ///< relative GMRES tolerance of each multigrid Newton update
+  int gmres_max_iterations = 300;
+  int gmres_restart = 50;
   std::string caller;       ///< error message prefix: "simulate", "simulate_driven"
   std::string nan_hint;     ///< appended to the NaN/Inf residual error
   std::string newton_hint;  ///< appended to the no-convergence error
@@ -88,10 +99,12 @@ class TimeLoop {
                                  const Eigen::VectorXd& vo, const Eigen::VectorXd& f1,
                                  const std::function<void(Eigen::VectorXd&)>& constrain,
                                  const std::string& where, const Eigen::VectorXd* a0 = nullptr);
-  /// Newton updates of the last implicit_euler step and of all steps; numeric factorizations.
+  /// Newton updates of the last implicit_euler step and of all steps; numeric factorizations
+  /// (multigrid: hierarchies built); GMRES iterations (multigrid).
   int step_iterations() const { return step_iterations_; }
   long long newton_iterations() const { return newton_iterations_; }
   long long factorizations() const { return factorizations_; }
+  long long linear_iterations() const { return linear_iterations_; }
   std::string linear_solver() const;  ///< the solver's name, "explicit" without implicit Euler
 
   /// report(0, 0), start(), then advance(step, step dt) and report(step, step dt) for step = 1
@@ -107,9 +120,11 @@ class TimeLoop {
   SparseMatrix K0_;
   ImplicitEulerOptions implicit_;
   std::unique_ptr<LinearSolve> lin_;
-  bool have_factor_ = false;  // kept across steps (modified Newton)
+  std::shared_ptr<ExternalLinearSolver> mg_;  // the lattice multigrid (null: lin_)
+  std::shared_ptr<RowMajorMatrix> J_;         // the Jacobian of mg_'s hierarchy, free DOFs
+  bool have_factor_ = false;                  // kept across steps (modified Newton)
   int step_iterations_ = 0;
-  long long newton_iterations_ = 0, factorizations_ = 0;
+  long long newton_iterations_ = 0, factorizations_ = 0, linear_iterations_ = 0;
 };
 
 }  // namespace mssfem::mss::detail

@@ -1,11 +1,12 @@
 // Geometric multigrid V-cycle on a brick lattice (Galerkin coarse levels, Chebyshev-Jacobi
-// smoothing, CHOLMOD at the coarsest level, an hourglass-envelope branch on the finest).
+// smoothing, CHOLMOD or UMFPACK at the coarsest level, an hourglass-envelope branch on the finest).
 #include "mssfem/mss/multigrid.hpp"
 
 #include <omp.h>
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
+#include <Eigen/UmfPackSupport>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -146,60 +147,81 @@ Grid coarsen(const Grid& f, RowMajorMatrix& P) {
   return c;
 }
 
-/// A B on all OpenMP threads (rows in contiguous blocks); each entry sums A's row in stored
-/// order, so the product does not depend on the thread count. Columns sorted.
-RowMajorMatrix multiply(const RowMajorMatrix& A, const RowMajorMatrix& B) {
+/// C = A B on all OpenMP threads (rows in contiguous blocks); each entry sums A's row in stored
+/// order, so the product does not depend on the thread count. Columns sorted. The pattern is
+/// counted first and C allocated once. same_pattern: C already holds a product of matrices with
+/// A's and B's patterns; only its values are recomputed, in place and in the same order.
+void multiply_into(const RowMajorMatrix& A, const RowMajorMatrix& B, RowMajorMatrix& C,
+                   bool same_pattern) {
   const int m = static_cast<int>(A.rows());
   const int n = static_cast<int>(B.cols());
   const int nt = omp_get_max_threads();
-  std::vector<std::vector<int>> tc(static_cast<size_t>(nt));
-  std::vector<std::vector<double>> tv(static_cast<size_t>(nt));
-  std::vector<int> outer(static_cast<size_t>(m) + 1, 0);
-  int team = 1;
-#pragma omp parallel num_threads(nt) if (A.nonZeros() > 20000)
+  const bool par = A.nonZeros() > 20000;
+  if (!same_pattern) {
+    std::vector<int> outer(static_cast<size_t>(m) + 1, 0);
+#pragma omp parallel num_threads(nt) if (par)
+    {
+      std::vector<int> mark(static_cast<size_t>(n), -1);
+#pragma omp for schedule(static)
+      for (int r = 0; r < m; ++r) {
+        int count = 0;
+        for (RowMajorMatrix::InnerIterator ia(A, r); ia; ++ia)
+          for (RowMajorMatrix::InnerIterator ib(B, ia.index()); ib; ++ib) {
+            int& mk = mark[static_cast<size_t>(ib.index())];
+            if (mk != r) {
+              mk = r;
+              ++count;
+            }
+          }
+        outer[static_cast<size_t>(r) + 1] = count;
+      }
+    }
+    for (int r = 0; r < m; ++r) outer[static_cast<size_t>(r) + 1] += outer[static_cast<size_t>(r)];
+    RowMajorMatrix(m, n).swap(C);
+    C.resizeNonZeros(outer.back());
+    std::copy(outer.begin(), outer.end(), C.outerIndexPtr());
+  }
+  const int* co = C.outerIndexPtr();
+  int* ci = C.innerIndexPtr();
+  double* cv = C.valuePtr();
+#pragma omp parallel num_threads(nt) if (par)
   {
-    const int t = omp_get_thread_num();
-#pragma omp single
-    team = omp_get_num_threads();
-    const int r0 = static_cast<int>(static_cast<long long>(m) * t / team);
-    const int r1 = static_cast<int>(static_cast<long long>(m) * (t + 1) / team);
     std::vector<double> acc(static_cast<size_t>(n), 0.0);
-    std::vector<int> mark(static_cast<size_t>(n), -1), cols;
-    auto& C = tc[static_cast<size_t>(t)];
-    auto& V = tv[static_cast<size_t>(t)];
-    for (int r = r0; r < r1; ++r) {
-      cols.clear();
+    std::vector<int> mark(static_cast<size_t>(n), -1);
+#pragma omp for schedule(static)
+    for (int r = 0; r < m; ++r) {
+      int* cols = ci + co[r];
+      int k = 0;
       for (RowMajorMatrix::InnerIterator ia(A, r); ia; ++ia)
         for (RowMajorMatrix::InnerIterator ib(B, ia.index()); ib; ++ib) {
           const size_t j = static_cast<size_t>(ib.index());
           if (mark[j] != r) {
             mark[j] = r;
             acc[j] = 0;
-            cols.push_back(ib.index());
+            if (!same_pattern) cols[k++] = ib.index();
           }
           acc[j] += ia.value() * ib.value();
         }
-      std::sort(cols.begin(), cols.end());
-      for (int j : cols) {
-        C.push_back(j);
-        V.push_back(acc[static_cast<size_t>(j)]);
-      }
-      outer[static_cast<size_t>(r) + 1] = static_cast<int>(cols.size());
+      const int len = co[r + 1] - co[r];
+      if (!same_pattern) std::sort(cols, cols + len);
+      for (int t = 0; t < len; ++t) cv[co[r] + t] = acc[static_cast<size_t>(cols[t])];
     }
   }
-  for (int r = 0; r < m; ++r) outer[static_cast<size_t>(r) + 1] += outer[static_cast<size_t>(r)];
-  RowMajorMatrix Cm(m, n);
-  Cm.resizeNonZeros(outer.back());
-  std::copy(outer.begin(), outer.end(), Cm.outerIndexPtr());
-  size_t at = 0;
-  for (int t = 0; t < team; ++t) {
-    const auto& C = tc[static_cast<size_t>(t)];
-    std::copy(C.begin(), C.end(), Cm.innerIndexPtr() + at);
-    std::copy(tv[static_cast<size_t>(t)].begin(), tv[static_cast<size_t>(t)].end(),
-              Cm.valuePtr() + at);
-    at += C.size();
-  }
-  return Cm;
+}
+
+/// 64-bit FNV-1a hash of a compressed matrix's pattern (size, outer and inner indices).
+unsigned long long pattern_fingerprint(const RowMajorMatrix& A) {
+  unsigned long long h = 1469598103934665603ULL;
+  const auto mix = [&h](long long v) {
+    h ^= static_cast<unsigned long long>(v);
+    h *= 1099511628211ULL;
+  };
+  mix(A.rows());
+  mix(A.cols());
+  mix(A.nonZeros());
+  for (Eigen::Index i = 0; i <= A.outerSize(); ++i) mix(A.outerIndexPtr()[i]);
+  for (Eigen::Index k = 0; k < A.nonZeros(); ++k) mix(A.innerIndexPtr()[k]);
+  return h;
 }
 
 class LatticeMultigrid final : public ExternalLinearSolver {
@@ -236,14 +258,14 @@ class LatticeMultigrid final : public ExternalLinearSolver {
   }
 
   std::string name() const override { return "lattice-mg"; }
+  bool preconditions_unsymmetric() const override { return opt_.unsymmetric; }
   bool is_linear() const override { return true; }
   int last_iterations() const override { return 1; }  // one V-cycle per solve()
 
   void factor(const SparseMatrix& A) override {
-    if (A.rows() != num_dofs_ || A.cols() != num_dofs_)
-      throw InputError("lattice multigrid: matrix is " + std::to_string(A.rows()) + " x " +
-                       std::to_string(A.cols()) + ", expected " + std::to_string(num_dofs_) +
-                       " free DOFs");
+    check_size(A.rows(), A.cols());
+    unsymmetric_ = false;
+    fine_.reset();
     RowMajorMatrix& F = levels_[0].A;
     if (A.isCompressed()) {  // symmetric: its columns are its rows (no transposing conversion)
       F.resize(A.rows(), A.cols());
@@ -255,16 +277,20 @@ class LatticeMultigrid final : public ExternalLinearSolver {
       RowMajorMatrix T(A);
       F.swap(T);
     }
-    for (size_t l = 0; l < levels_.size(); ++l) {
-      Level& L = levels_[l];
-      for (const Child& ch : L.children) {
-        Level& C = levels_[static_cast<size_t>(ch.level)];
-        RowMajorMatrix AP = multiply(L.A, *ch.P);
-        RowMajorMatrix G = multiply(*ch.R, AP);
-        C.A.swap(G);
-      }
-      prepare(L, static_cast<int>(l));
+    build_levels();
+  }
+
+  /// Keeps A (no copy): the finest smoother reads A's values as they are at each solve.
+  void factor_unsymmetric(std::shared_ptr<const RowMajorMatrix> A) override {
+    if (!opt_.unsymmetric) {
+      factor_symmetric_part(std::move(A));
+      return;
     }
+    check_size(A->rows(), A->cols());
+    unsymmetric_ = true;
+    RowMajorMatrix().swap(levels_[0].A);
+    fine_ = std::move(A);
+    build_levels();
   }
 
   Eigen::VectorXd solve(const Eigen::VectorXd& b) override {
@@ -274,6 +300,36 @@ class LatticeMultigrid final : public ExternalLinearSolver {
   }
 
  private:
+  void check_size(Eigen::Index rows, Eigen::Index cols) const {
+    if (rows != num_dofs_ || cols != num_dofs_)
+      throw InputError("lattice multigrid: matrix is " + std::to_string(rows) + " x " +
+                       std::to_string(cols) + ", expected " + std::to_string(num_dofs_) +
+                       " free DOFs");
+  }
+
+  /// The finest operator: the kept matrix of factor_unsymmetric, else levels_[0].A.
+  const RowMajorMatrix& op(size_t l) const { return l == 0 && fine_ ? *fine_ : levels_[l].A; }
+
+  /// The Galerkin levels below the finest operator, their smoothers and the coarsest factor.
+  /// A finest pattern seen at the last call keeps every level's pattern (values recomputed).
+  void build_levels() {
+    const unsigned long long fp = pattern_fingerprint(op(0));
+    const bool same = built_ && fp == fine_pattern_;
+    built_ = false;  // until the levels are complete (a throw leaves them partial)
+    for (size_t l = 0; l < levels_.size(); ++l) {
+      Level& L = levels_[l];
+      L.ap.resize(L.children.size());
+      for (size_t c = 0; c < L.children.size(); ++c) {
+        const Child& ch = L.children[c];
+        multiply_into(op(l), *ch.P, L.ap[c], same);
+        multiply_into(*ch.R, L.ap[c], levels_[static_cast<size_t>(ch.level)].A, same);
+      }
+      prepare(L, static_cast<int>(l));
+    }
+    fine_pattern_ = fp;
+    built_ = true;
+  }
+
   struct Child {
     const RowMajorMatrix* P;  // to the parent from the child
     const RowMajorMatrix* R;  // P^T
@@ -282,9 +338,12 @@ class LatticeMultigrid final : public ExternalLinearSolver {
   struct Level {
     RowMajorMatrix A;
     std::vector<Child> children;
-    Eigen::VectorXd dinv;  // 1 / diag(A)
-    double lmax = 0;       // of D^-1 A, boosted
+    std::vector<RowMajorMatrix> ap;  // A P of each child (kept: its pattern is reused)
+    Eigen::VectorXd dinv;            // 1 / diag(A)
+    double lmax = 0;                 // of D^-1 A, boosted
     std::unique_ptr<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>> direct;
+    std::unique_ptr<Eigen::UmfPackLU<SparseMatrix>> lu;  // the coarsest, unsymmetric
+    SparseMatrix lu_matrix;      // UmfPackLU::solve reads the factored matrix (refinement)
     Eigen::VectorXd f, x, r, d;  // work vectors of a cycle
   };
 
@@ -317,14 +376,26 @@ class LatticeMultigrid final : public ExternalLinearSolver {
   }
 
   void prepare(Level& L, int l) {
-    const Eigen::Index n = L.A.rows();
+    const RowMajorMatrix& A = op(static_cast<size_t>(l));
+    const Eigen::Index n = A.rows();
     L.f.resize(n);
     L.x.resize(n);
     L.r.resize(n);
     L.d.resize(n);
     L.direct.reset();
+    L.lu.reset();
+    if (L.children.empty() && unsymmetric_) {
+      L.lu_matrix = SparseMatrix(A);
+      L.lu = std::make_unique<Eigen::UmfPackLU<SparseMatrix>>();
+      L.lu->umfpackControl()(UMFPACK_IRSTEP) = 0;  // a preconditioner: no iterative refinement
+      L.lu->compute(L.lu_matrix);
+      if (L.lu->info() != Eigen::Success)
+        throw SolverError("lattice multigrid: the coarsest operator (level " + std::to_string(l) +
+                          ", " + std::to_string(n) + " DOFs) is singular");
+      return;
+    }
     if (L.children.empty()) {
-      SparseMatrix Ac(L.A);
+      SparseMatrix Ac(A);
       L.direct = std::make_unique<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>();
       L.direct->compute(Ac);
       if (L.direct->info() != Eigen::Success)
@@ -332,7 +403,7 @@ class LatticeMultigrid final : public ExternalLinearSolver {
                           ", " + std::to_string(n) + " DOFs) is not positive definite");
       return;
     }
-    L.dinv = L.A.diagonal();
+    L.dinv = A.diagonal();
     for (Eigen::Index i = 0; i < n; ++i) {
       if (!(L.dinv(i) > 0))
         throw SolverError("lattice multigrid: level " + std::to_string(l) + " has diagonal " +
@@ -341,7 +412,8 @@ class LatticeMultigrid final : public ExternalLinearSolver {
       L.dinv(i) = 1 / L.dinv(i);
     }
     // lambda_max of D^-1 A (similar to B = D^-1/2 A D^-1/2) by Lanczos on B from a fixed
-    // pseudo-random start: the largest Ritz value, from below, boosted by 1.1.
+    // pseudo-random start: the largest Ritz value, from below, boosted by 1.1. (On an
+    // unsymmetric A the same recurrence, its tridiagonal symmetric by construction, estimates.)
     Eigen::VectorXd sq = L.dinv.cwiseSqrt();
     Eigen::VectorXd& v = L.x;
     Eigen::VectorXd& w = L.r;
@@ -357,7 +429,7 @@ class LatticeMultigrid final : public ExternalLinearSolver {
     std::vector<double> alpha, beta;
     double b_prev = 0;
     for (int it = 0; it < k; ++it) {
-      w.noalias() = L.A * sq.cwiseProduct(v);
+      w.noalias() = A * sq.cwiseProduct(v);
       w = sq.cwiseProduct(w) - b_prev * vold;
       const double a = w.dot(v);
       w -= a * v;
@@ -389,7 +461,8 @@ class LatticeMultigrid final : public ExternalLinearSolver {
 
   /// Chebyshev iteration for A x = f on [lmax / range, lmax] of D^-1 A (Saad, Iterative
   /// Methods, Algorithm 12.1), from x = 0 or the given x; leaves r = f - A x.
-  void smooth(Level& L, const Eigen::VectorXd& f, Eigen::VectorXd& x, bool zero_start) const {
+  void smooth(Level& L, const RowMajorMatrix& A, const Eigen::VectorXd& f, Eigen::VectorXd& x,
+              bool zero_start) const {
     const double hi = L.lmax, lo = hi / opt_.smoother_range;
     const double theta = 0.5 * (hi + lo), delta = 0.5 * (hi - lo), sigma = theta / delta;
     double rho = 1 / sigma;
@@ -399,13 +472,13 @@ class LatticeMultigrid final : public ExternalLinearSolver {
       x.setZero();
       r = f;
     } else {
-      r.noalias() = L.A * x;
+      r.noalias() = A * x;
       r = f - r;
     }
     d = L.dinv.cwiseProduct(r) / theta;
     for (int k = 1;; ++k) {
       x += d;
-      r.noalias() -= L.A * d;
+      r.noalias() -= A * d;
       if (k == opt_.smoother_degree) break;
       const double rho1 = 1 / (2 * sigma - rho);
       d = (rho1 * rho) * d + (2 * rho1 / delta) * L.dinv.cwiseProduct(r);
@@ -419,7 +492,12 @@ class LatticeMultigrid final : public ExternalLinearSolver {
       x = L.direct->solve(f);
       return;
     }
-    smooth(L, f, x, true);
+    if (L.lu) {
+      x = L.lu->solve(f);
+      return;
+    }
+    const RowMajorMatrix& A = op(static_cast<size_t>(l));
+    smooth(L, A, f, x, true);
     for (size_t c = 0; c < L.children.size(); ++c) {
       const Child& ch = L.children[c];
       Level& C = levels_[static_cast<size_t>(ch.level)];
@@ -427,14 +505,18 @@ class LatticeMultigrid final : public ExternalLinearSolver {
       cycle(ch.level, C.f, C.x);
       x.noalias() += *ch.P * C.x;
       if (c + 1 < L.children.size()) {
-        L.r.noalias() = L.A * x;
+        L.r.noalias() = A * x;
         L.r = f - L.r;
       }
     }
-    smooth(L, f, x, false);
+    smooth(L, A, f, x, false);
   }
 
   MultigridOptions opt_;
+  bool unsymmetric_ = false;  // the levels hold an unsymmetric matrix (factor_unsymmetric)
+  std::shared_ptr<const RowMajorMatrix> fine_;  // factor_unsymmetric's matrix
+  bool built_ = false;                          // the levels are complete
+  unsigned long long fine_pattern_ = 0;         // pattern_fingerprint of their finest operator
   int num_dofs_ = 0;
   std::vector<RowMajorMatrix> P_, R_;                    // depth d + 1 -> d, and its transpose
   std::pair<RowMajorMatrix, RowMajorMatrix> hourglass_;  // S P_[0] and its transpose

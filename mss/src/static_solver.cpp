@@ -237,10 +237,16 @@ StaticResult output_results(StaticSolve& st) {
   const std::string qname = opt.linear == LinearSolver::external && opt.external
                                 ? opt.external->name()
                                 : (st.sym ? st.sym->name() : "");
+  // GMRES preconditioned by the tangent's own V-cycle, or by its symmetric part's.
+  const std::string how = opt.linear == LinearSolver::external && opt.external &&
+                                  opt.external->preconditions_unsymmetric() &&
+                                  !st.model.symmetric_tangent()
+                              ? "-gmres"
+                              : "-symmetrized";
   if (st.sym_factored && !st.exact_factored) {
-    res.linear_solver = qname + "-symmetrized";
+    res.linear_solver = qname + how;
   } else if (st.sym_factored) {
-    res.linear_solver = qname + "-symmetrized+" + st.lin->name();
+    res.linear_solver = qname + how + "+" + st.lin->name();
   } else {
     res.linear_solver = st.lin->name();
   }
@@ -262,6 +268,9 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
     StaticOptions o = opt;
     o.linear = LinearSolver::external;
     o.external = std::move(mg);
+    // The unsymmetric tangent's own V-cycle is rebuilt at every iteration (see
+    // gmres_refactor_iterations).
+    if (opt.multigrid.unsymmetric && !model.symmetric_tangent()) o.gmres_refactor_iterations = 0;
     return solve_static(model, f_ext, dirichlet, o);
   }
   sp::StaticSolve st(model, f_ext, opt, sp::setup_system(model, f_ext, dirichlet, opt));

@@ -1,6 +1,7 @@
 // The lattice multigrid V-cycle (mss/multigrid.hpp): its contraction as a stationary iteration
 // on the MSS rest tangent (resolution-independent: the multigrid property), the hourglass
-// branch, other lattices, the static solve through it, and its input errors.
+// branch, other lattices, the static solve through it, the unsymmetric tangent's own V-cycle,
+// implicit dynamics through it, and its input errors.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -12,6 +13,7 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/dynamics.hpp"
 #include "mssfem/mss/multigrid.hpp"
 #include "mssfem/mss/reduced.hpp"
 
@@ -128,12 +130,105 @@ TEST(Multigrid, StaticSolveMatchesTheDirectSolver) {
   StaticOptions direct;
   direct.linear = LinearSolver::symmetrized;
   const StaticResult d = solve_static(p, {}, direct);
-  EXPECT_EQ(a.linear_solver, "lattice-mg-symmetrized");
+  EXPECT_EQ(a.linear_solver, "lattice-mg-gmres");
   EXPECT_NE(d.linear_solver, a.linear_solver);
   const double umax = d.displacements.cwiseAbs().maxCoeff();
   EXPECT_GT(umax, 0.01 * 32);
   EXPECT_LT((a.displacements - d.displacements).cwiseAbs().maxCoeff(), 1e-7 * umax);
-  EXPECT_EQ(a.factorizations, 1);  // one hierarchy, kept for every Newton step
+  int newton = 0;
+  for (int i : a.iterations) newton += i;
+  EXPECT_EQ(a.factorizations, newton);  // the tangent's hierarchy, rebuilt at every iteration
+}
+
+/// A cube of N^3 unit bricks clamped at its base, with a shear traction of resultant `shear`
+/// (N, along x) on its top.
+mesh::Problem sheared_cube(int N, double shear) {
+  mesh::Problem p;
+  p.mesh = block(N, N, N, Eigen::Vector3d::Constant(1.0 / N));
+  p.material = {1000.0, 0.3, 0.0};
+  p.sets["base"] = mesh::faces_on_plane(p.mesh, 2, 0.0);
+  p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 1.0);
+  p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
+  p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {shear, 0, 0})});
+  return p;
+}
+
+// The `deformation` rule's unsymmetric part acts on smooth fields, so a V-cycle of the
+// symmetric part leaves GMRES long once the cube is deformed, and a V-cycle built from the
+// tangent itself does not. Measured on the 12^3 cube at 15 % shear displacement: 76 GMRES
+// iterations plus V-cycles in 6 Newton steps, against 312 in 9 with the rest tangent's V-cycle
+// kept (the deformed tangent's symmetric part is indefinite here: a V-cycle of it fails at the
+// coarsest CHOLMOD factor); the bound 140 and the factor 2 leave room for the platform.
+TEST(Multigrid, TheTangentsOwnVCycleKeepsGmresShortOnADeformedCube) {
+  const mesh::Problem p = sheared_cube(12, 20.0);
+  StaticOptions own;
+  own.linear = LinearSolver::multigrid;
+  own.gmres_forcing_start = 1e-2;
+  StaticOptions sym = own;
+  sym.multigrid.unsymmetric = false;
+  sym.gmres_refactor_iterations = sym.gmres_max_iterations;
+  const StaticResult a = solve_static(p, {}, own);
+  const StaticResult b = solve_static(p, {}, sym);
+  EXPECT_EQ(a.linear_solver, "lattice-mg-gmres");
+  EXPECT_EQ(b.linear_solver, "lattice-mg-symmetrized");
+  const double umax = a.displacements.rowwise().norm().maxCoeff();
+  EXPECT_GT(umax, 0.1);
+  EXPECT_LT((a.displacements - b.displacements).cwiseAbs().maxCoeff(), 1e-8 * umax);
+  EXPECT_LT(a.linear_iterations, 140);
+  EXPECT_LT(2 * a.linear_iterations, b.linear_iterations);
+}
+
+// A rebuild with the finest pattern of the last one recomputes the levels' values in place
+// (the same summation order): the cycle is the one of a hierarchy built afresh, bit for bit.
+TEST(Multigrid, ARebuildEqualsAFreshHierarchy) {
+  const mesh::Problem p = sheared_cube(8, 20.0);
+  auto model = make_model(p.mesh, p.material);
+  std::vector<int> fixed;
+  for (const auto& kv : mesh::dirichlet_dofs(p)) fixed.push_back(kv.first);
+  const ReducedSystem rs(model->num_dofs(), fixed);
+  const StaticResult r = solve_static(p);
+  auto rest =
+      std::make_shared<RowMajorMatrix>(rs.extract_ff_rows(model->tangent(model->rest_positions())));
+  auto bent = std::make_shared<RowMajorMatrix>(rs.extract_ff_rows(model->tangent(r.x)));
+  ASSERT_FALSE(numerically_symmetric(SparseMatrix(*bent)));
+  auto rebuilt = make_lattice_multigrid(p.mesh.nodes, fixed);
+  rebuilt->factor_unsymmetric(rest);
+  rebuilt->factor_unsymmetric(bent);
+  auto fresh = make_lattice_multigrid(p.mesh.nodes, fixed);
+  fresh->factor_unsymmetric(bent);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(bent->rows(), -1.0, 2.0);
+  const Eigen::VectorXd y = fresh->solve(b);
+  EXPECT_EQ((rebuilt->solve(b) - y).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(y.norm(), 0.0);
+}
+
+// Implicit dynamics: `automatic` takes the multigrid for the unsymmetric tangent of a lattice
+// with at least 3000 free DOFs and UMFPACK below; both stop at the same Newton tolerance, so the
+// states agree to about that tolerance times the Jacobian's condition (1e-7 / 1e4 here: 1e-10
+// of the displacement, measured 1e-13).
+TEST(Multigrid, ImplicitDynamicsTakesTheMultigridOnLargeLattices) {
+  const auto run = [](const mesh::Problem& p, LinearSolver linear) {
+    auto model = make_model(p.mesh, p.material);
+    DynamicsOptions o;
+    o.integrator = Integrator::implicit_euler;
+    o.steps = 3;
+    o.dt = 50 * stable_time_step(*model, {});
+    o.newton_rtol = 1e-7;
+    o.linear = linear;
+    return simulate(*model, flatten(mesh::consistent_nodal_loads(p)), mesh::dirichlet_dofs(p), o);
+  };
+  const mesh::Problem small = cantilever(8, 2, 2, 1.0);    // 216 free DOFs
+  const mesh::Problem large = cantilever(24, 6, 6, 10.0);  // 3,528 free DOFs
+  EXPECT_EQ(run(small, LinearSolver::automatic).linear_solver, "umfpack");
+  const DynamicsResult a = run(large, LinearSolver::automatic);
+  const DynamicsResult d = run(large, LinearSolver::umfpack);
+  EXPECT_EQ(a.linear_solver, "lattice-mg-gmres");
+  EXPECT_EQ(d.linear_solver, "umfpack");
+  EXPECT_GT(a.linear_iterations, 0);
+  const double umax = (d.x - flatten(large.mesh.nodes)).cwiseAbs().maxCoeff();
+  EXPECT_GT(umax, 1e-3);
+  EXPECT_LT((a.x - d.x).cwiseAbs().maxCoeff(), 1e-10 * umax);
+  EXPECT_EQ(run(small, LinearSolver::multigrid).linear_solver, "lattice-mg-gmres");
 }
 
 TEST(Multigrid, BadInputIsNamed) {
@@ -176,7 +271,7 @@ TEST(Multigrid, AutomaticPicksTheMultigridOnLargeLattices) {
   const mesh::Problem large = cantilever(24, 6, 6, 10.0);  // 3,675 DOFs
   EXPECT_EQ(solve_static(small).linear_solver, "umfpack");
   const StaticResult a = solve_static(large);
-  EXPECT_EQ(a.linear_solver, "lattice-mg-symmetrized");
+  EXPECT_EQ(a.linear_solver, "lattice-mg-gmres");
   StaticOptions direct;
   direct.linear = LinearSolver::symmetrized;
   const StaticResult d = solve_static(large, {}, direct);

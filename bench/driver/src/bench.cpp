@@ -251,9 +251,10 @@ Eigen::MatrixX3d free_dof_positions(const mesh::Problem& p) {
   return pos;
 }
 
-/// Symmetrized inexact Newton: GMRES(restart) on the exact tangent, preconditioned by one
-/// V-cycle of its symmetric part at the first iterate (the hierarchy is kept: it changes little
-/// near rest), with Eisenstat-Walker tolerances.
+/// Inexact Newton: GMRES(restart) on the exact tangent with Eisenstat-Walker tolerances,
+/// preconditioned by one V-cycle: ML AMG's of the symmetric part at the first iterate (the
+/// hierarchy is kept), the lattice multigrid's of the tangent itself, rebuilt at every
+/// iteration (solve_static's rule for an unsymmetric tangent).
 mss::StaticOptions vcycle_newton_options(mss::LinearSolver linear, int restart) {
   mss::StaticOptions so;
   so.linear = linear;
@@ -448,11 +449,12 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
 }
 
 // ---------------------------------------------------------------- 4. dynamics
-void bench_dynamics(const BenchOptions& o, Report& rep) {
-  const std::string res = o.quick ? "16x4x4" : "32x8x8";
+/// Implicit Euler at 100x the stable step against symplectic Euler at the stable step on the
+/// gravity-loaded cantilever at `res`, for equal simulated time. The implicit run takes the
+/// default solver (`automatic`: the lattice multigrid from 3000 free DOFs) and, for comparison,
+/// UMFPACK with the same factor reuse.
+void bench_dynamics_at(const std::string& res, bool quick, bool main_rows, Report& rep) {
   const std::string b = "dynamics_cantilever_" + res;
-  std::printf("\n[4] dynamics: %s, implicit Euler (100x dt) vs symplectic Euler (stable dt)\n",
-              b.c_str());
   const mesh::Problem p = experiments::cantilever_spec(experiments::CommonOptions{}).build(res);
   auto model = mss::make_model(p.mesh, p.material);
   const Eigen::VectorXd fext = mss::flatten(mesh::consistent_nodal_loads(p));
@@ -461,7 +463,7 @@ void bench_dynamics(const BenchOptions& o, Report& rep) {
   for (const auto& kv : dir) fixed.push_back(kv.first);
   const double dt_stable = mss::stable_time_step(*model, fixed);
   const double dt_e = 0.9 * dt_stable, dt_i = 100 * dt_e;
-  const int implicit_steps = o.quick ? 3 : 10, explicit_steps = 100 * implicit_steps;
+  const int implicit_steps = quick ? 3 : 10, explicit_steps = 100 * implicit_steps;
   Eigen::VectorXd minv(fext.size());
   for (Eigen::Index d = 0; d < minv.size(); ++d)
     minv(d) = dir.count(static_cast<int>(d)) ? 0.0 : 1.0 / model->masses()(d / 3);
@@ -486,20 +488,48 @@ void bench_dynamics(const BenchOptions& o, Report& rep) {
   t0 = Clock::now();
   const mss::DynamicsResult ir = mss::simulate(*model, fext, dir, dop);
   const double t_imp = since(t0);
-  rep.add(b, "explicit_dt", dt_e, "s");
-  rep.add(b, "implicit_dt", dt_i, "s");
-  rep.add(b, "simulated_time", implicit_steps * dt_i, "s");
+  dop.linear = mss::LinearSolver::umfpack;
+  t0 = Clock::now();
+  const mss::DynamicsResult dr = mss::simulate(*model, fext, dir, dop);
+  const double t_dir = since(t0);
+  std::printf("  %s: implicit %s %.2f s, umfpack %.2f s, explicit %.3f s\n", b.c_str(),
+              ir.linear_solver.c_str(), t_imp, t_dir, t_exp);
+  rep.add(b, "free_dofs", static_cast<double>(fext.size()) - static_cast<double>(dir.size()), "");
+  if (main_rows) {
+    rep.add(b, "explicit_dt", dt_e, "s");
+    rep.add(b, "implicit_dt", dt_i, "s");
+    rep.add(b, "simulated_time", implicit_steps * dt_i, "s");
+  }
   rep.add(b, "explicit_seconds_per_step", t_exp / explicit_steps, "s");
   rep.add(b, "implicit_seconds_per_step", t_imp / implicit_steps, "s");
   rep.add(b, "implicit_newton_iterations", ir.newton_iterations, "");
   rep.add(b, "implicit_factorizations", ir.factorizations, "");
+  rep.add(b, "implicit_gmres_iterations", static_cast<double>(ir.linear_iterations), "");
+  rep.add(b, "implicit_umfpack_seconds_per_step", t_dir / implicit_steps, "s");
+  rep.add(b, "implicit_umfpack_over_default", t_dir / t_imp, "");
   rep.add(b, "implicit_over_explicit_step_cost",
           (t_imp / implicit_steps) / (t_exp / explicit_steps), "");
   rep.add(b, "implicit_over_explicit_equal_time", t_imp / t_exp, "");
-  rep.add(b, "tip_displacement_difference_over_max",
-          (ir.x - x).cwiseAbs().maxCoeff() /
-              std::max(1e-300, (x - model->rest_positions()).cwiseAbs().maxCoeff()),
+  rep.add(b, "implicit_umfpack_vs_default_max_difference_over_max_u",
+          (ir.x - dr.x).cwiseAbs().maxCoeff() /
+              std::max(1e-300, (dr.x - model->rest_positions()).cwiseAbs().maxCoeff()),
           "");
+  if (main_rows)
+    rep.add(b, "tip_displacement_difference_over_max",
+            (ir.x - x).cwiseAbs().maxCoeff() /
+                std::max(1e-300, (x - model->rest_positions()).cwiseAbs().maxCoeff()),
+            "");
+}
+
+void bench_dynamics(const BenchOptions& o, Report& rep) {
+  std::printf(
+      "\n[4] dynamics: cantilever, implicit Euler (100x dt) vs symplectic Euler (stable dt)\n");
+  if (o.quick) {
+    bench_dynamics_at("16x4x4", true, true, rep);
+    return;
+  }
+  bench_dynamics_at("32x8x8", false, true, rep);
+  bench_dynamics_at("64x16x16", false, false, rep);
 }
 
 bool wanted(const BenchOptions& o, const std::string& s) {

@@ -50,6 +50,7 @@ struct DrivenOptions {
   /// Implicit Euler: keep the factorization while each iteration cuts the residual by at least
   /// this factor (0: full Newton, refactor every iteration).
   double reuse_factor_rate = 0.2;
+  /// As DynamicsOptions::linear (the lattice multigrid from 3000 free DOFs of a 3D lattice).
   LinearSolver linear = LinearSolver::automatic;
   /// Explicit schemes with beta = 0 on a brick lattice (ExplicitStepper): every step after the
   /// first in one structure-of-arrays pass over springs and bricks. false: forces() and flat
@@ -66,6 +67,7 @@ struct DrivenResult {
   std::vector<double> total_energy;  ///< per step, from step 0
   double drive_work = 0, dissipated = 0;
   long long newton_iterations = 0, factorizations = 0;
+  long long linear_iterations = 0;  ///< implicit schemes with the multigrid: GMRES iterations
   std::string linear_solver;
   bool lattice_stepper = false;  ///< the explicit steps went through ExplicitStepper's pass
 };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/static_solver.hpp"
 
 namespace mssfem::mss {
 
@@ -47,6 +48,12 @@ struct DynamicsOptions {
   /// while each iteration cuts the residual by at least this factor; refactor at the current
   /// iterate when one does not (0: full Newton, refactor every iteration). As simulate_driven.
   double reuse_factor_rate = 0.2;
+  /// Implicit schemes: `automatic` solves with CHOLMOD or UMFPACK, and an unsymmetric tangent
+  /// from 3000 free DOFs of a 3D brick lattice with GMRES preconditioned by the lattice
+  /// multigrid's V-cycle of the Jacobian; `multigrid` always with the latter (InputError off a
+  /// lattice); cholmod, umfpack as named. Any choice gives the same steps within the Newton
+  /// tolerance.
+  LinearSolver linear = LinearSolver::automatic;
   /// Called after every step (and once at step 0); return false to stop.
   std::function<bool(const DynamicsState&)> callback;
 };
@@ -58,7 +65,9 @@ struct DynamicsResult {
   std::vector<double> total_energy;  ///< per step, starting with step 0
   bool unstable_dt = false;          ///< dt above stable_dt (only with allow_unstable)
   int newton_iterations = 0;         ///< implicit Euler, summed over the steps
-  int factorizations = 0;            ///< implicit Euler: numeric factorizations
+  int factorizations = 0;            ///< implicit Euler: numeric factorizations (or hierarchies)
+  long long linear_iterations = 0;   ///< implicit Euler with the multigrid: GMRES iterations
+  std::string linear_solver;         ///< "explicit", "cholmod", "umfpack", "lattice-mg-gmres"
 };
 
 /// 2 / omega_max (damped: (2/omega)(sqrt(1 + xi^2) - xi)) with omega_max^2 bounded by

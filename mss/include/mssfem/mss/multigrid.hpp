@@ -7,7 +7,8 @@
 // of each axis with more than two planes, and the last one (so any count coarsens). Its
 // prolongation P interpolates each displacement component trilinearly in the rest coordinates
 // (exact for the rigid modes, which are linear); its operator is the Galerkin P^T A P, formed
-// on all OpenMP threads. The coarsest level is factored by CHOLMOD.
+// on all OpenMP threads. The coarsest level is factored by CHOLMOD (UMFPACK for an unsymmetric
+// matrix).
 //
 // The hourglass branch: the 12-edge + 4-diagonal grid has three zero-spring-energy fields,
 // u_x = (-1)^(j+k), u_y = (-1)^(i+k), u_z = (-1)^(i+j) (model.md section 5; (i, j, k) the node's
@@ -29,7 +30,8 @@
 
 namespace mssfem::mss {
 
-/// A V-cycle (MultigridOptions in static_solver.hpp) of the symmetric matrix passed to factor()
+/// A V-cycle (MultigridOptions in static_solver.hpp) of the symmetric matrix passed to factor(),
+/// or of the unsymmetric one passed to factor_unsymmetric (with MultigridOptions::unsymmetric)
 /// (K[free, free] of a mesh whose #N by 3 rest nodes, metres, are `rest_nodes`; `fixed_dofs` are
 /// the eliminated DOFs 3 n + c, sorted). Throws InputError if the nodes are not on a rectilinear
 /// lattice (two nodes at one lattice point, or a lattice box of more than 8 points per node) or an

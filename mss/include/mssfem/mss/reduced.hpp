@@ -5,6 +5,7 @@
 #include <Eigen/SparseCore>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mssfem/mss/static_solver.hpp"  // IWYU pragma: keep
@@ -82,6 +83,14 @@ class ExternalLinearSolver {
   virtual void factor_symmetric_part(std::shared_ptr<const RowMajorMatrix> A) {
     factor(symmetric_part(*A));
   }
+  /// The preconditioner of an unsymmetric tangent A (compressed rows, kept by the caller as
+  /// for factor_symmetric_part): the solvers that can build one from A itself override it (the
+  /// lattice multigrid with MultigridOptions::unsymmetric); default factor_symmetric_part(A).
+  virtual void factor_unsymmetric(std::shared_ptr<const RowMajorMatrix> A) {
+    factor_symmetric_part(std::move(A));
+  }
+  /// True if factor_unsymmetric builds from A itself (not from its symmetric part).
+  virtual bool preconditions_unsymmetric() const { return false; }
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b) = 0;
   virtual std::string name() const = 0;
   virtual int last_iterations() const { return 0; }

@@ -30,8 +30,9 @@ enum class LinearSolver {
   /// caller's solver on the symmetric part.
   symmetrized,
   external,  ///< StaticOptions::external (symmetrized, quasi-Newton like `symmetrized`)
-  /// `external` with one lattice-multigrid V-cycle (StaticOptions::multigrid) of the symmetric
-  /// part: brick meshes whose nodes lie on a rectilinear lattice (InputError otherwise).
+  /// `external` with one lattice-multigrid V-cycle (StaticOptions::multigrid) of the tangent,
+  /// rebuilt at every iteration (of its symmetric part without MultigridOptions::unsymmetric):
+  /// brick meshes whose nodes lie on a rectilinear lattice (InputError otherwise).
   multigrid
 };
 class ExternalLinearSolver;
@@ -52,6 +53,12 @@ struct MultigridOptions {
   int eigen_iterations = 10;     ///< Lanczos steps for lambda_max of D^-1 A, >= 1
   int coarse_max_dofs = 2000;    ///< a level with at most this many DOFs is factored, >= 1
   bool hourglass_branch = true;  ///< the finest level's second (hourglass envelope) space
+  /// An unsymmetric tangent's V-cycle is built from the tangent itself (Galerkin levels of the
+  /// unsymmetric matrix, UMFPACK at the coarsest), not from its symmetric part. The
+  /// `deformation` rule's unsymmetric part acts on smooth fields, which only the coarse levels
+  /// see: with the symmetric part's V-cycle, GMRES on a clamped cube's third Newton step needed
+  /// 10 / 14 / 26 iterations at 32^3 / 46^3 / 64^3 bricks, with this one 6 / 6 / 7.
+  bool unsymmetric = true;
 };
 
 struct StaticOptions {
@@ -84,6 +91,10 @@ struct StaticOptions {
   int multigrid_min_dofs = 3000;
   /// `symmetrized`: GMRES (relative 1e-8) on the exact tangent, preconditioned by the
   /// symmetric-part factor; refactored after a solve needing more than gmres_refactor_iterations.
+  /// The lattice multigrid of an unsymmetric tangent (MultigridOptions::unsymmetric) is rebuilt
+  /// after every solve instead: its levels keep their pattern, so a rebuild costs about 2 s at
+  /// 64^3 bricks, and the clamped cube there needs 18 GMRES iterations in its 4 Newton steps
+  /// instead of 58 with the first iterate's hierarchy (44 s against 77 s in all).
   int gmres_max_iterations = 300;
   /// Krylov vectors kept: restart + 1 vectors of the free DOFs, twice that with an inner
   /// iterative external solver (flexible GMRES).
@@ -109,7 +120,8 @@ struct StaticResult {
   bool singular = false;                       ///< solved by minimum-norm steps
   bool converged_at_roundoff = false;          ///< stopped at the round-off floor above rtol
   std::string linear_solver;  ///< "cholmod" | "umfpack" | "cg" | "bicgstab" | "pinv" |
-                              ///< "cholmod-symmetrized" | "<external>-symmetrized"
+                              ///< "cholmod-symmetrized" | "<external>-symmetrized" |
+                              ///< "lattice-mg-gmres" (the unsymmetric tangent's V-cycle)
   int factorizations = 0;     ///< numeric factorizations (or external factor() calls)
   int linear_iterations = 0;  ///< external iterative solver: inner iterations summed
 };
