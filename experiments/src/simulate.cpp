@@ -317,9 +317,9 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
   int frame = 0;
   dopt.callback = [&](const mss::DrivenState& st) {
     if (st.step == 0) e0 = st.total_energy;
-    const Eigen::MatrixX3d X = mss::unflatten(*st.x);
-    const Eigen::MatrixX3d U = X - mesh.nodes;
-    const double umax = U.rowwise().norm().maxCoeff();
+    double umax = 0;  // no per-step copies of the state: only frames need X and U
+    for (Eigen::Index i = 0; i < mesh.nodes.rows(); ++i)
+      umax = std::max(umax, (st.x->segment<3>(3 * i) - mesh.nodes.row(i).transpose()).norm());
     res.max_displacement = std::max(res.max_displacement, umax);
     const double balance = st.total_energy - e0 - st.drive_work + st.dissipated;
     emax = std::max({emax, std::abs(st.total_energy), std::abs(st.drive_work), st.kinetic + st.spring_energy});
@@ -329,6 +329,8 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
                     st.drive_work, st.dissipated, balance, static_cast<long long>(st.newton_iterations), umax});
     const bool is_frame = st.step % every == 0 || st.step == steps;
     if (is_frame) {
+      const Eigen::MatrixX3d X = mss::unflatten(*st.x);
+      const Eigen::MatrixX3d U = X - mesh.nodes;
       const Eigen::MatrixX3d S = mesh::skin_positions(mesh, skin, X);
       const Eigen::MatrixX3d SU = S - surf.vertices;
       if (spec.write_series) {

@@ -260,7 +260,7 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
       x_prev.swap(x);
       x.swap(xn);
       w.swap(wn);
-      f = fext(t1);
+      if (f_ext_fn) f = fext(t1);  // else zero throughout
     }
     // The last step's report: its acceleration from one more force evaluation.
     Eigen::VectorXd F1;
