@@ -13,8 +13,8 @@
 #include "integrator_loop.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mss/modes.hpp"
-#include "mssfem/mss/multigrid.hpp"
 #include "mssfem/mss/reduced.hpp"
+#include "multigrid_choice.hpp"
 
 namespace mssfem::mss {
 
@@ -120,19 +120,13 @@ TimeLoop::~TimeLoop() = default;
 void TimeLoop::use_implicit_euler(ImplicitEulerOptions opt) {
   implicit_ = std::move(opt);
   const ImplicitEulerOptions& o = implicit_;
-  const bool required = o.linear == LinearSolver::multigrid;
-  if (required ||
-      (o.linear == LinearSolver::automatic && o.multigrid_min_dofs > 0 && !model_.planar() &&
-       !model_.symmetric_tangent() && rs_.num_free() >= o.multigrid_min_dofs)) {
-    try {
-      mg_ =
-          make_lattice_multigrid(unflatten(model_.rest_positions()), rs_.fixed_dofs(), o.multigrid);
-      return;
-    } catch (const InputError& e) {
-      if (required) throw InputError(o.caller + ": " + e.what());
-    }
+  try {
+    mg_ = choose_lattice_multigrid(model_, rs_.fixed_dofs(), o.linear, o.multigrid_min_dofs,
+                                   o.multigrid);
+  } catch (const InputError& e) {
+    throw InputError(o.caller + ": " + e.what());
   }
-  lin_ = std::make_unique<LinearSolve>(implicit_.linear, StaticOptions{}, false);
+  if (!mg_) lin_ = std::make_unique<LinearSolve>(implicit_.linear, StaticOptions{}, false);
 }
 
 Eigen::VectorXd TimeLoop::damping(const Eigen::VectorXd& v) const {

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "mssfem/mesh/error.hpp"
+#include "multigrid_choice.hpp"
 #include "node_lattice.hpp"
 
 namespace mssfem::mss {
@@ -343,7 +344,7 @@ class LatticeMultigrid final : public ExternalLinearSolver {
     double lmax = 0;                 // of D^-1 A, boosted
     std::unique_ptr<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>> direct;
     std::unique_ptr<Eigen::UmfPackLU<SparseMatrix>> lu;  // the coarsest, unsymmetric
-    SparseMatrix lu_matrix;      // UmfPackLU::solve reads the factored matrix (refinement)
+    SparseMatrix lu_matrix;      // UmfPackLU keeps pointers into it and passes them to solves
     Eigen::VectorXd f, x, r, d;  // work vectors of a cycle
   };
 
@@ -530,5 +531,27 @@ std::shared_ptr<ExternalLinearSolver> make_lattice_multigrid(const Eigen::Matrix
                                                              const MultigridOptions& opt) {
   return std::make_shared<LatticeMultigrid>(rest_nodes, fixed_dofs, opt);
 }
+
+namespace detail {
+
+std::shared_ptr<ExternalLinearSolver> choose_lattice_multigrid(const ForceModel& model,
+                                                               const std::vector<int>& fixed,
+                                                               LinearSolver linear,
+                                                               int min_free_dofs,
+                                                               const MultigridOptions& opt) {
+  const bool required = linear == LinearSolver::multigrid;
+  const int free = model.num_dofs() - static_cast<int>(fixed.size());
+  if (!required && (linear != LinearSolver::automatic || min_free_dofs <= 0 || model.planar() ||
+                    model.symmetric_tangent() || free < min_free_dofs))
+    return nullptr;
+  try {
+    return make_lattice_multigrid(unflatten(model.rest_positions()), fixed, opt);
+  } catch (const InputError&) {
+    if (required) throw;
+    return nullptr;  // not a brick lattice: the other `automatic` choices
+  }
+}
+
+}  // namespace detail
 
 }  // namespace mssfem::mss

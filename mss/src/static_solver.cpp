@@ -11,8 +11,8 @@
 
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mss/modes.hpp"
-#include "mssfem/mss/multigrid.hpp"
 #include "mssfem/mss/reduced.hpp"
+#include "multigrid_choice.hpp"
 #include "static_phases.hpp"
 
 namespace mssfem::mss {
@@ -56,26 +56,17 @@ std::vector<int> eliminated_dofs(const ForceModel& model, const std::map<int, do
   return fixed;
 }
 
-/// The lattice multigrid of the eliminated DOFs for LinearSolver::multigrid (InputError if the
-/// nodes are not on a lattice) and for `automatic` on an unsymmetric 3D tangent with at least
-/// multigrid_min_dofs (and symmetrized_min_dofs) free DOFs on a lattice; else null.
+/// The lattice multigrid of the eliminated DOFs for LinearSolver::multigrid, and for
+/// `automatic` from multigrid_min_dofs (and symmetrized_min_dofs) free DOFs; else null.
 std::shared_ptr<ExternalLinearSolver> lattice_multigrid(const ForceModel& model,
                                                         const std::map<int, double>& dirichlet,
                                                         const StaticOptions& opt) {
-  const bool required = opt.linear == LinearSolver::multigrid;
-  if (!required && (opt.linear != LinearSolver::automatic || opt.multigrid_min_dofs <= 0 ||
-                    model.planar() || model.symmetric_tangent()))
+  if (opt.linear != LinearSolver::multigrid && opt.linear != LinearSolver::automatic)
     return nullptr;
-  const std::vector<int> fixed = eliminated_dofs(model, dirichlet);
-  const int free = model.num_dofs() - static_cast<int>(fixed.size());
-  if (!required && (free < opt.multigrid_min_dofs || free < opt.symmetrized_min_dofs))
-    return nullptr;
-  try {
-    return make_lattice_multigrid(unflatten(model.rest_positions()), fixed, opt.multigrid);
-  } catch (const InputError&) {
-    if (required) throw;
-    return nullptr;  // not a brick lattice: the other `automatic` choices
-  }
+  const int min_free =
+      opt.multigrid_min_dofs > 0 ? std::max(opt.multigrid_min_dofs, opt.symmetrized_min_dofs) : 0;
+  return detail::choose_lattice_multigrid(model, eliminated_dofs(model, dirichlet), opt.linear,
+                                          min_free, opt.multigrid);
 }
 
 /// The input checks (InputError) and the eliminated DOFs: the Dirichlet set plus a planar
