@@ -101,7 +101,7 @@ void print_default_parameters() {
   file.print_prm(std::cout);
 }
 
-void run_parameter_file(const std::string& path, const CommonOptions& o) {
+StructuralSpec read_parameter_file(const std::string& path, CommonOptions& opts) {
   parameters::ParameterFile file;
   RunSections::declare_parameters(file.prm());
   try {
@@ -150,7 +150,6 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
   const auto prescribed = in.boundary.prescribed;
   const auto tractions = in.loads.tractions;
   const Eigen::Vector3d gravity = in.loads.gravity;
-  CommonOptions opts = o;
   opts.reference_tolerance = in.reference.tolerance;
   opts.reference_max_dofs = in.reference.max_dofs;
   opts.large_load = in.study.large_load;
@@ -298,6 +297,12 @@ void run_parameter_file(const std::string& path, const CommonOptions& o) {
   s.finish = [resolved_text](const std::string&, nlohmann::json& j) {
     j["parameters"] = nlohmann::json::parse(resolved_text, nullptr, false);
   };
+  return s;
+}
+
+void run_parameter_file(const std::string& path, const CommonOptions& o) {
+  CommonOptions opts = o;
+  const StructuralSpec s = read_parameter_file(path, opts);
   run_structural(s, opts);
 }
 

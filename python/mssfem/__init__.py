@@ -21,13 +21,20 @@ from ._mssfem import (  # noqa: F401
     Model,
     Problem,
     SolverError,
+    Study,
     build_model,
     commit,
+    finite_strain_reference,
     models,
+    modes,
     node_errors,
     read_hex_mesh,
     reference,
+    reference_modes,
+    simulate,
     solve,
+    study,
+    transient,
 )
 from . import _mssfem
 

@@ -3,27 +3,40 @@
 // command line itself. InputError surfaces as ValueError, SolverError as mssfem.SolverError.
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bindings.hpp"
 #include "mssfem/experiments/cli.hpp"
 #include "mssfem/experiments/error_metrics.hpp"
 #include "mssfem/experiments/model_list.hpp"
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/runtime_info.hpp"
+#include "mssfem/experiments/studies.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/mesh_import.hpp"
+#include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/registry.hpp"
 
 namespace py = pybind11;
 using namespace mssfem;
+
+models::ModelSettings python::settings(const std::string& corrective, const std::string& mc_base) {
+  models::ModelSettings s;
+  s.rule = mss::parse_corrective_rule(corrective);
+  s.mc_base = models::parse_mc_base(mc_base);
+  return s;
+}
+using python::settings;
 
 namespace {
 
@@ -32,12 +45,6 @@ void check(const mesh::Problem& p) {
   mesh::validate(p);
 }
 
-models::ModelSettings settings(const std::string& corrective, const std::string& mc_base) {
-  models::ModelSettings s;
-  s.rule = mss::parse_corrective_rule(corrective);
-  s.mc_base = models::parse_mc_base(mc_base);
-  return s;
-}
 
 /// A registered model built on a problem (entries with a factory only).
 struct Model {
@@ -55,21 +62,105 @@ py::tuple csc(const mss::SparseMatrix& K0) {
   return py::make_tuple(data, indices, indptr, py::make_tuple(K.rows(), K.cols()));
 }
 
-py::dict reference(const mesh::Problem& p, double tolerance, long long max_dofs) {
-  check(p);
+py::list table_of(const std::vector<fem_reference::ConvergenceRow>& rows) {
+  py::list table;
+  for (const auto& row : rows)
+    table.append(py::dict(py::arg("degree") = row.degree, py::arg("refinements") = row.refinements,
+                          py::arg("dofs") = row.dofs, py::arg("change") = row.change,
+                          py::arg("max_abs_u") = row.max_abs_u,
+                          py::arg("newton_iterations") = row.newton_iterations,
+                          py::arg("seconds") = row.seconds, py::arg("solver") = row.solver));
+  return table;
+}
+
+fem_reference::ConvergenceOptions convergence(double tolerance, long long max_dofs) {
+  if (!(tolerance > 0) || !(tolerance < 1))
+    throw InputError("reference: tolerance = " + std::to_string(tolerance) +
+                     " must be in (0, 1) (a fraction of max |u|)");
+  if (max_dofs < 1) throw InputError("reference: max_dofs must be >= 1");
   fem_reference::ConvergenceOptions co;
   co.tolerance = tolerance;
   co.max_dofs = max_dofs;
-  const fem_reference::ConvergedReference r =
-      fem_reference::converged_reference(p, p.mesh.nodes, co);
-  py::list table;
-  for (const auto& row : r.table)
-    table.append(py::dict(py::arg("degree") = row.degree, py::arg("refinements") = row.refinements,
-                          py::arg("dofs") = row.dofs, py::arg("change") = row.change,
-                          py::arg("max_abs_u") = row.max_abs_u, py::arg("seconds") = row.seconds,
-                          py::arg("solver") = row.solver));
+  return co;
+}
+
+py::dict reference(const mesh::Problem& p, double tolerance, long long max_dofs,
+                   const std::optional<Eigen::MatrixX3d>& points) {
+  check(p);
+  const fem_reference::ConvergenceOptions co = convergence(tolerance, max_dofs);
+  fem_reference::ConvergedReference r;
+  {
+    py::gil_scoped_release release;
+    r = fem_reference::converged_reference(p, points ? *points : p.mesh.nodes, co);
+  }
   return py::dict(py::arg("u") = r.solution.u_at_points, py::arg("converged") = r.converged,
-                  py::arg("final_change") = r.final_change, py::arg("table") = table);
+                  py::arg("final_change") = r.final_change, py::arg("table") = table_of(r.table));
+}
+
+py::dict finite_strain_reference(const mesh::Problem& p, const std::string& law,
+                                 double tolerance, long long max_dofs, int load_steps) {
+  check(p);
+  fem_reference::ConvergenceOptions co = convergence(tolerance, max_dofs);
+  co.fem.direct_max_dofs = 100000;  // as the studies: CHOLMOD per Newton step up to 1e5 DOFs
+  fem_reference::FiniteStrainOptions fs;
+  fs.law = materials::parse_law(law);
+  if (load_steps < 1) throw InputError("finite_strain_reference: load_steps must be >= 1");
+  fs.load_steps = load_steps;
+  fem_reference::ConvergedFiniteStrain r;
+  {
+    py::gil_scoped_release release;
+    r = fem_reference::converged_finite_strain(p, p.mesh.nodes, co, fs);
+  }
+  return py::dict(py::arg("u") = r.solution.fem.u_at_points, py::arg("converged") = r.converged,
+                  py::arg("final_change") = r.final_change, py::arg("table") = table_of(r.table),
+                  py::arg("law") = r.solution.law, py::arg("min_J") = r.solution.min_J);
+}
+
+py::dict reference_modes(const mesh::Problem& p, int n, double tolerance, long long max_dofs) {
+  check(p);
+  const fem_reference::ConvergenceOptions co = convergence(tolerance, max_dofs);
+  fem_reference::ConvergedModes r;
+  {
+    py::gil_scoped_release release;
+    r = fem_reference::converged_modes(p, n, p.mesh.nodes, co);
+  }
+  const auto N = static_cast<py::ssize_t>(p.mesh.num_nodes());
+  py::array_t<double> shapes({static_cast<py::ssize_t>(r.modes.shapes_at_points.size()), N,
+                              static_cast<py::ssize_t>(3)});
+  auto s = shapes.mutable_unchecked<3>();
+  for (size_t k = 0; k < r.modes.shapes_at_points.size(); ++k)
+    for (py::ssize_t i = 0; i < N; ++i)
+      for (int d = 0; d < 3; ++d)
+        s(static_cast<py::ssize_t>(k), i, d) = r.modes.shapes_at_points[k](i, d);
+  return py::dict(py::arg("frequency_hz") = r.modes.frequency_hz, py::arg("shapes") = shapes,
+                  py::arg("converged") = r.converged, py::arg("final_change") = r.final_change,
+                  py::arg("dofs") = r.modes.dofs);
+}
+
+/// A study's problems: the paper's structural studies by name, or a parameter file's study.
+struct Study {
+  experiments::StructuralSpec spec;
+  experiments::CommonOptions options;  ///< with the parameter file's reference settings
+};
+
+Study study(const std::string& name, std::optional<double> E, std::optional<double> nu) {
+  Study s;
+  s.options.E = E;
+  s.options.nu = nu;
+  if (name == "cantilever") {
+    s.spec = experiments::cantilever_spec(s.options);
+  } else if (name == "shear-beam") {
+    s.spec = experiments::shear_beam_spec(s.options);
+  } else if (name == "l-shape") {
+    s.spec = experiments::l_shape_spec(s.options);
+  } else if (name.size() > 4 && name.substr(name.size() - 4) == ".prm") {
+    if (E || nu) throw InputError("study: E and nu of a parameter file are set in the file");
+    s.spec = experiments::read_parameter_file(name, s.options);
+  } else {
+    throw InputError("study '" + name +
+                     "' is unknown; expected cantilever, shear-beam, l-shape or a .prm file");
+  }
+  return s;
 }
 
 py::dict errors(const mesh::Problem& p, const Eigen::MatrixX3d& u, const Eigen::MatrixX3d& u_ref) {
@@ -133,110 +224,8 @@ PYBIND11_MODULE(_mssfem, m) {
       },
       "The registered models, in the studies' order: name, description, options, nonlinear");
 
-  py::class_<mesh::Problem>(m, "Problem", "Mesh, material, named sets and loads (SI units)")
-      .def_static(
-          "box",
-          [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::array<int, 3>& res) {
-            mesh::Problem p;
-            p.mesh = mesh::build_hex_mesh(mesh::box_grid(lo, hi, res));
-            return p;
-          },
-          py::arg("lo"), py::arg("hi"), py::arg("resolution"),
-          "Box [lo, hi] (m) of resolution[0] x [1] x [2] bricks")
-      .def_static(
-          "l_shape",
-          [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double x_notch, double y_notch,
-             const std::array<int, 3>& res) {
-            mesh::Problem p;
-            p.mesh = mesh::build_hex_mesh(mesh::l_shape_grid(lo, hi, x_notch, y_notch, res));
-            return p;
-          },
-          py::arg("lo"), py::arg("hi"), py::arg("x_notch"), py::arg("y_notch"),
-          py::arg("resolution"), "Extruded L: the box minus [x_notch, hi.x] x [y_notch, hi.y]")
-      .def_static(
-          "voxel_mask",
-          [](const std::string& path) {
-            mesh::Problem p;
-            p.mesh = mesh::build_hex_mesh(mesh::read_voxel_mask(path));
-            return p;
-          },
-          py::arg("path"), "Bricks from a voxel-mask file")
-      .def_property_readonly(
-          "nodes", [](const mesh::Problem& p) { return p.mesh.nodes; }, "#N x 3 rest positions, m")
-      .def_property_readonly(
-          "bricks",
-          [](const mesh::Problem& p) { return Eigen::MatrixXi(p.mesh.bricks.cast<int>()); },
-          "#B x 8 corner node indices, corner a = sx + 2 sy + 4 sz")
-      .def_property_readonly("num_nodes", [](const mesh::Problem& p) { return p.mesh.num_nodes(); })
-      .def_property_readonly("num_bricks",
-                             [](const mesh::Problem& p) { return p.mesh.num_bricks(); })
-      .def(
-          "set_material",
-          [](mesh::Problem& p, double E, double nu, double rho) {
-            p.material = {E, nu, rho};
-            mesh::validate(p.material);
-          },
-          py::arg("E"), py::arg("nu"), py::arg("rho") = 0.0,
-          "Young's modulus (Pa, > 0), Poisson's ratio (-1 < nu < 0.5), density (kg/m^3)")
-      .def(
-          "add_faces_on_plane",
-          [](mesh::Problem& p, const std::string& name, int axis, double value) {
-            if (axis < 0 || axis > 2)
-              throw InputError("add_faces_on_plane: axis must be 0, 1 or 2");
-            p.sets[name] = mesh::faces_on_plane(p.mesh, axis, value);
-            if (p.sets[name].nodes.empty())
-              throw InputError("add_faces_on_plane: no boundary face on plane x[" +
-                               std::to_string(axis) + "] = " + std::to_string(value));
-          },
-          py::arg("name"), py::arg("axis"), py::arg("value"),
-          "A named set: the boundary faces on the plane x[axis] = value")
-      .def(
-          "add_nodes_where",
-          [](mesh::Problem& p, const std::string& name,
-             const std::function<bool(const Eigen::Vector3d&)>& pred) {
-            p.sets[name] = mesh::nodes_where(p.mesh, pred);
-          },
-          py::arg("name"), py::arg("predicate"), "A node-only set: nodes whose position passes")
-      .def_property_readonly(
-          "sets",
-          [](const mesh::Problem& p) {
-            std::map<std::string, std::vector<int>> out;
-            for (const auto& [n, s] : p.sets) out[n] = s.nodes;
-            return out;
-          },
-          "Set name -> node indices")
-      .def(
-          "fix",
-          [](mesh::Problem& p, const std::string& set, const std::array<bool, 3>& components,
-             const Eigen::Vector3d& value) {
-            p.dirichlet.push_back({set, components, value});
-          },
-          py::arg("set"), py::arg("components") = std::array<bool, 3>{true, true, true},
-          py::arg("value") = Eigen::Vector3d::Zero(),
-          "Prescribe the displacement (m) of a set's nodes on the selected components")
-      .def(
-          "add_traction",
-          [](mesh::Problem& p, const std::string& set, const Eigen::Vector3d& t) {
-            p.tractions.push_back({set, t});
-          },
-          py::arg("set"), py::arg("traction"), "Uniform traction (Pa) on a face set")
-      .def(
-          "add_traction_resultant",
-          [](mesh::Problem& p, const std::string& set, const Eigen::Vector3d& force) {
-            p.tractions.push_back({set, mesh::traction_for_resultant(p, set, force)});
-          },
-          py::arg("set"), py::arg("force"), "Uniform traction with the given resultant (N)")
-      .def(
-          "add_point_load",
-          [](mesh::Problem& p, const std::string& set, const Eigen::Vector3d& f) {
-            p.point_loads.push_back({set, f});
-          },
-          py::arg("set"), py::arg("force"), "Force (N) on every node of a set")
-      .def(
-          "set_gravity", [](mesh::Problem& p, const Eigen::Vector3d& g) { p.gravity = g; },
-          py::arg("g"), "Body force rho g (m/s^2)")
-      .def("nodal_loads", &mesh::consistent_nodal_loads, "#N x 3 consistent nodal loads, N")
-      .def("validate", &check, "Raise ValueError naming the first bad item");
+  python::bind_problem(m);
+  python::bind_dynamics(m);
   m.def(
       "read_hex_mesh",
       [](const std::string& path) {
@@ -300,9 +289,47 @@ PYBIND11_MODULE(_mssfem, m) {
       py::arg("mc_base") = "springs-volume", py::arg("load_steps") = 1,
       "Static equilibrium: (#N x 3 displacements in m, the solver's report as a dict)");
   m.def("reference", &reference, py::arg("problem"), py::arg("tolerance") = 1e-3,
-        py::arg("max_dofs") = 1500000,
-        "The converged deal.II reference at the nodes (Q2/Q3 refined until the nodal "
-        "displacements change by < tolerance of max |u|): dict(u, converged, final_change, table)");
+        py::arg("max_dofs") = 1500000, py::arg("points") = std::nullopt,
+        "The converged deal.II reference at the nodes, or at points (#P x 3 rest positions "
+        "inside the mesh, e.g. a finer mesh's nodes): Q2/Q3 refined until the displacements "
+        "there change by < tolerance of max |u|; dict(u, converged, final_change, table)");
+  m.def("finite_strain_reference", &finite_strain_reference, py::arg("problem"),
+        py::arg("law") = "svk", py::arg("tolerance") = 1e-3,
+        py::arg("max_dofs") = experiments::kFiniteStrainMaxDofs, py::arg("load_steps") = 4,
+        "The converged finite-strain deal.II reference at the nodes (total Lagrangian, dead "
+        "loads; law svk, neo-hookean or decoupled-neo-hookean), refined as reference(): "
+        "dict(u, converged, final_change, table, law, min_J)");
+  m.def("reference_modes", &reference_modes, py::arg("problem"), py::arg("n") = 6,
+        py::arg("tolerance") = 1e-3, py::arg("max_dofs") = 1500000,
+        "The n lowest natural modes of the deal.II reference (consistent mass), refined until "
+        "every frequency changes by < tolerance: dict(frequency_hz, shapes: n x N x 3 at the "
+        "nodes, converged, final_change, dofs)");
+  py::class_<Study>(m, "Study", "A structural study: its problem at each resolution")
+      .def_property_readonly("name", [](const Study& s) { return s.spec.name; })
+      .def_property_readonly("resolutions", [](const Study& s) { return s.spec.resolutions; },
+                             "Resolution labels, coarsest first")
+      .def_property_readonly("models", [](const Study& s) { return s.spec.models; },
+                             "The models it compares (empty: every registered one)")
+      .def_property_readonly("corrective", [](const Study& s) { return s.spec.corrective; })
+      .def_property_readonly("reference_tolerance",
+                             [](const Study& s) { return s.options.reference_tolerance; })
+      .def(
+          "problem",
+          [](const Study& s, const std::string& resolution) {
+            const auto& r = s.spec.resolutions;
+            if (std::find(r.begin(), r.end(), resolution) == r.end()) {
+              std::string list;
+              for (const auto& x : r) list += (list.empty() ? "" : ", ") + x;
+              throw InputError("study '" + s.spec.name + "': resolution '" + resolution +
+                               "' is not one of " + list);
+            }
+            return s.spec.build(resolution);
+          },
+          py::arg("resolution"), "The study's problem at one of its resolutions");
+  m.def("study", &study, py::arg("name"), py::arg("E") = std::nullopt,
+        py::arg("nu") = std::nullopt,
+        "A study's problems exactly as the command line builds them: 'cantilever', "
+        "'shear-beam', 'l-shape' (E, nu override the defaults), or a study parameter file (.prm)");
   m.def("node_errors", &errors, py::arg("problem"), py::arg("u"), py::arg("u_ref"),
         "Per-node errors (model.md section 7) over the nodes not on a Dirichlet set");
   m.def("_run", &run_cli, py::arg("args"));

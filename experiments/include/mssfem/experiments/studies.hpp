@@ -88,6 +88,10 @@ void run_poisson(const CommonOptions& o);
 /// Runs a user's study from a deal.II parameter file; print_parameters writes the annotated
 /// defaults to stdout instead.
 void run_parameter_file(const std::string& path, const CommonOptions& o);
+/// The study a parameter file describes (its problem per resolution, models, rule), as
+/// run_parameter_file runs it; the file's reference tolerance, DOF cap and large-load switch are
+/// written into opts. Throws InputError naming the file and the parameter.
+StructuralSpec read_parameter_file(const std::string& path, CommonOptions& opts);
 void print_default_parameters();
 
 /// The options as JSON (recorded in every result; `reproduce` compares them to skip up-to-date
