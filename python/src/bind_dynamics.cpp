@@ -1,8 +1,6 @@
 // The Python module's motion: a registered model's nonlinear dynamics (mss::simulate), its
 // natural modes and its linear transient response (the registry's modal and transient runs,
 // which the modal and transient studies use).
-#include "mssfem/mss/dynamics.hpp"
-
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -15,6 +13,7 @@
 #include "mssfem/experiments/model_list.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/dynamics.hpp"
 
 namespace py = pybind11;
 

@@ -1,8 +1,6 @@
 // The Python class mssfem.Problem: the geometries a study can have (box, L-shape, mapped block,
 // voxel mask, voxelized surface; imported meshes in module.cpp), the material, named sets and
 // loads, uniform or given by Python functions of the rest position.
-#include "mssfem/mesh/problem.hpp"
-
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
@@ -16,6 +14,7 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/mapped_block.hpp"
+#include "mssfem/mesh/problem.hpp"
 #include "mssfem/mesh/surface.hpp"
 
 namespace py = pybind11;
