@@ -295,7 +295,7 @@ void StudyGeometry::declare_parameters(ParameterHandler& prm) {
   prm.declare_entry("Mesh files", "", Anything(),
                     "mesh-file: comma-separated .vtu, .vtk or .msh files of linear hexahedra (m), "
                     "coarsest first: the study's resolutions, labelled by file stem; their "
-                    "tagged boundary quads are the sets (README: Your own mesh)");
+                    "tagged boundary quads are the sets (docs/meshes.md)");
   prm.declare_entry("Block corners",
                     "0, 0, 0; 1, 0, 0; 0, 1, 0; 1, 1, 0; 0, 0, 1; 1, 0, 1; 0, 1, 1; 1, 1, 1",
                     Anything(),

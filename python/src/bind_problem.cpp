@@ -128,8 +128,8 @@ void bind_problem(py::module_& m) {
                 mesh::build_hex_mesh(mesh::voxelize(s, Eigen::Vector3d::Constant(brick_size))));
           },
           py::arg("path"), py::arg("brick_size"),
-          "Cubic bricks of the given size (m) whose centres are inside a closed .stl or .obj "
-          "surface (generalized winding number)")
+          "Cubic bricks of the given size (m) whose centres are inside a closed .off, .stl, "
+          ".obj or .ply surface (generalized winding number)")
       .def("__repr__", &describe)
       .def_property_readonly(
           "nodes", [](const mesh::Problem& p) { return p.mesh.nodes; }, "#N x 3 rest positions, m")

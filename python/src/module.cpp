@@ -237,7 +237,7 @@ PYBIND11_MODULE(_mssfem, m) {
       },
       py::arg("path"),
       "A Problem on the linear hexahedra of a .vtu, .vtk or .msh file (m), with the file's "
-      "boundary sets (tagged quads; README: Your own mesh)");
+      "boundary sets (tagged quads; docs/meshes.md)");
 
   py::class_<Model>(m, "Model", "A registered model built on a problem (mss::ForceModel)")
       .def_readonly("name", &Model::name)
