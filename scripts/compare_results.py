@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compare two mssfem result directories (issue 8).
+"""Compare two mssfem result directories.
 
     compare_results.py DIR_A DIR_B [--rtol R] [--bitwise] [--check-only DIR]
 

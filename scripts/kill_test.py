@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Kill test (issue 8): `mssfem reproduce --quick` killed (SIGKILL and SIGINT alternately) at
+"""Kill test: `mssfem reproduce --quick` killed (SIGKILL and SIGINT alternately) at
 seeded random times never leaves a partial result that looks valid, and the rerun completes with
 outputs identical to an uninterrupted run.
 

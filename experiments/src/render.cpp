@@ -1,4 +1,4 @@
-// Off-screen VTK rendering of the skin (issue 7): PNG frames and a contact sheet. Where there is
+// Off-screen VTK rendering of the skin: PNG frames and a contact sheet. Where there is
 // no DISPLAY an Xvfb server is started for the duration of the rendering (-displayfd picks a
 // free display number) and stopped afterwards.
 #include <fcntl.h>

@@ -1,4 +1,4 @@
-// `mssfem simulate` (issue 7): surface -> bricks -> Baudet MSS -> dragged dynamics -> series,
+// `mssfem simulate`: surface -> bricks -> Baudet MSS -> dragged dynamics -> series,
 // skin and pictures.
 #include "mssfem/experiments/simulate.hpp"
 

@@ -1,5 +1,5 @@
-// The three structural studies of the paper, with geometry, boundary sets and loads fixed as in
-// issue 5 so that results are comparable across runs and models.
+// The three structural studies of the paper, with geometry, boundary sets and loads fixed (the
+// paper's Fig. 9, 11, 12) so that results are comparable across runs and models.
 #include <array>
 #include <cstdio>
 #include <filesystem>

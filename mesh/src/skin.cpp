@@ -1,4 +1,4 @@
-// Triangle skin carried by the bricks (issue 7): binding and trilinear interpolation.
+// Triangle skin carried by the bricks: binding and trilinear interpolation.
 #include "mssfem/mesh/skin.hpp"
 
 #include <vtkCellArray.h>

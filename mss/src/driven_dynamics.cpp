@@ -1,4 +1,4 @@
-// Dynamics with moving prescribed DOFs (issue 7): implicit Euler and explicit schemes.
+// Dynamics with moving prescribed DOFs: implicit Euler and explicit schemes.
 #include "mssfem/mss/driven_dynamics.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Direction-major spring layout of a box lattice and its fused explicit step (issue 6, item 1).
+// Direction-major spring layout of a box lattice and its fused explicit step.
 #include "lattice_springs.hpp"
 
 #include <immintrin.h>

@@ -1,4 +1,4 @@
-// Bad input gives a clear error naming the input (issue 3): material, bricks, eq. (10)
+// Bad input gives a clear error naming the input: material, bricks, eq. (10)
 // stiffness, explicit time step, and Newton failures (NaN, divergence, no convergence).
 #include <gtest/gtest.h>
 

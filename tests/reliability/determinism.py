@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Determinism (issue 8): the same study with the same thread count gives bitwise-identical CSVs
+"""Determinism: the same study with the same thread count gives bitwise-identical CSVs
 (wall-clock columns excepted); 1 and 2 OpenMP threads agree to 1e-12 relative.
 
     determinism.py MSSFEM_EXE WORKDIR

@@ -1,4 +1,4 @@
-// Hostile input through the mssfem executable (issue 8): parameter files, command-line values,
+// Hostile input through the mssfem executable: parameter files, command-line values,
 // surfaces (STL/OBJ/OFF/PLY) and voxel masks that are empty, garbage, truncated, not closed,
 // non-finite, huge or out of range, inputs that mean nothing (an empty parameter file, an empty
 // list item, several corrective rules where one is run, an option taken as --out's value) and

@@ -1,5 +1,5 @@
 #pragma once
-// `mssfem simulate FILE.prm` (issue 7, paper section 6.4 / Fig. 13): a triangle surface ->
+// `mssfem simulate FILE.prm` (paper section 6.4 / Fig. 13): a triangle surface ->
 // bricks of a given size -> Baudet MSS -> fixed and dragged node sets -> dynamics with Rayleigh
 // damping -> .pvd series of the bricks and of the triangular skin they carry -> PNG frames and a
 // contact sheet (VTK off-screen rendering; an Xvfb server is started when there is no display).

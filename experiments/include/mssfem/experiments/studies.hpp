@@ -15,7 +15,7 @@
 
 namespace mssfem::experiments {
 
-/// Options shared by every study; unset values take the study's defaults (issue 5).
+/// Options shared by every study; unset values take the study's defaults.
 struct CommonOptions {
   std::string out = "results";
   std::vector<std::string> models;              ///< registered model names; empty: all

@@ -1,5 +1,5 @@
 #pragma once
-// Dynamics with time-dependent Dirichlet values (issue 7): a set of prescribed DOFs moved along a
+// Dynamics with time-dependent Dirichlet values: a set of prescribed DOFs moved along a
 // path u_D(t) (dragged nodes; fixed nodes are u_D = 0) and a time-dependent external load, with
 // Rayleigh damping C = alpha M + beta K0 (K0 the rest tangent). Implicit Euler (Newton per step,
 // factorization reused while it converges fast) or the explicit schemes of dynamics.hpp.
