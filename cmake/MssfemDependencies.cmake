@@ -33,3 +33,4 @@ find_package(benchmark QUIET)
 
 find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(ZLIB REQUIRED)  # CRC-32 of result files (zlib1g-dev)

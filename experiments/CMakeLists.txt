@@ -18,6 +18,7 @@ add_library(mssfem_experiments
   src/poisson.cpp
   src/progress.cpp
   src/render.cpp
+  src/result_set.cpp
   src/results.cpp
   src/runtime_info.cpp
   src/simulate.cpp
@@ -33,7 +34,7 @@ add_dependencies(mssfem_experiments mssfem_git_version)
 target_include_directories(mssfem_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mssfem_experiments
   PUBLIC mssfem::models mssfem::mss mssfem::fem_reference mssfem::mesh nlohmann_json::nlohmann_json
-  PRIVATE mssfem::options ${CMAKE_DL_LIBS}
+  PRIVATE mssfem::options ZLIB::ZLIB ${CMAKE_DL_LIBS}
           VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
           VTK::RenderingFreeType VTK::RenderingAnnotation VTK::InteractionStyle VTK::IOImage
           VTK::FiltersCore)

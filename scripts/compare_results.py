@@ -14,6 +14,7 @@ import csv
 import json
 import math
 import os
+import zlib
 import re
 import sys
 
@@ -37,11 +38,35 @@ def read_csv(path):
 
 
 def result_files(d):
+    """Every file under d except the lock and the staging folders of a run in progress."""
     out = []
-    for root, _, files in os.walk(d):
+    for root, dirs, files in os.walk(d):
+        dirs[:] = [x for x in dirs if not x.startswith(".staging-")]
         for n in files:
-            out.append(os.path.relpath(os.path.join(root, n), d))
+            if n != ".mssfem.lock":
+                out.append(os.path.relpath(os.path.join(root, n), d))
     return sorted(out)
+
+
+def set_problems(record):
+    """The files a result record (a study's JSON) lists that are missing or differ from their
+    listed size and CRC-32; a record without a list is a problem too."""
+    with open(record) as f:
+        j = json.load(f)
+    if "files" not in j:
+        return [f"{record}: lists no files"]
+    problems = []
+    folder = os.path.dirname(record)
+    for e in j["files"]:
+        p = os.path.join(folder, e["path"])
+        if not os.path.isfile(p):
+            problems.append(f"{p}: listed by {os.path.basename(record)} but missing")
+            continue
+        with open(p, "rb") as f:
+            data = f.read()
+        if len(data) != e["bytes"] or "%08x" % zlib.crc32(data) != e["crc32"]:
+            problems.append(f"{p}: differs from what {os.path.basename(record)} lists")
+    return problems
 
 
 def check_dir(d):

@@ -6,12 +6,20 @@ outputs identical to an uninterrupted run.
     kill_test.py MSSFEM_EXE WORKDIR [--kills N] [--seed S]
 
 After each kill: every CSV present parses with its full column count and ends with a newline,
-every JSON parses, and anything else is a temporary (a dot-file with .tmp in its name). The final
-uninterrupted rerun must remove the temporaries, and its CSVs must equal the reference run's
-(bitwise, wall-clock columns such as solve_s excepted; the JSON files must be the same set).
-Exit 0 on success.
+every JSON parses, anything else is a temporary (a dot-file with .tmp in its name), and every
+study's result set is whole: each file its JSON lists is present with the listed size and CRC-32
+(the complete old set or the complete new one), unless the kill came after the set's commit
+point (a staging folder with a manifest), which the next run completes. A second run on a folder
+whose lock is held is refused and changes nothing. The final uninterrupted rerun must complete
+or discard the staging folders and remove the temporaries, and its CSVs must equal the reference
+run's (bitwise, wall-clock columns such as solve_s excepted; the JSON files must be the same set).
+Then one listed file is deleted and another corrupted: reproduce must rerun those studies and
+restore both. Exit 0 on success.
 """
 import argparse
+import fcntl
+import glob
+import json
 import os
 import random
 import shutil
@@ -52,6 +60,7 @@ print(f"kill_test: reference run {T:.1f} s, {len(compare_results.result_files(re
 
 failures = []
 temporaries_seen = 0
+interrupted_publishes = 0
 for k in range(args.kills):
     sig = signal.SIGKILL if k % 2 == 0 else signal.SIGINT
     at = rng.uniform(0.02, 0.98) * T
@@ -66,6 +75,12 @@ for k in range(args.kills):
               f"exit {p.returncode}")
     p.stderr.close()
     problems = compare_results.check_dir(out)
+    for record in glob.glob(os.path.join(out, "*.json")):
+        study = os.path.basename(record)[:-5]
+        if os.path.exists(os.path.join(out, f".staging-{study}", ".manifest.json")):
+            interrupted_publishes += 1  # after its commit point: the next run completes it
+            continue
+        problems += compare_results.set_problems(record)
     for rel in compare_results.result_files(out):
         name = os.path.basename(rel)
         temporaries_seen += name.startswith(".") and ".tmp" in name
@@ -73,6 +88,19 @@ for k in range(args.kills):
             problems.append(f"{rel}: a temporary that is not a dot-file")
     for x in problems:
         failures.append(f"after kill {k + 1}: {x}")
+
+# A second run on a folder whose lock another run holds is refused at once and changes nothing.
+os.makedirs(out, exist_ok=True)
+before = {f: os.path.getmtime(os.path.join(out, f)) for f in compare_results.result_files(out)}
+with open(os.path.join(out, ".mssfem.lock"), "a+") as lock:
+    fcntl.flock(lock, fcntl.LOCK_EX)
+    p = reproduce(out)
+    _, err = p.communicate()
+if p.returncode != 2 or b"in use by another mssfem run" not in err:
+    failures.append(f"a locked folder was not refused: exit {p.returncode}, {err.decode()[-500:]}")
+after = {f: os.path.getmtime(os.path.join(out, f)) for f in compare_results.result_files(out)}
+if after != before:
+    failures.append("the refused run changed the folder")
 
 # A temporary as a kill during a write leaves it (truncated, pid of a dead process): the rerun
 # must remove it, and it must never be mistaken for a result.
@@ -93,8 +121,36 @@ jb = sorted(f for f in compare_results.result_files(out) if f.endswith(".json"))
 if ja != jb:
     failures.append(f"JSON sets differ: {ja} vs {jb}")
 failures += compare_results.check_dir(out)
-print(f"kill_test: {args.kills} kills (seed {args.seed}), {temporaries_seen} temporaries seen "
-      f"after kills, rerun: {len(diff)} CSV difference(s); total {time.monotonic() - t0:.1f} s")
+if glob.glob(os.path.join(out, ".staging-*")):
+    failures.append("rerun left staging folders")
+records = sorted(glob.glob(os.path.join(out, "*.json")))
+for record in records:
+    failures += [f"after the rerun: {x}" for x in compare_results.set_problems(record)]
+
+# Repair: a deleted and a corrupted result file are found by reproduce, which reruns their studies.
+def listed(record, ext):
+    with open(record) as f:
+        return [e["path"] for e in json.load(f)["files"] if e["path"].endswith(ext)]
+
+
+deleted = os.path.join(out, listed(os.path.join(out, "cantilever.json"), ".vtu")[0])
+corrupted = os.path.join(out, "shear-beam.csv")
+os.remove(deleted)
+with open(corrupted, "r+b") as f:
+    f.seek(-2, os.SEEK_END)
+    f.write(b"9\n")
+p = reproduce(out)
+_, err = p.communicate()
+if p.returncode != 0:
+    failures.append(f"repair run failed ({p.returncode}): {err.decode()[-2000:]}")
+for record in records:
+    failures += [f"after the repair: {x}" for x in compare_results.set_problems(record)]
+diff2, _ = compare_results.compare(ref, out, 0.0, bitwise=True)
+failures += [f"repaired vs reference: {x}" for x in diff2]
+print(f"kill_test: {args.kills} kills (seed {args.seed}), {temporaries_seen} temporaries and "
+      f"{interrupted_publishes} interrupted publishes seen after kills, rerun: {len(diff)} CSV "
+      f"difference(s), repair of {os.path.basename(deleted)} and {os.path.basename(corrupted)}; "
+      f"total {time.monotonic() - t0:.1f} s")
 for x in failures:
     print("kill_test: FAIL:", x)
 sys.exit(1 if failures else 0)

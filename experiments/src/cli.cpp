@@ -14,6 +14,7 @@
 #include "mssfem/experiments/simulate.hpp"
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/experiments/modal.hpp"
+#include "mssfem/experiments/result_set.hpp"
 #include "mssfem/experiments/transient.hpp"
 #include "mssfem/experiments/verification.hpp"
 #include "mssfem/mesh/error.hpp"
@@ -176,40 +177,52 @@ int cli_main(int argc, const char* const* argv) {
     if (!quiet)
       std::fprintf(stderr, "mssfem %s (commit %s), BLAS: %s\n", cmd.c_str(), commit_id().c_str(),
                    blas_library().c_str());
+    // One command per output folder at a time; each study's files are published together.
+    const std::string& out = cmd == "simulate" ? sim_out : cmd == "bench" ? bo.out : o.out;
+    const OutputLock lock(out);
+    const auto in_set = [&](const std::string& name, const std::function<void(const CommonOptions&)>& run) {
+      ResultSet set(o.out, name);
+      CommonOptions staged = o;
+      staged.out = set.staging();
+      run(staged);
+      set.publish();
+    };
     if (cmd == "table1")
-      run_table1(o);
+      in_set(cmd, run_table1);
     else if (cmd == "tensile")
-      run_tensile(o);
+      in_set(cmd, run_tensile);
     else if (cmd == "shear-element")
-      run_shear_element(o);
+      in_set(cmd, run_shear_element);
     else if (cmd == "shear-beam")
-      run_structural(shear_beam_spec(o), o);
+      in_set(cmd, [](const CommonOptions& s) { run_structural(shear_beam_spec(s), s); });
     else if (cmd == "l-shape")
-      run_structural(l_shape_spec(o), o);
+      in_set(cmd, [](const CommonOptions& s) { run_structural(l_shape_spec(s), s); });
     else if (cmd == "cantilever")
-      run_structural(cantilever_spec(o), o);
+      in_set(cmd, [](const CommonOptions& s) { run_structural(cantilever_spec(s), s); });
     else if (cmd == "poisson")
-      run_poisson(o);
+      in_set(cmd, run_poisson);
     else if (cmd == "verification")
-      run_verification(o);
+      in_set(cmd, run_verification);
     else if (cmd == "modal")
-      run_modal(o);
+      in_set(cmd, run_modal);
     else if (cmd == "transient")
-      run_transient(o);
+      in_set(cmd, run_transient);
     else if (cmd == "bench")
-      bench::run_bench(bo);
+      bench::run_bench(bo);  // two files, each written atomically, under the lock
     else if (cmd == "reproduce")
-      run_reproduce(o, force);
+      run_reproduce(o, force);  // a result set per study
     else if (cmd == "run") {
       if (prm_file.empty())
         throw InputError("run: a parameter file is required (see --print-parameters)");
-      run_parameter_file(prm_file, o);
+      in_set("run", [&](const CommonOptions& s) { run_parameter_file(prm_file, s); });
     } else if (cmd == "simulate") {
       if (prm_file.empty())
         throw InputError("simulate: a parameter file is required (see --print-parameters)");
       SimulateSpec spec = read_simulate_parameters(prm_file);
       if (sim_no_render) spec.render = false;
-      run_simulation(spec, sim_out);
+      ResultSet set(sim_out, "simulate");
+      run_simulation(spec, set.staging());
+      set.publish();
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "mssfem %s: input error: %s\n", cmd.c_str(), e.what());

@@ -438,7 +438,7 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
                            {"render", res.render_seconds}, {"total", res.total_seconds}}},
               {"steps_per_second", res.steps_per_second}};
   write_json((out / (spec.name + ".json")).string(), j);
-  prog.note("wrote " + res.out_dir + " in " + fmt(res.total_seconds, 3) + " s");
+  prog.note("wrote " + spec.name + " in " + fmt(res.total_seconds, 3) + " s");
   return res;
 }
 

@@ -12,6 +12,7 @@
 #include "mssfem/experiments/studies.hpp"
 #include "mssfem/experiments/modal.hpp"
 #include "mssfem/experiments/transient.hpp"
+#include "mssfem/experiments/result_set.hpp"
 #include "mssfem/experiments/verification.hpp"
 
 namespace mssfem::experiments {
@@ -176,46 +177,47 @@ nlohmann::json options_json(const CommonOptions& o) {
 }
 
 namespace {
-bool up_to_date(const std::string& json_path, const CommonOptions& o) {
+/// Same commit (clean), same options, and every file of the set as its record lists it; else
+/// false with *why set when the record exists but a file does not match.
+bool up_to_date(const std::string& json_path, const CommonOptions& o, std::string* why) {
   const std::string commit = commit_id();
   if (commit.find("dirty") != std::string::npos || commit == "unknown") return false;
   std::ifstream f(json_path);
   if (!f) return false;
   const nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
-  return !j.is_discarded() && j.value("commit", "") == commit && j.contains("options") &&
-         j["options"] == options_json(o);
+  if (j.is_discarded() || j.value("commit", "") != commit || !j.contains("options") ||
+      j["options"] != options_json(o))
+    return false;
+  return result_set_intact(json_path, why);
 }
 
-void remove_stale_temporaries(const std::string& dir) {
-  if (!std::filesystem::is_directory(dir)) return;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos)
-      std::filesystem::remove(e.path());
-  }
-}
 }  // namespace
 
 void run_reproduce(const CommonOptions& o, bool force) {
-  remove_stale_temporaries(o.out);
-  const std::vector<std::pair<std::string, std::function<void()>>> studies = {
-      {"table1", [&] { run_table1(o); }},
-      {"tensile", [&] { run_tensile(o); }},
-      {"shear-element", [&] { run_shear_element(o); }},
-      {"shear-beam", [&] { run_structural(shear_beam_spec(o), o); }},
-      {"l-shape", [&] { run_structural(l_shape_spec(o), o); }},
-      {"cantilever", [&] { run_structural(cantilever_spec(o), o); }},
-      {"poisson", [&] { run_poisson(o); }},
-      {"verification", [&] { run_verification(o); }},
-      {"modal", [&] { run_modal(o); }},
-      {"transient", [&] { run_transient(o); }},
+  const std::vector<std::pair<std::string, std::function<void(const CommonOptions&)>>> studies = {
+      {"table1", run_table1},
+      {"tensile", run_tensile},
+      {"shear-element", run_shear_element},
+      {"shear-beam", [](const CommonOptions& s) { run_structural(shear_beam_spec(s), s); }},
+      {"l-shape", [](const CommonOptions& s) { run_structural(l_shape_spec(s), s); }},
+      {"cantilever", [](const CommonOptions& s) { run_structural(cantilever_spec(s), s); }},
+      {"poisson", run_poisson},
+      {"verification", run_verification},
+      {"modal", run_modal},
+      {"transient", run_transient},
   };
   for (const auto& [name, run] : studies) {
-    if (!force && up_to_date(o.out + "/" + name + ".json", o)) {
-      std::fprintf(stderr, "reproduce: %s is up to date (same options and commit), skipped\n", name.c_str());
+    std::string why;
+    if (!force && up_to_date(o.out + "/" + name + ".json", o, &why)) {
+      std::fprintf(stderr, "reproduce: %s is up to date (same options and commit, every file as recorded), skipped\n", name.c_str());
       continue;
     }
-    run();
+    if (!why.empty()) std::fprintf(stderr, "reproduce: rerunning %s: %s\n", name.c_str(), why.c_str());
+    ResultSet set(o.out, name);  // under the command's OutputLock
+    CommonOptions staged = o;
+    staged.out = set.staging();
+    run(staged);
+    set.publish();
   }
 }
 

@@ -161,6 +161,22 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
     }
     models = kept;
   }
+  // Every model on every resolution, before the reference: a model that cannot take a problem
+  // (Baudet's eq. (10) limit on nu and the brick's aspect ratio, a mesh it refuses) is refused now.
+  {
+    models::ModelSettings settings;
+    settings.rule = mss::parse_corrective_rule(spec.corrective);
+    settings.mc_base = models::parse_mc_base(spec.mc_base);
+    for (const auto& m : models)
+      for (size_t i = 0; i < problems.size(); ++i) {
+        try {
+          model_registry().validate(m, problems[i], settings);
+        } catch (const InputError& e) {
+          throw InputError(spec.name + " " + spec.resolutions[i] + ", model " + m + ": " +
+                           e.what());
+        }
+      }
+  }
   const SamplePoints samples = union_of_nodes(problems, spec.characteristic_length);
 
   Progress progress(

@@ -209,6 +209,16 @@ ModalRun Registry::modal(const std::string& name, const mesh::Problem& problem,
   return modal_of_force_model(*model, problem, mass, modes);
 }
 
+void Registry::validate(const std::string& name, const mesh::Problem& problem,
+                        const ModelSettings& settings) const {
+  const ModelEntry& e = at(name);
+  require_accepts(e, problem.mesh);
+  if (e.validate)
+    e.validate(problem, settings);
+  else if (e.make)
+    (void)e.make(problem, settings);
+}
+
 StaticRun Registry::solve(const std::string& name, const mesh::Problem& problem,
                           const ModelSettings& settings, int load_steps) const {
   const ModelEntry& e = at(name);

@@ -23,9 +23,10 @@ CliRun mssfem(const std::string& args, const std::string& dir) {
   return r;
 }
 
+/// Result files under dir (the output folder's lock file is not one).
 size_t files_in(const std::string& dir) {
   size_t n = 0;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) n += e.is_regular_file();
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) n += e.is_regular_file() && e.path().filename() != ".mssfem.lock";
   return n;
 }
 

@@ -6,6 +6,7 @@
 // (the needle), a non-zero exit and no result file. Complements tests/experiments/test_cli.cpp (13 other cases).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <cstdlib>
@@ -14,6 +15,8 @@
 #include <random>
 #include <string>
 #include <vector>
+
+#include "mssfem/experiments/result_set.hpp"
 
 namespace {
 
@@ -39,10 +42,11 @@ CliRun mssfem(const std::string& args, const std::string& dir) {
   return r;
 }
 
+/// Result files under dir (the output folder's lock file is not one).
 size_t files_in(const std::string& dir) {
   size_t n = 0;
   if (fs::exists(dir))
-    for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file();
+    for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file() && e.path().filename() != ".mssfem.lock";
   return n;
 }
 
@@ -399,6 +403,18 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
        "simulate " + fx.file("d2.prm", sim_prm("1", "0.01") +
                                            "subsection Material\n  set Density = 1e-315\nend\n"),
        "'Material/Density' = '1e-315': not a normal double"},
+      // --- refused before any work: every model on every resolution, and the output folder ---
+      {"Baudet on a 1x1x1 cantilever (eq. (10) aspect limit)",
+       "cantilever --resolutions 1x1x1,2x1x1 --model baudet --no-large-load",
+       "cantilever 1x1x1, model baudet: baudet_springs: brick 0 (sizes 0.4 x 0.1 x 0.1 m"},
+      {"Baudet below its nu limit on cubes", "shear-beam --nu -0.4 --model baudet --resolutions 2x2x6",
+       "shear-beam 2x2x6, model baudet: baudet_springs: brick 0"},
+      {"Baudet below its nu limit in a parameter file",
+       "run " + fx.prm("nu1.prm", "subsection Study\n  set Models = fem-q1, baudet\nend\n"
+                                  "subsection Material\n  set Poisson's ratio = -0.3\nend\n"),
+       ", model baudet: baudet_springs: brick 0"},
+      {"an output folder under a file", "table1 --out " + fx.file("plain", "x") + "/sub",
+       "the output folder cannot be created"},
   };
   ASSERT_GE(cases.size(), 25u);
   for (const auto& c : cases) {
@@ -417,6 +433,28 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
       EXPECT_FALSE(fs::exists(stray)) << args << ": wrote into a folder named " << stray;
   }
   fs::remove_all(out);
+}
+
+TEST(Reliability, AFolderAnotherRunHoldsIsRefusedAndKept) {
+  // The lock of a running command (held here) refuses a second run on the same folder before
+  // any work, and the refused run changes nothing in it.
+  const std::string dir = fs::temp_directory_path().string() + "/mssfem_hostile_lock_" +
+                          std::to_string(::getpid());
+  fs::remove_all(dir);
+  const mssfem::experiments::OutputLock held(dir);
+  std::ofstream(dir + "/table1.csv") << "old\n";
+  const CliRun r = mssfem("table1 --out " + dir, dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("the output folder is in use by another mssfem run (pid " +
+                       std::to_string(::getpid()) + ")"),
+            std::string::npos)
+      << r.err;
+  std::ifstream f(dir + "/table1.csv");
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "old");
+  EXPECT_EQ(files_in(dir), 1u);
+  fs::remove_all(dir);
 }
 
 }  // namespace

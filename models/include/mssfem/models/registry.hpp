@@ -94,6 +94,10 @@ struct ModelEntry {
   /// e.g. by deal.II). Throws InputError for a mesh or material it cannot take.
   std::function<std::unique_ptr<mss::ForceModel>(const mesh::Problem&, const ModelSettings&)>
       make;
+  /// Refuses (InputError) a problem or settings the model cannot take, before any study work
+  /// (a reference solve can take minutes). Empty: make() and discard the model, or nothing for a
+  /// model without make.
+  std::function<void(const mesh::Problem&, const ModelSettings&)> validate;
   /// Static equilibrium under the problem's loads and Dirichlet sets in `load_steps` equal
   /// steps. Empty: make() then solve_with_force_model().
   std::function<StaticRun(const mesh::Problem&, const ModelSettings&, int load_steps)> solve;
@@ -148,6 +152,11 @@ class Registry {
   /// for a model without a factory (solved elsewhere, e.g. by deal.II) or a mesh it refuses.
   std::unique_ptr<mss::ForceModel> build(const std::string& name, const mesh::Problem& problem,
                                          const ModelSettings& settings) const;
+  /// Whether the named model takes the problem: require_accepts, then entry.validate (or make,
+  /// discarded). Throws InputError naming the model and the limit. Studies call it for every
+  /// model and resolution before their reference.
+  void validate(const std::string& name, const mesh::Problem& problem,
+                const ModelSettings& settings) const;
   /// Static solve of the named model (entry.solve, or make + solve_with_force_model), after
   /// require_accepts.
   StaticRun solve(const std::string& name, const mesh::Problem& problem,
