@@ -16,7 +16,7 @@ add_library(mssfem::suitesparse ALIAS mssfem_suitesparse)
 target_include_directories(mssfem_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(mssfem_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
 
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy IOGeometry
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc IOXML IOLegacy IOGeometry
   IOPLY RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle IOImage
   FiltersCore)
 

@@ -35,7 +35,7 @@ target_include_directories(mssfem_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(mssfem_experiments
   PUBLIC mssfem::models mssfem::mss mssfem::fem_reference mssfem::mesh nlohmann_json::nlohmann_json
   PRIVATE mssfem::options ZLIB::ZLIB ${CMAKE_DL_LIBS}
-          VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
+          VTK::CommonCore VTK::CommonDataModel VTK::CommonMisc VTK::RenderingCore VTK::RenderingOpenGL2
           VTK::RenderingFreeType VTK::RenderingAnnotation VTK::InteractionStyle VTK::IOImage
           VTK::FiltersCore)
 # parameter_sections.cpp uses deal.II's ParameterHandler (base library only; libraries come through

@@ -17,5 +17,5 @@ target_include_directories(mssfem_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(mssfem_mesh
   PUBLIC Eigen3::Eigen
   PRIVATE mssfem::options mssfem::gmsh OpenMP::OpenMP_CXX
-          VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOLegacy VTK::IOGeometry
-          VTK::IOPLY)
+          VTK::CommonCore VTK::CommonDataModel VTK::CommonMisc VTK::IOXML VTK::IOLegacy
+          VTK::IOGeometry VTK::IOPLY)

@@ -11,6 +11,7 @@
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkErrorCode.h>
 #include <vtkImageData.h>
 #include <vtkLookupTable.h>
 #include <vtkNew.h>
@@ -166,8 +167,10 @@ void write_png(const std::string& path, const Image& im) {
     w->SetFileName(tmp.c_str());
     w->SetInputData(data);
     w->Write();
-    if (!std::filesystem::exists(tmp) || std::filesystem::file_size(tmp) == 0)
-      throw std::runtime_error("VTK failed to write '" + path + "'");
+    if (w->GetErrorCode() != vtkErrorCode::NoError || !std::filesystem::exists(tmp) ||
+        std::filesystem::file_size(tmp) == 0)
+      throw std::runtime_error("VTK failed to write '" + path + "': " +
+                               vtkErrorCode::GetStringFromErrorCode(w->GetErrorCode()));
   });
 }
 

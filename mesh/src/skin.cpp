@@ -3,6 +3,7 @@
 
 #include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkErrorCode.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -155,7 +156,10 @@ void write_vtp(const std::string& path, const TriangleSurface& surface, const Fi
     w->SetInputData(poly);
     w->SetDataModeToAppended();
     w->EncodeAppendedDataOff();
-    if (w->Write() != 1) throw std::runtime_error("VTK failed to write '" + path + "'");
+    // Write() returns 1 even when the stream failed (a full disk): the error code tells.
+    if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError)
+      throw std::runtime_error("VTK failed to write '" + path + "': " +
+                               vtkErrorCode::GetStringFromErrorCode(w->GetErrorCode()));
   });
 }
 

@@ -2,6 +2,7 @@
 
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
+#include <vtkErrorCode.h>
 #include <vtkIdList.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -78,7 +79,10 @@ void write_vtu(const std::string& path, const HexMesh& mesh, const Fields& point
     w->SetInputData(grid);
     w->SetDataModeToAppended();
     w->EncodeAppendedDataOff();
-    if (w->Write() != 1) throw std::runtime_error("VTK failed to write '" + path + "'");
+    // Write() returns 1 even when the stream failed (a full disk): the error code tells.
+    if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError)
+      throw std::runtime_error("VTK failed to write '" + path + "': " +
+                               vtkErrorCode::GetStringFromErrorCode(w->GetErrorCode()));
   });
 }
 

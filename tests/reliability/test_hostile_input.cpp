@@ -32,10 +32,11 @@ struct CliRun {
   std::string err;
 };
 
-CliRun mssfem(const std::string& args, const std::string& dir) {
+/// Runs the executable with args (prefix: shell commands run before it, e.g. a ulimit).
+CliRun mssfem(const std::string& args, const std::string& dir, const std::string& prefix = "") {
   const std::string err_file = dir + "/stderr.txt";
-  const std::string cmd =
-      std::string(MSSFEM_EXE) + " " + args + " --quiet 2> " + err_file + " > /dev/null";
+  const std::string cmd = prefix + "exec " + std::string(MSSFEM_EXE) + " " + args + " --quiet 2> " +
+                          err_file + " > /dev/null";
   const int rc = std::system(cmd.c_str());
   CliRun r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(err_file)};
   fs::remove(err_file);
@@ -433,6 +434,33 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
       EXPECT_FALSE(fs::exists(stray)) << args << ": wrote into a folder named " << stray;
   }
   fs::remove_all(out);
+}
+
+TEST(Reliability, AStudyThatCannotWriteItsFilesKeepsThePreviousSet) {
+  // A full disk, for real: the second run writes under a 16-block file-size limit (write(2)
+  // fails with EFBIG, SIGXFSZ ignored), which its 14 kB per-node CSV exceeds. It must fail with
+  // the file named, publish nothing, and leave the first run's set whole.
+  const std::string dir = fs::temp_directory_path().string() + "/mssfem_hostile_full_" +
+                          std::to_string(::getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string out = dir + "/out";
+  const std::string study = "cantilever --quick --model baudet --no-large-load --out " + out;
+  ASSERT_EQ(mssfem(study, dir).status, 0);
+  std::string why;
+  ASSERT_TRUE(mssfem::experiments::result_set_intact(out + "/cantilever.json", &why)) << why;
+  // PMIx's shared-memory store (MPI start-up) would hit the limit first: its hash store instead.
+  const CliRun r =
+      mssfem(study + " --E 2000", dir, "trap '' XFSZ; ulimit -f 16; PMIX_MCA_gds=hash ");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("cantilever_baudet_8x2x2.csv"), std::string::npos) << r.err;
+  EXPECT_TRUE(mssfem::experiments::result_set_intact(out + "/cantilever.json", &why)) << why;
+  std::ifstream f(out + "/cantilever.json");
+  const std::string json((std::istreambuf_iterator<char>(f)), {});
+  EXPECT_EQ(json.find("\"E\": 2000"), std::string::npos) << "the failed run's record was published";
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().rfind(".staging-", 0), std::string::npos) << e.path();
+  fs::remove_all(dir);
 }
 
 TEST(Reliability, AFolderAnotherRunHoldsIsRefusedAndKept) {
