@@ -3,7 +3,7 @@
 // free display number) and stopped afterwards.
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vtkActor.h>
@@ -50,14 +50,16 @@ extern char** environ;
 namespace mssfem::experiments {
 namespace {
 
-bool on_path(const std::string& exe) {
+/// The full path of an executable found on PATH, or empty.
+std::string find_on_path(const std::string& exe) {
   const char* p = std::getenv("PATH");
   std::stringstream ss(p ? p : "/usr/bin:/bin");
   std::string dir;
   while (std::getline(ss, dir, ':'))
-    if (!dir.empty() && ::access((dir + "/" + exe).c_str(), X_OK) == 0) return true;
-  return false;
+    if (!dir.empty() && ::access((dir + "/" + exe).c_str(), X_OK) == 0) return dir + "/" + exe;
+  return "";
 }
+bool on_path(const std::string& exe) { return !find_on_path(exe).empty(); }
 
 /// An Xvfb server for this process when DISPLAY is unset; restores the environment after.
 class VirtualDisplay {
@@ -65,26 +67,39 @@ class VirtualDisplay {
   VirtualDisplay() {
     const char* d = std::getenv("DISPLAY");
     if (d && *d) return;
+    // The server is this process's helper: it gets SIGTERM when this process dies, however it
+    // dies (PR_SET_PDEATHSIG), and inherits no descriptor but /dev/null and the pipe on which it
+    // reports its display (an inherited descriptor would keep, e.g., MPI's orted waiting on its
+    // parent's pipe after the parent is killed).
+    const std::string exe = find_on_path("Xvfb");
+    if (exe.empty()) throw std::runtime_error("render: Xvfb is not on PATH");
     int fds[2];
-    if (::pipe(fds) != 0) throw std::runtime_error("render: pipe() failed");
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addclose(&fa, fds[0]);
-    const std::string fd = std::to_string(fds[1]);
-    std::vector<std::string> args = {"Xvfb", "-displayfd", fd, "-screen", "0", "1920x1080x24",
+    if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("render: pipe() failed");
+    std::vector<std::string> args = {exe,  "-displayfd", "3", "-screen", "0", "1920x1080x24",
                                      "-nolisten", "tcp", "-noreset"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    const int rc = posix_spawnp(&pid_, "Xvfb", &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    if (pid_ == 0) {  // async-signal-safe calls only until execve
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != parent) ::_exit(127);  // the parent died before the line above
+      const int null = ::open("/dev/null", O_RDWR);
+      if (null < 0 || ::dup2(null, 0) < 0 || ::dup2(null, 1) < 0 || ::dup2(null, 2) < 0 ||
+          ::dup2(fds[1], 3) < 0 || ::fcntl(3, F_SETFD, 0) < 0)  // (dup2 onto itself keeps CLOEXEC)
+        ::_exit(127);
+      ::close_range(4, ~0U, 0);
+      ::execve(exe.c_str(), argv.data(), environ);
+      ::_exit(127);
+    }
+    const int spawn_errno = errno;
     ::close(fds[1]);
-    if (rc != 0) {
+    if (pid_ < 0) {
       ::close(fds[0]);
       pid_ = -1;
-      throw std::runtime_error(std::string("render: cannot start Xvfb: ") + std::strerror(rc));
+      throw std::runtime_error(std::string("render: cannot start Xvfb: ") +
+                               std::strerror(spawn_errno));
     }
     std::string num;
     char c;

@@ -1,11 +1,17 @@
 // `mssfem simulate`: bad input is refused with a message naming it, exit status 2 and no output;
-// a small run writes the series, the frames and the contact sheet.
+// a small run writes the series, the frames and the contact sheet; a run killed while it renders
+// leaves no helper running.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "mssfem/experiments/progress.hpp"
 #include "mssfem/experiments/simulate.hpp"
@@ -147,4 +153,76 @@ TEST(SimulateCli, SmallRunWritesSeriesFramesAndSheet) {
   } else {
     std::printf("rendering skipped: %s\n", why.c_str());
   }
+}
+
+namespace {
+/// The processes whose session is `sid` (field 6 of /proc/<pid>/stat), other than zombies.
+std::vector<int> session_members(int sid) {
+  std::vector<int> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream f(e.path() / "stat");
+    std::string stat;
+    std::getline(f, stat);
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    std::string state;
+    int ppid = 0, pgrp = 0, session = 0;
+    rest >> state >> ppid >> pgrp >> session;
+    if (session == sid && state != "Z") out.push_back(std::stoi(name));
+  }
+  return out;
+}
+}  // namespace
+
+TEST(SimulateCli, KilledWhileRenderingLeavesNoHelperRunning) {
+  // SIGTERM to a rendering run (no DISPLAY: it starts its own Xvfb) while it renders: the Xvfb
+  // it started must not outlive it. The run is its own session, so its helpers are found by
+  // session id even after they are reparented.
+  std::string why;
+  if (!experiments::rendering_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = sim_test::fresh_dir("kill");
+  mesh::write_stl(dir + "/ball.stl", sim_test::sphere(0.5, 12, 24));
+  std::string text = prm(dir + "/ball.stl", "", "  set Drag = 0.2, 0, 0\n");
+  text.replace(text.find("  set Render = false\n  set Frames = 2\n"), 37,
+               "  set Render = true\n  set Frames = 80\n  set Image size = 640, 480\n");
+  text.replace(text.find("  set End time = 0.1\n"), 21, "  set End time = 4\n");
+  const std::string p = write(dir, "ball.prm", text);
+  const std::string exe = MSSFEM_EXE, out = dir + "/out";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setsid();
+    ::unsetenv("DISPLAY");
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execl(exe.c_str(), exe.c_str(), "simulate", p.c_str(), "--out", out.c_str(), "--quiet",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait (up to 60 s) until the run renders (its first frame is written, so its Xvfb is up and
+  // connected) and its session holds a process other than the run: the Xvfb.
+  const fs::path frames = fs::path(out) / ".staging-simulate" / "t" / "frames";
+  bool helper = false;
+  for (int i = 0; i < 6000 && !helper; ++i) {
+    std::error_code ec;
+    const bool rendering = fs::exists(frames, ec) && !fs::is_empty(frames, ec);
+    for (int q : session_members(pid)) helper = helper || (rendering && q != pid);
+    if (!helper) ::usleep(10000);
+  }
+  ASSERT_TRUE(helper) << "the run started no helper process";
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status)) << "the run ended before the signal";
+  std::vector<int> left = session_members(pid);
+  for (int i = 0; i < 500 && !left.empty(); ++i) {  // up to 5 s for the helpers to exit
+    ::usleep(10000);
+    left = session_members(pid);
+  }
+  EXPECT_TRUE(left.empty()) << left.size() << " helper process(es) still running, first pid "
+                            << (left.empty() ? 0 : left.front());
+  for (int q : left) ::kill(q, SIGKILL);
 }
