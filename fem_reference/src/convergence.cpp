@@ -50,6 +50,7 @@ void converge(const mesh::Problem& problem, const Eigen::MatrixX3d& sample_point
   Eigen::MatrixX3d previous;
   for (const auto& step : options.steps) {
     if (!ref.table.empty() && estimated_dofs(problem, step) > options.max_dofs) continue;
+    if (options.on_start) options.on_start(step, estimated_dofs(problem, step));
     FemOptions o = options.fem;
     o.degree = step.degree;
     o.refinements = step.refinements;
@@ -155,6 +156,7 @@ ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
   ConvergedModes ref;
   for (const auto& step : options.steps) {
     if (!ref.table.empty() && estimated_dofs(problem, step) > options.max_dofs) continue;
+    if (options.on_start) options.on_start(step, estimated_dofs(problem, step));
     FemOptions o = options.fem;
     o.degree = step.degree;
     o.refinements = step.refinements;

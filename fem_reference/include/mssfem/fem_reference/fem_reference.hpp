@@ -96,6 +96,9 @@ struct ConvergenceOptions {
   FemOptions fem;                 ///< solver settings; degree/refinements are overwritten
   /// Called after each level with its row (progress of a long reference); may be empty.
   std::function<void(const ConvergenceRow&)> on_level;
+  /// Called before each level is solved, with its step and estimated DOF count (a level can
+  /// take minutes: progress says what is running); may be empty.
+  std::function<void(const RefinementStep&, long long estimated_dofs)> on_start;
 };
 
 
