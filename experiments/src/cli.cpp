@@ -233,6 +233,9 @@ int cli_main(int argc, const char* const* argv) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mssfem %s: error: %s\n", cmd.c_str(), e.what());
     return 1;
+  } catch (...) {  // nothing reaches the caller: every failure is one line and a status
+    std::fprintf(stderr, "mssfem %s: error: an exception of unknown type\n", cmd.c_str());
+    return 1;
   }
   return 0;
 }

@@ -414,6 +414,11 @@ TEST(Reliability, HostileInputIsRefusedWithoutResults) {
        "run " + fx.prm("nu1.prm", "subsection Study\n  set Models = fem-q1, baudet\nend\n"
                                   "subsection Material\n  set Poisson's ratio = -0.3\nend\n"),
        ", model baudet: baudet_springs: brick 0"},
+      {"Baudet at nu = -0.5 on the cantilever", "cantilever --nu -0.5 --model baudet --no-large-load",
+       "cantilever 4x1x1, model baudet: baudet_springs: brick 0"},
+      {"Baudet at nu = -0.45 on the L-shape's cubes",
+       "l-shape --nu -0.45 --model fem-q1,baudet --resolutions 2x2x2 --no-large-load",
+       "l-shape 2x2x2, model baudet: baudet_springs: brick 0"},
       {"an output folder under a file", "table1 --out " + fx.file("plain", "x") + "/sub",
        "the output folder cannot be created"},
   };
