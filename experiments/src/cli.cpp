@@ -3,6 +3,7 @@
 #include "mssfem/experiments/cli.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -180,33 +181,18 @@ int cli_main(int argc, const char* const* argv) {
     // One command per output folder at a time; each study's files are published together.
     const std::string& out = cmd == "simulate" ? sim_out : cmd == "bench" ? bo.out : o.out;
     const OutputLock lock(out);
-    const auto in_set = [&](const std::string& name, const std::function<void(const CommonOptions&)>& run) {
-      ResultSet set(o.out, name);
-      CommonOptions staged = o;
-      staged.out = set.staging();
-      run(staged);
-      set.publish();
+    const auto in_set = [&](const std::string& name, const StudyRun& run) {
+      write_result_set(o.out, name, [&](const std::string& staging) {
+        CommonOptions staged = o;
+        staged.out = staging;
+        run(staged);
+      });
     };
-    if (cmd == "table1")
-      in_set(cmd, run_table1);
-    else if (cmd == "tensile")
-      in_set(cmd, run_tensile);
-    else if (cmd == "shear-element")
-      in_set(cmd, run_shear_element);
-    else if (cmd == "shear-beam")
-      in_set(cmd, [](const CommonOptions& s) { run_structural(shear_beam_spec(s), s); });
-    else if (cmd == "l-shape")
-      in_set(cmd, [](const CommonOptions& s) { run_structural(l_shape_spec(s), s); });
-    else if (cmd == "cantilever")
-      in_set(cmd, [](const CommonOptions& s) { run_structural(cantilever_spec(s), s); });
-    else if (cmd == "poisson")
-      in_set(cmd, run_poisson);
-    else if (cmd == "verification")
-      in_set(cmd, run_verification);
-    else if (cmd == "modal")
-      in_set(cmd, run_modal);
-    else if (cmd == "transient")
-      in_set(cmd, run_transient);
+    const auto& table = studies();
+    const auto study = std::find_if(table.begin(), table.end(),
+                                    [&](const auto& entry) { return entry.first == cmd; });
+    if (study != table.end())
+      in_set(cmd, study->second);
     else if (cmd == "bench")
       bench::run_bench(bo);  // two files, each written atomically, under the lock
     else if (cmd == "reproduce")
@@ -220,9 +206,8 @@ int cli_main(int argc, const char* const* argv) {
         throw InputError("simulate: a parameter file is required (see --print-parameters)");
       SimulateSpec spec = read_simulate_parameters(prm_file);
       if (sim_no_render) spec.render = false;
-      ResultSet set(sim_out, "simulate");
-      run_simulation(spec, set.staging());
-      set.publish();
+      write_result_set(sim_out, "simulate",
+                       [&](const std::string& staging) { run_simulation(spec, staging); });
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "mssfem %s: input error: %s\n", cmd.c_str(), e.what());

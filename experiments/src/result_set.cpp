@@ -216,6 +216,13 @@ void ResultSet::publish() {
   published_ = true;
 }
 
+void write_result_set(const std::string& out, const std::string& name,
+                      const std::function<void(const std::string&)>& write) {
+  ResultSet set(out, name);
+  write(set.staging());
+  set.publish();
+}
+
 bool result_set_intact(const std::string& json_path, std::string* why) {
   auto fail = [&](const std::string& reason) {
     if (why) *why = reason;

@@ -193,8 +193,8 @@ bool up_to_date(const std::string& json_path, const CommonOptions& o, std::strin
 
 }  // namespace
 
-void run_reproduce(const CommonOptions& o, bool force) {
-  const std::vector<std::pair<std::string, std::function<void(const CommonOptions&)>>> studies = {
+const std::vector<std::pair<std::string, StudyRun>>& studies() {
+  static const std::vector<std::pair<std::string, StudyRun>> table = {
       {"table1", run_table1},
       {"tensile", run_tensile},
       {"shear-element", run_shear_element},
@@ -206,18 +206,23 @@ void run_reproduce(const CommonOptions& o, bool force) {
       {"modal", run_modal},
       {"transient", run_transient},
   };
-  for (const auto& [name, run] : studies) {
+  return table;
+}
+
+void run_reproduce(const CommonOptions& o, bool force) {
+  for (const auto& [name, run_study] : studies()) {
+    const StudyRun& run = run_study;
     std::string why;
     if (!force && up_to_date(o.out + "/" + name + ".json", o, &why)) {
       std::fprintf(stderr, "reproduce: %s is up to date (same options and commit, every file as recorded), skipped\n", name.c_str());
       continue;
     }
     if (!why.empty()) std::fprintf(stderr, "reproduce: rerunning %s: %s\n", name.c_str(), why.c_str());
-    ResultSet set(o.out, name);  // under the command's OutputLock
-    CommonOptions staged = o;
-    staged.out = set.staging();
-    run(staged);
-    set.publish();
+    write_result_set(o.out, name, [&](const std::string& staging) {  // under the command's lock
+      CommonOptions staged = o;
+      staged.out = staging;
+      run(staged);
+    });
   }
 }
 

@@ -195,11 +195,15 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
                   std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +
                   short_number(row.seconds) + " s, change " + short_number(row.change));
   };
-  co.on_start = [&](const fem_reference::RefinementStep& st, long long dofs) {
-    progress.note("reference Q" + std::to_string(st.degree) + " r" +
-                  std::to_string(st.refinements) + ": solving about " + std::to_string(dofs) +
-                  " DOFs");
+  // A progress line before each refinement level (a level can take minutes).
+  const auto announce = [&](const std::string& what) {
+    return [&progress, what](const fem_reference::RefinementStep& st, long long dofs) {
+      progress.note(what + " Q" + std::to_string(st.degree) + " r" +
+                    std::to_string(st.refinements) + ": solving about " + std::to_string(dofs) +
+                    " DOFs");
+    };
   };
+  co.on_start = announce("reference");
   const auto t_ref = std::chrono::steady_clock::now();
   const std::string& ref_mesh =
       spec.reference_resolution.empty() ? spec.resolutions.front() : spec.reference_resolution;
@@ -241,11 +245,7 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
     // Newton solves one SPD system per iteration: CHOLMOD's factorization beats an AMG set-up
     // plus CG up to ~1e5 DOFs here (8k Q2: 0.1 s against 0.25 s per iteration).
     large_co.fem.direct_max_dofs = 100000;
-    large_co.on_start = [&](const fem_reference::RefinementStep& st, long long dofs) {
-      progress.note("finite-strain reference Q" + std::to_string(st.degree) + " r" +
-                    std::to_string(st.refinements) + ": solving about " + std::to_string(dofs) +
-                    " DOFs");
-    };
+    large_co.on_start = announce("finite-strain reference");
     large_co.on_level = [&](const fem_reference::ConvergenceRow& row) {  // with Newton's count
       progress.note("finite-strain reference Q" + std::to_string(row.degree) + " r" +
                     std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +

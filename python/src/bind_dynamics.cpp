@@ -14,6 +14,7 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/mss/dynamics.hpp"
+#include "mssfem/mss/force_model.hpp"
 
 namespace py = pybind11;
 
@@ -24,7 +25,8 @@ py::object json_of(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
 
-/// #frames x N x 3 from a list of flat 3N (node-major) vectors.
+}  // namespace
+
 py::array_t<double> frames(const std::vector<Eigen::VectorXd>& u, int num_nodes) {
   py::array_t<double> out({static_cast<py::ssize_t>(u.size()), static_cast<py::ssize_t>(num_nodes),
                            static_cast<py::ssize_t>(3)});
@@ -32,6 +34,8 @@ py::array_t<double> frames(const std::vector<Eigen::VectorXd>& u, int num_nodes)
   for (const auto& f : u) d = std::copy(f.data(), f.data() + f.size(), d);
   return out;
 }
+
+namespace {
 
 /// Mode shapes (3N by k, node-major columns) as k x N x 3.
 py::array_t<double> shapes(const Eigen::MatrixXd& s, int num_nodes) {
@@ -62,9 +66,7 @@ py::dict simulate(const std::string& name, const mesh::Problem& p, const std::st
   opt.beta = beta;
   opt.linear = mss::parse_linear_solver(linear);
   const auto model = experiments::model_registry().build(name, p, settings(corrective, mc_base));
-  const Eigen::MatrixX3d loads = mesh::consistent_nodal_loads(p);
-  const Eigen::VectorXd f_ext = Eigen::Map<const Eigen::VectorXd>(
-      Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>(loads).data(), loads.size());
+  const Eigen::VectorXd f_ext = mss::flatten(mesh::consistent_nodal_loads(p));
   const Eigen::VectorXd X = model->rest_positions();
   std::vector<double> time, kinetic, strain, total;
   std::vector<Eigen::VectorXd> u;

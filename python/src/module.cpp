@@ -26,6 +26,7 @@
 #include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/registry.hpp"
+#include "mssfem/mss/force_model.hpp"
 
 namespace py = pybind11;
 using namespace mssfem;
@@ -124,15 +125,10 @@ py::dict reference_modes(const mesh::Problem& p, int n, double tolerance, long l
     py::gil_scoped_release release;
     r = fem_reference::converged_modes(p, n, p.mesh.nodes, co);
   }
-  const auto N = static_cast<py::ssize_t>(p.mesh.num_nodes());
-  py::array_t<double> shapes({static_cast<py::ssize_t>(r.modes.shapes_at_points.size()), N,
-                              static_cast<py::ssize_t>(3)});
-  auto s = shapes.mutable_unchecked<3>();
-  for (size_t k = 0; k < r.modes.shapes_at_points.size(); ++k)
-    for (py::ssize_t i = 0; i < N; ++i)
-      for (int d = 0; d < 3; ++d)
-        s(static_cast<py::ssize_t>(k), i, d) = r.modes.shapes_at_points[k](i, d);
-  return py::dict(py::arg("frequency_hz") = r.modes.frequency_hz, py::arg("shapes") = shapes,
+  std::vector<Eigen::VectorXd> shapes;
+  for (const auto& phi : r.modes.shapes_at_points) shapes.push_back(mss::flatten(phi));
+  return py::dict(py::arg("frequency_hz") = r.modes.frequency_hz,
+                  py::arg("shapes") = python::frames(shapes, p.mesh.num_nodes()),
                   py::arg("converged") = r.converged, py::arg("final_change") = r.final_change,
                   py::arg("dofs") = r.modes.dofs);
 }

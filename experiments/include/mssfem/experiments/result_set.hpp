@@ -6,6 +6,7 @@
 // every file of the set with its size and CRC-32. A run killed before the commit point leaves the
 // old set untouched (its staging folder is discarded by the next command on the folder); one
 // killed after it is completed by the next command (roll forward).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,11 @@ class ResultSet {
   std::string out_, staging_;
   bool published_ = false;
 };
+
+/// Runs `write(staging folder)` in a ResultSet of `out` named `name` and publishes the set when
+/// it returns; if it throws, nothing is published. The caller holds the OutputLock of `out`.
+void write_result_set(const std::string& out, const std::string& name,
+                      const std::function<void(const std::string& staging)>& write);
 
 /// Whether every file a JSON record lists (its "files") is present with its size and CRC-32.
 /// False with the reason in *why for a missing or unreadable record, one without a list, or a

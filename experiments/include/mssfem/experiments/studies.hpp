@@ -94,6 +94,11 @@ void run_parameter_file(const std::string& path, const CommonOptions& o);
 StructuralSpec read_parameter_file(const std::string& path, CommonOptions& opts);
 void print_default_parameters();
 
+/// A study's driver: writes its results into the options' `out`.
+using StudyRun = std::function<void(const CommonOptions&)>;
+/// The studies `mssfem <name>` runs and `reproduce` runs in this order: name and driver.
+const std::vector<std::pair<std::string, StudyRun>>& studies();
+
 /// The options as JSON (recorded in every result; `reproduce` compares them to skip up-to-date
 /// studies).
 nlohmann::json options_json(const CommonOptions& o);
