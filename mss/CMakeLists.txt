@@ -1,5 +1,6 @@
 add_library(mssfem_mss
   src/springs.cpp
+  src/brick_kernels.cpp
   src/corrective.cpp
   src/corrective_laws.cpp
   src/force_model.cpp

@@ -19,14 +19,21 @@ inline double sgn(int a, int axis) {
   return ((a >> axis) & 1) ? 1.0 : -1.0;
 }  // 2 s_axis - 1
 
-/// model.md section 4 steps 1-2 for element e at positions x.
-BrickKinematics kinematics(const CorrectiveSet& s, int e, const Eigen::VectorXd& x) {
+/// Corner positions of element e (column a = corner a; 2D: the first 4 columns).
+ElementPositions gather(const CorrectiveSet& s, int e, const Eigen::VectorXd& x) {
+  ElementPositions xe = ElementPositions::Zero();
+  for (int a = 0; a < s.num_corners(); ++a) xe.col(a) = x.segment<3>(3 * s.corners(e, a));
+  return xe;
+}
+
+/// model.md section 4 steps 1-2 for element e at corner positions xe.
+BrickKinematics kinematics(const CorrectiveSet& s, int e, const ElementPositions& xe) {
   BrickKinematics k;
   const int dim = s.dim, nc = s.num_corners();
   const double w = dim == 3 ? 0.25 : 0.5;  // 1 / (number of edges along an axis)
   const Eigen::Vector3d L = s.sizes.row(e).transpose();
   for (int a = 0; a < nc; ++a) {
-    const Eigen::Vector3d xa = x.segment<3>(3 * s.corners(e, a));
+    const Eigen::Vector3d xa = xe.col(a);
     for (int i = 0; i < dim; ++i) k.g.col(i) += w * sgn(a, i) * xa;  // step 1
   }
   for (int i = 0; i < dim; ++i) {
@@ -123,6 +130,14 @@ CorrectiveSet baudet_corrective_2d(const RectMesh& mesh, double E, double nu, Co
   return s;
 }
 
+void set_applied_face_forces(CorrectiveSet& set, const Eigen::MatrixX3d& F) {
+  if (F.rows() != set.num_elements()) {
+    throw InputError("make_model: applied_face_forces has " + std::to_string(F.rows()) +
+                     " rows, expected one per brick (" + std::to_string(set.num_elements()) + ")");
+  }
+  set.applied = F;
+}
+
 Eigen::MatrixX3d applied_face_forces(const mesh::HexMesh& mesh, const Eigen::MatrixX3d& loads) {
   if (loads.rows() != mesh.num_nodes()) {
     throw InputError("applied_face_forces: loads have " + std::to_string(loads.rows()) +
@@ -142,10 +157,22 @@ Eigen::MatrixX3d applied_face_forces(const mesh::HexMesh& mesh, const Eigen::Mat
 Eigen::Matrix<double, 3, 8> element_corrective_forces(const CorrectiveSet& s, int e,
                                                       const Eigen::VectorXd& x, double load_scale,
                                                       Eigen::Vector3d* F_out) {
+  return element_corrective_forces(s, e, gather(s, e, x), load_scale, F_out);
+}
+
+Eigen::Matrix<double, 24, 24> element_corrective_jacobian(const CorrectiveSet& s, int e,
+                                                          const Eigen::VectorXd& x,
+                                                          double load_scale) {
+  return element_corrective_jacobian(s, e, gather(s, e, x), load_scale);
+}
+
+Eigen::Matrix<double, 3, 8> element_corrective_forces(const CorrectiveSet& s, int e,
+                                                      const ElementPositions& xe,
+                                                      double load_scale, Eigen::Vector3d* F_out) {
   Eigen::Matrix<double, 3, 8> f = Eigen::Matrix<double, 3, 8>::Zero();
   const CorrectiveLaw& law = corrective_law(s.rule);
   if (!law.acts()) return f;
-  const BrickKinematics k = kinematics(s, e, x);
+  const BrickKinematics k = kinematics(s, e, xe);
   Eigen::Vector3d F;
   face_forces(law, s, e, k, load_scale, F, nullptr);
   if (F_out) *F_out = F;
@@ -156,14 +183,14 @@ Eigen::Matrix<double, 3, 8> element_corrective_forces(const CorrectiveSet& s, in
 }
 
 Eigen::Matrix<double, 24, 24> element_corrective_jacobian(const CorrectiveSet& s, int e,
-                                                          const Eigen::VectorXd& x,
+                                                          const ElementPositions& xe,
                                                           double load_scale) {
   Eigen::Matrix<double, 24, 24> Jac = Eigen::Matrix<double, 24, 24>::Zero();
   const CorrectiveLaw& law = corrective_law(s.rule);
   if (!law.acts()) return Jac;
   const int dim = s.dim, nc = s.num_corners();
   const double w = dim == 3 ? 0.25 : 0.5;
-  const BrickKinematics k = kinematics(s, e, x);
+  const BrickKinematics k = kinematics(s, e, xe);
   Eigen::Vector3d F;
   FaceForceJacobian dF;
   face_forces(law, s, e, k, load_scale, F, &dF);

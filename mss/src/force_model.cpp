@@ -377,16 +377,8 @@ ModelKind parse_model_kind(const std::string& name) {
   throw InputError("model '" + name + "' is unknown; expected baudet or vangelder");
 }
 
-namespace {
-void check_rho(double rho) {
-  if (!std::isfinite(rho) || rho < 0) {
-    throw InputError("material: density rho = " + std::to_string(rho) + " kg/m^3; must be >= 0");
-  }
-}
-}  // namespace
-
 Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho) {
-  check_rho(rho);
+  validate_density(rho);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(mesh.num_nodes());
   for (int b = 0; b < mesh.num_bricks(); ++b) {
     const double mb = rho * mesh::brick_volume(mesh, b) / 8;  // rho V0 / 8 per corner
@@ -399,7 +391,7 @@ std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
                                             const mesh::Material& material,
                                             const ModelOptions& opt) {
   validate_elastic(material.E, material.nu, "material");
-  check_rho(material.rho);
+  validate_density(material.rho);
   if (opt.kind == ModelKind::vangelder)
     mesh::validate(mesh);  // tetrahedra of general trilinear bricks
   else
@@ -413,14 +405,8 @@ std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
   std::optional<CorrectiveSet> cs;
   if (opt.rule != CorrectiveRule::none)
     cs = baudet_corrective(mesh, material.E, material.nu, opt.rule);
-  if (opt.rule == CorrectiveRule::applied && opt.applied_face_forces.size() > 0) {
-    if (opt.applied_face_forces.rows() != mesh.num_bricks()) {
-      throw InputError("make_model: applied_face_forces has " +
-                       std::to_string(opt.applied_face_forces.rows()) +
-                       " rows, expected one per brick (" + std::to_string(mesh.num_bricks()) + ")");
-    }
-    cs->applied = opt.applied_face_forces;
-  }
+  if (opt.rule == CorrectiveRule::applied && opt.applied_face_forces.size() > 0)
+    set_applied_face_forces(*cs, opt.applied_face_forces);
   return std::make_unique<MassSpringModel>(
       mesh.nodes, baudet_springs(mesh, material.E, material.nu, opt.negative_stiffness),
       std::move(m), std::move(cs));
@@ -430,7 +416,7 @@ std::unique_ptr<MassSpringModel> make_baudet_model_2d(const RectMesh& mesh,
                                                       const mesh::Material& material,
                                                       CorrectiveRule rule) {
   validate_elastic(material.E, material.nu, "material");
-  check_rho(material.rho);
+  validate_density(material.rho);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(mesh.num_nodes());
   for (int c = 0; c < mesh.num_cells(); ++c)
     for (int a = 0; a < 4; ++a) m(mesh.cells(c, a)) += material.rho * mesh.sizes.row(c).prod() / 4;
@@ -445,7 +431,7 @@ std::unique_ptr<MassSpringModel> make_vangelder_model_2d(const Eigen::MatrixX2d&
                                                          const Eigen::MatrixX3i& triangles,
                                                          const mesh::Material& material) {
   SpringSet s = vangelder_springs_2d(nodes, triangles, material.E, material.nu);
-  check_rho(material.rho);
+  validate_density(material.rho);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(nodes.rows());
   for (Eigen::Index t = 0; t < triangles.rows(); ++t) {
     const Eigen::Vector2d e1 = nodes.row(triangles(t, 1)) - nodes.row(triangles(t, 0));

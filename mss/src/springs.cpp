@@ -112,6 +112,12 @@ void validate_elastic(double E, double nu, const std::string& what) {
   }
 }
 
+void validate_density(double rho) {
+  if (!std::isfinite(rho) || rho < 0) {
+    throw InputError("material: density rho = " + std::to_string(rho) + " kg/m^3; must be >= 0");
+  }
+}
+
 void validate_bricks(const mesh::HexMesh& mesh) {
   if (mesh.sizes.rows() == 0 && mesh.num_bricks() > 0)
     mesh::require_box_mesh(mesh, "a box-brick spring model");
@@ -197,41 +203,47 @@ SpringSet brick_pair_springs(const mesh::HexMesh& mesh,
   return acc.finish();
 }
 
+std::array<BrickSpring, 16> baudet_brick_springs(const mesh::HexMesh& mesh, int b, double E,
+                                                 double nu, NegativeStiffness policy) {
+  static const char* kAxis = "xyz";
+  const Eigen::Vector3d L = mesh.sizes.row(b).transpose();
+  const BrickStiffness st = baudet_brick_stiffness(L, E, nu);
+  for (int i = 0; i < 3; ++i) {
+    if (st.k_edge(i) > 0) continue;
+    std::ostringstream os;
+    const double a_max = baudet_max_edge_length(L((i + 1) % 3), L((i + 2) % 3), nu);
+    os << "baudet_springs: brick " << b << " (sizes " << sizes_text(L) << ", nu = " << nu
+       << ") has a non-positive eq. (10) edge stiffness along " << kAxis[i]
+       << " (k = " << st.k_edge(i) << " N/m): ";
+    if (a_max > 0)
+      os << "the size along " << kAxis[i] << " must be < " << a_max
+         << " m for this cross-section, or nu > " << baudet_min_nu(L)
+         << " for these sizes (model.md section 5: 1x1xa needs a < 1.38 / 1.54 / 1.65 "
+            "at nu = 0.1 / 0.3 / 0.45)";
+    else
+      os << "no size along " << kAxis[i] << " gives a positive stiffness at this nu; eq. (10) "
+         << "needs nu > " << baudet_min_nu(L) << " for these sizes (-0.25 for a cube; "
+         << "docs/models.md)";
+    if (policy == NegativeStiffness::reject) throw InputError(os.str());
+    if (policy == NegativeStiffness::warn) std::cerr << "warning: " << os.str() << "\n";
+  }
+  std::array<BrickSpring, 16> out;
+  for (int e = 0; e < 12; ++e) {
+    const int axis = e / 4;
+    out[static_cast<size_t>(e)] = {kEdges[e][0], kEdges[e][1], st.k_edge(axis), L(axis)};
+  }
+  for (int d = 0; d < 4; ++d)
+    out[static_cast<size_t>(12 + d)] = {kDiagonals[d][0], kDiagonals[d][1], st.k_diag, L.norm()};
+  return out;
+}
+
 SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu, NegativeStiffness policy) {
   validate_elastic(E, nu, "baudet_springs");
   validate_bricks(mesh);
   SpringAccumulator acc;
-  static const char* kAxis = "xyz";
-  for (int b = 0; b < mesh.num_bricks(); ++b) {
-    const Eigen::Vector3d L = mesh.sizes.row(b).transpose();
-    const BrickStiffness st = baudet_brick_stiffness(L, E, nu);
-    for (int i = 0; i < 3; ++i) {
-      if (st.k_edge(i) > 0) continue;
-      std::ostringstream os;
-      const double a_max = baudet_max_edge_length(L((i + 1) % 3), L((i + 2) % 3), nu);
-      os << "baudet_springs: brick " << b << " (sizes " << sizes_text(L) << ", nu = " << nu
-         << ") has a non-positive eq. (10) edge stiffness along " << kAxis[i]
-         << " (k = " << st.k_edge(i) << " N/m): ";
-      if (a_max > 0)
-        os << "the size along " << kAxis[i] << " must be < " << a_max
-           << " m for this cross-section, or nu > " << baudet_min_nu(L)
-           << " for these sizes (model.md section 5: 1x1xa needs a < 1.38 / 1.54 / 1.65 "
-              "at nu = 0.1 / 0.3 / 0.45)";
-      else
-        os << "no size along " << kAxis[i] << " gives a positive stiffness at this nu; eq. (10) "
-           << "needs nu > " << baudet_min_nu(L) << " for these sizes (-0.25 for a cube; "
-           << "docs/models.md)";
-      if (policy == NegativeStiffness::reject) throw InputError(os.str());
-      if (policy == NegativeStiffness::warn) std::cerr << "warning: " << os.str() << "\n";
-    }
-    for (int e = 0; e < 12; ++e) {
-      const int axis = e / 4;
-      acc.add(mesh.bricks(b, kEdges[e][0]), mesh.bricks(b, kEdges[e][1]), st.k_edge(axis), L(axis));
-    }
-    for (const auto& d : kDiagonals) {
-      acc.add(mesh.bricks(b, d[0]), mesh.bricks(b, d[1]), st.k_diag, L.norm());
-    }
-  }
+  for (int b = 0; b < mesh.num_bricks(); ++b)
+    for (const BrickSpring& s : baudet_brick_springs(mesh, b, E, nu, policy))
+      acc.add(mesh.bricks(b, s.a), mesh.bricks(b, s.b), s.k, s.rest_length);
   return acc.finish();
 }
 
@@ -298,23 +310,31 @@ SpringSet vangelder_springs_3d(const mesh::HexMesh& mesh, double E, double nu, i
   mesh::validate(mesh);  // general trilinear bricks: the tetrahedra's volumes come from the nodes
   (void)brick_tetrahedra(tets_per_brick, 0);  // validates tets_per_brick
   SpringAccumulator acc;
-  for (int b = 0; b < mesh.num_bricks(); ++b) {
-    int parity = 0;
-    if (mesh.ijk.rows() == mesh.num_bricks()) parity = (mesh.ijk.row(b).sum() % 2 + 2) % 2;
-    for (const auto& t : brick_tetrahedra(tets_per_brick, parity)) {
-      Eigen::Matrix3d M;
-      std::array<Eigen::Vector3d, 4> x;
-      for (int v = 0; v < 4; ++v) x[v] = mesh.nodes.row(mesh.bricks(b, t[v])).transpose();
-      for (int v = 0; v < 3; ++v) M.col(v) = x[v + 1] - x[0];
-      const double vol = std::abs(M.determinant()) / 6;
-      for (int u = 0; u < 4; ++u)
-        for (int v = u + 1; v < 4; ++v) {
-          const double c2 = (x[v] - x[u]).squaredNorm();
-          acc.add(mesh.bricks(b, t[u]), mesh.bricks(b, t[v]), E * vol / c2, std::sqrt(c2));
-        }
-    }
-  }
+  for (int b = 0; b < mesh.num_bricks(); ++b)
+    for (const BrickSpring& s : vangelder_brick_springs(mesh, b, E, tets_per_brick))
+      acc.add(mesh.bricks(b, s.a), mesh.bricks(b, s.b), s.k, s.rest_length);
   return acc.finish();
+}
+
+std::vector<BrickSpring> vangelder_brick_springs(const mesh::HexMesh& mesh, int b, double E,
+                                                 int tets_per_brick) {
+  int parity = 0;
+  if (mesh.ijk.rows() == mesh.num_bricks()) parity = (mesh.ijk.row(b).sum() % 2 + 2) % 2;
+  std::vector<BrickSpring> out;
+  out.reserve(6 * static_cast<size_t>(tets_per_brick));
+  for (const auto& t : brick_tetrahedra(tets_per_brick, parity)) {
+    Eigen::Matrix3d M;
+    std::array<Eigen::Vector3d, 4> x;
+    for (int v = 0; v < 4; ++v) x[v] = mesh.nodes.row(mesh.bricks(b, t[v])).transpose();
+    for (int v = 0; v < 3; ++v) M.col(v) = x[v + 1] - x[0];
+    const double vol = std::abs(M.determinant()) / 6;
+    for (int u = 0; u < 4; ++u)
+      for (int v = u + 1; v < 4; ++v) {
+        const double c2 = (x[v] - x[u]).squaredNorm();
+        out.push_back({t[u], t[v], E * vol / c2, std::sqrt(c2)});
+      }
+  }
+  return out;
 }
 
 SpringSet vangelder_springs_2d(const Eigen::MatrixX2d& nodes, const Eigen::MatrixX3i& triangles,

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mss/brick_kernels.hpp"
 #include "mssfem/mss/corrective.hpp"
 #include "mssfem/mss/force_model.hpp"
 #include "tangent_pattern.hpp"
@@ -127,13 +128,8 @@ void MassSpringModel::assemble(const Eigen::VectorXd& x, bool with_corrective,
   scatter::for_each_scheduled(pat.spring_schedule, [&](int s) {
     const int nd[2] = {springs_.nodes(s, 0), springs_.nodes(s, 1)};
     const Eigen::Vector3d d = x.segment<3>(3 * nd[1]) - x.segment<3>(3 * nd[0]);
-    const double l = d.norm();
-    if (!(l > 0)) return;
-    const Eigen::Vector3d e = d / l;
-    const Eigen::Matrix3d P = e * e.transpose();
-    // d2/dx2 of 1/2 k (l - L0)^2: k [e e^T + (1 - L0/l)(I - e e^T)]
-    const Eigen::Matrix3d Ks =
-        springs_.k(s) * (P + (1 - springs_.rest_length(s) / l) * (Eigen::Matrix3d::Identity() - P));
+    if (!(d.norm() > 0)) return;
+    const Eigen::Matrix3d Ks = spring_hessian_block(d, springs_.k(s), springs_.rest_length(s));
     const std::uint16_t* pos = &pat.spring_pos[static_cast<size_t>(s) * 4];
     for (int ab = 0; ab < 4; ++ab) {
       const double sg = (ab == 0 || ab == 3) ? 1.0 : -1.0;  // K_pp = K_qq = Ks, K_pq = -Ks

@@ -9,3 +9,4 @@ mssfem_add_test(mss_finite_strain SOURCES test_finite_strain.cpp LIBS mssfem::ms
 mssfem_add_test(mss_multigrid SOURCES test_multigrid.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_springs_volume SOURCES test_springs_volume.cpp LIBS mssfem::mss LABELS unit)
 mssfem_add_test(mss_modal SOURCES test_modal.cpp LIBS mssfem::mss LABELS unit)
+mssfem_add_test(mss_brick_kernels SOURCES test_brick_kernels.cpp LIBS mssfem::mss LABELS unit)

@@ -34,6 +34,8 @@ CorrectiveSet baudet_corrective(const mesh::HexMesh& mesh, double E, double nu,
                                 CorrectiveRule rule);
 CorrectiveSet baudet_corrective_2d(const RectMesh& mesh, double E, double nu, CorrectiveRule rule);
 
+/// Sets the `applied` rule's F_i (#elements by 3, N); InputError unless one row per element.
+void set_applied_face_forces(CorrectiveSet& set, const Eigen::MatrixX3d& F);
 /// F_i of rule `applied` from #N by 3 nodal loads (model.md section 4, variant `applied`): the
 /// load on each brick's +i face corners, along i (#bricks by 3, N; exact for the single-brick
 /// tensile test, the paper's convention). Throws InputError unless loads has one row per node.
@@ -53,6 +55,19 @@ Eigen::Matrix<double, 3, 8> element_corrective_forces(const CorrectiveSet& set, 
 /// (24 by 24; 2D uses the leading 12 by 12). Analytic derivative of element_corrective_forces.
 Eigen::Matrix<double, 24, 24> element_corrective_jacobian(const CorrectiveSet& set, int e,
                                                           const Eigen::VectorXd& x,
+                                                          double load_scale = 1.0);
+
+/// Positions of one element's corners, column a = corner a (2D: the first 4 columns, z = 0),
+/// metres.
+using ElementPositions = Eigen::Matrix<double, 3, 8>;
+/// The same two kernels as pure functions of element e's corner positions: the forms above
+/// gather x at set.corners(e, .) and call these (the per-brick kernels of brick_kernels.hpp).
+Eigen::Matrix<double, 3, 8> element_corrective_forces(const CorrectiveSet& set, int e,
+                                                      const ElementPositions& xe,
+                                                      double load_scale = 1.0,
+                                                      Eigen::Vector3d* F_out = nullptr);
+Eigen::Matrix<double, 24, 24> element_corrective_jacobian(const CorrectiveSet& set, int e,
+                                                          const ElementPositions& xe,
                                                           double load_scale = 1.0);
 
 }  // namespace mssfem::mss

@@ -35,6 +35,8 @@ RectMesh rect_grid(double lx, double ly, int nx, int ny);
 /// Throws InputError unless E > 0 and -1 < nu < 0.5 (model.md section 1), naming `what`.
 void validate_elastic(double E, double nu, const std::string& what = "material");
 
+/// Throws InputError unless the density rho (kg/m^3) is finite and >= 0.
+void validate_density(double rho);
 /// Checks every brick: sizes > 0 and finite, corners at rest consistent with the sizes (not
 /// degenerate, not inverted). Throws InputError naming the brick.
 void validate_bricks(const mesh::HexMesh& mesh);
@@ -66,6 +68,26 @@ enum class NegativeStiffness { reject, warn, allow };
 SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu,
                          NegativeStiffness policy = NegativeStiffness::reject);
 
+/// One spring of one brick, between its local corners a and b (0..7, a = sx + 2 sy + 4 sz):
+/// stiffness k (N/m) and rest length (m). A model's springs are the union of its bricks'; the
+/// merged SpringSet sums the stiffness of a pair shared by several bricks (model.md section 4).
+struct BrickSpring {
+  int a = 0, b = 0;
+  double k = 0;            ///< N/m
+  double rest_length = 0;  ///< m
+};
+/// The 16 springs of Baudet brick b in their merge order: the 12 edges (eq. 10), 4 along each
+/// axis, then the 4 inner diagonals (eq. 8). Applies `policy` to a non-positive eq. (10) edge
+/// stiffness (InputError naming the brick and the limit). The brick must be valid
+/// (validate_bricks).
+std::array<BrickSpring, 16> baudet_brick_springs(const mesh::HexMesh& mesh, int b, double E,
+                                                 double nu,
+                                                 NegativeStiffness policy = NegativeStiffness::reject);
+/// Van Gelder springs of brick b (see vangelder_springs_3d): the 6 edges of each tetrahedron of
+/// its split in order, k = E V_T / c^2 each (an edge of several tetrahedra appears once per
+/// tetrahedron; their sum is the brick's share).
+std::vector<BrickSpring> vangelder_brick_springs(const mesh::HexMesh& mesh, int b, double E,
+                                                 int tets_per_brick = 6);
 /// Springs between local corner pairs of every brick, merged: a spring shared by several bricks
 /// is one spring whose stiffness is the sum of theirs (model.md section 4), in order of first
 /// appearance. k(brick, i) is the stiffness of pairs[i] in that brick (N/m; every pair is kept,
