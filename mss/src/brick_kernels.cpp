@@ -15,7 +15,7 @@ BrickModel make_brick_model(const mesh::HexMesh& mesh, const mesh::Material& mat
   m.corners = mesh.bricks;
   m.offset.assign(1, 0);
   if (opt.kind == ModelKind::vangelder) {
-    mesh::validate(mesh);  // tetrahedra of general trilinear bricks
+    mesh::validate(mesh);                           // tetrahedra of general trilinear bricks
     (void)brick_tetrahedra(opt.tets_per_brick, 0);  // validates tets_per_brick
     for (int b = 0; b < mesh.num_bricks(); ++b) {
       for (const BrickSpring& s : vangelder_brick_springs(mesh, b, material.E, opt.tets_per_brick))
@@ -83,8 +83,8 @@ BrickTangent brick_tangent(const BrickModel& m, int b, const ElementPositions& x
   BrickTangent K = BrickTangent::Zero();
   for (int s = m.offset[static_cast<size_t>(b)]; s < m.offset[static_cast<size_t>(b) + 1]; ++s) {
     const BrickSpring& sp = m.springs[static_cast<size_t>(s)];
-    const Eigen::Matrix3d Ks = spring_hessian_block(xe.col(sp.b) - xe.col(sp.a), sp.k,
-                                                    sp.rest_length);
+    const Eigen::Matrix3d Ks =
+        spring_hessian_block(xe.col(sp.b) - xe.col(sp.a), sp.k, sp.rest_length);
     K.block<3, 3>(3 * sp.a, 3 * sp.a) += Ks;
     K.block<3, 3>(3 * sp.b, 3 * sp.b) += Ks;
     K.block<3, 3>(3 * sp.a, 3 * sp.b) -= Ks;

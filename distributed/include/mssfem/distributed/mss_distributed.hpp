@@ -1,0 +1,88 @@
+#pragma once
+// The mass-spring models on deal.II's distributed mesh: the study's bricks become the coarse
+// cells of a parallel::distributed::Triangulation (p4est partitions them over MPI_COMM_WORLD),
+// the nodes carry Q1 vector DoFs, and each rank assembles the per-brick kernels
+// (mss/brick_kernels.hpp) of the bricks it owns into Trilinos matrices and vectors, exactly as a
+// Q1 element is assembled. Dirichlet sets enter through AffineConstraints.
+//
+// Static: Newton on R(u) = forces(X + u) + s f_ext = 0 (s the load step's factor), each step
+// GMRES preconditioned by Trilinos ML with a near-null space of the 6 rigid-body modes and the
+// brick lattice's 3 hourglass fields u_x = (-1)^(j+k), u_y = (-1)^(i+k), u_z = (-1)^(i+j)
+// (zero-energy fields of the 12-edge + 4-diagonal brick, model.md section 5), with a
+// backtracking line search on |R|.
+// Explicit: velocity Verlet with the lumped masses, forces of the owned bricks summed across
+// ranks (ghost exchange), Dirichlet DOFs held.
+//
+// Every function is collective over MPI_COMM_WORLD (MPI initialised, e.g. by
+// fem_reference::MpiSession) and returns the same result on every rank. This header includes
+// neither deal.II nor MPI.
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mssfem/mesh/problem.hpp"
+#include "mssfem/mss/brick_kernels.hpp"
+
+namespace mssfem::distributed {
+
+/// Builds the per-brick model of a set of bricks: called by each rank with a mesh whose nodes
+/// are all of the problem's and whose bricks are the ones the rank owns (sizes and ijk rows
+/// kept), e.g. [&](const mesh::HexMesh& m) { return mss::make_brick_model(m, material, opt); }.
+using BrickModelFactory = std::function<mss::BrickModel(const mesh::HexMesh& owned_bricks)>;
+
+/// The near-null space at one node, columns: 3 translations, 3 rotations about the point from
+/// which X is measured (X = rest position - centre, metres), and the 3 hourglass fields at
+/// lattice index q (model.md section 5). Row c = displacement component c.
+Eigen::Matrix<double, 3, 9> near_null_modes(const Eigen::Vector3d& X, const Eigen::Vector3i& q);
+
+struct DistributedOptions {
+  int load_steps = 1;  ///< equal load steps (>= 1)
+  /// Newton: |R| <= rtol (s |f_ext| + |R after the Dirichlet lift|), or no further decrease
+  /// once |R| is below 1e-8 of that (its round-off floor).
+  double rtol = 1e-10;
+  int max_newton = 40;       ///< Newton iterations per load step
+  double gmres_rtol = 1e-8;  ///< each Newton step's linear solve, relative to |R|
+  int gmres_restart = 60;
+  int max_gmres = 2000;  ///< per Newton step
+  /// Add the 3 hourglass fields to ML's near-null space (the Baudet brick's zero-energy fields;
+  /// needs mesh.ijk). False: the 6 rigid-body modes only.
+  bool hourglass_modes = true;
+};
+
+struct DistributedStaticResult {
+  Eigen::MatrixX3d u;               ///< #N by 3 nodal displacements, m (every rank)
+  int newton_iterations = 0;        ///< over all load steps
+  std::vector<int> gmres_per_step;  ///< GMRES iterations of each Newton step
+  double residual = 0;              ///< final |R|, N
+  int ranks = 1;
+  long long dofs = 0;
+  int near_null_space = 0;  ///< vectors given to ML (6 or 9)
+  double seconds = 0;       ///< wall time of the solve, set-up included
+  double peak_rss_mib = 0;  ///< largest peak resident memory of any rank, MiB
+  std::string solver = "trilinos-ml-gmres";
+};
+
+/// Static equilibrium of the problem's loads and Dirichlet sets. Throws InputError for bad input
+/// (via the factory or mesh::validate) and SolverError when Newton or GMRES does not converge.
+DistributedStaticResult solve_static(const mesh::Problem& problem,
+                                     const BrickModelFactory& make_bricks,
+                                     const DistributedOptions& options = {});
+
+struct DistributedExplicitResult {
+  Eigen::MatrixX3d u, v;  ///< #N by 3 displacement (m) and velocity (m/s) at the end (every rank)
+  double time = 0;        ///< s
+  int steps = 0;
+  int ranks = 1;
+  double seconds = 0;  ///< wall time of the steps (set-up excluded)
+};
+
+/// `steps` velocity-Verlet steps of size dt (s) from rest at the rest configuration under the
+/// problem's loads (applied at t = 0 and held), Dirichlet DOFs held at X + u_D; M a = forces(x)
+/// + f_ext, M the lumped masses rho V0 / 8 per brick corner (mss::lumped_masses). InputError for
+/// dt <= 0, steps < 0, rho = 0 or a free DOF without mass; SolverError on a non-finite state.
+DistributedExplicitResult simulate_explicit(const mesh::Problem& problem,
+                                            const BrickModelFactory& make_bricks, double dt,
+                                            int steps);
+
+}  // namespace mssfem::distributed

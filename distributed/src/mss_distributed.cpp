@@ -1,0 +1,467 @@
+// The mass-spring models on deal.II's distributed mesh (mss_distributed.hpp): p4est partition of
+// the bricks, Q1 vector DoFs, per-brick kernels assembled into Trilinos objects.
+#include "mssfem/distributed/mss_distributed.hpp"
+
+#include <Epetra_MultiVector.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/lac/vector.h>
+
+#include <Teuchos_ParameterList.hpp>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <unordered_map>
+
+#include "mssfem/mesh/error.hpp"
+
+namespace mssfem::distributed {
+namespace {
+
+using namespace dealii;
+constexpr int dim = 3;
+using Vector = TrilinosWrappers::MPI::Vector;
+using Matrix = TrilinosWrappers::SparseMatrix;
+using Dof = types::global_dof_index;
+
+std::string where() {
+  return "distributed MSS: ";
+}
+
+double peak_rss_mib() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
+  return 0;
+}
+
+/// The bricks as deal.II cells, their DoFs, and the per-brick model of the owned ones.
+struct Discretisation {
+  MPI_Comm comm = MPI_COMM_WORLD;
+  parallel::distributed::Triangulation<dim> tria{MPI_COMM_WORLD};
+  FESystem<dim> fe{FE_Q<dim>(1), dim};
+  DoFHandler<dim> dofs;
+  IndexSet owned, relevant;
+  /// Owned bricks (local index l): their global index and DoFs in kernel order 3a + c.
+  std::vector<int> brick;
+  std::vector<std::array<Dof, 24>> brick_dofs;
+  mss::BrickModel model;  ///< local brick l = model brick l
+  /// The DoFs of every node of an owned brick (nodes of ghost bricks are not needed).
+  std::unordered_map<int, std::array<Dof, 3>> dof_of_node;
+  /// Per kernel slot 3a + c: the cell-local DoF index of deal.II's FESystem.
+  std::array<unsigned, 24> local_of_slot{};
+
+  Discretisation(const mesh::Problem& p, const BrickModelFactory& make_bricks) : dofs(tria) {
+    mesh::validate(p);
+    const auto& m = p.mesh;
+    std::vector<Point<dim>> vertices(static_cast<size_t>(m.num_nodes()));
+    for (int n = 0; n < m.num_nodes(); ++n)
+      vertices[static_cast<size_t>(n)] = Point<dim>(m.nodes(n, 0), m.nodes(n, 1), m.nodes(n, 2));
+    std::vector<CellData<dim>> cells(static_cast<size_t>(m.num_bricks()));
+    for (int b = 0; b < m.num_bricks(); ++b)
+      for (unsigned a = 0; a < 8; ++a)  // a = sx + 2 sy + 4 sz is deal.II's lexicographic order
+        cells[static_cast<size_t>(b)].vertices[a] = static_cast<unsigned>(m.bricks(b, a));
+    try {
+      tria.create_triangulation(vertices, cells, SubCellData());
+    } catch (const std::exception& e) {
+      throw InputError(where() + "deal.II rejected the brick mesh: " + e.what());
+    }
+    dofs.distribute_dofs(fe);
+    owned = dofs.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dofs, relevant);
+    for (unsigned i = 0; i < fe.n_dofs_per_cell(); ++i) {
+      const auto [component, vertex] = fe.system_to_component_index(i);
+      local_of_slot[3 * vertex + component] = i;
+    }
+
+    mesh::HexMesh mine;  // every node, the owned bricks
+    mine.nodes = m.nodes;
+    std::vector<Dof> local(fe.n_dofs_per_cell());
+    for (const auto& cell : dofs.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      const int b = cell->index();  // coarse cells keep the order they were given in
+      for (unsigned a = 0; a < 8; ++a)
+        if (cell->vertex_index(a) != static_cast<unsigned>(m.bricks(b, static_cast<int>(a))))
+          throw SolverError(where() + "internal: cell " + std::to_string(b) +
+                            " does not have the vertices of brick " + std::to_string(b));
+      cell->get_dof_indices(local);
+      std::array<Dof, 24> d{};
+      for (unsigned s = 0; s < 24; ++s) d[s] = local[local_of_slot[s]];
+      for (int a = 0; a < 8; ++a)
+        dof_of_node[m.bricks(b, a)] = {d[3 * static_cast<unsigned>(a)],
+                                       d[3 * static_cast<unsigned>(a) + 1],
+                                       d[3 * static_cast<unsigned>(a) + 2]};
+      brick.push_back(b);
+      brick_dofs.push_back(d);
+    }
+    const auto nb = static_cast<Eigen::Index>(brick.size());
+    mine.bricks.resize(nb, 8);
+    if (m.sizes.rows() == m.num_bricks()) mine.sizes.resize(nb, 3);
+    if (m.ijk.rows() == m.num_bricks()) mine.ijk.resize(nb, 3);
+    for (Eigen::Index l = 0; l < nb; ++l) {
+      const int b = brick[static_cast<size_t>(l)];
+      mine.bricks.row(l) = m.bricks.row(b);
+      if (mine.sizes.rows()) mine.sizes.row(l) = m.sizes.row(b);
+      if (mine.ijk.rows()) mine.ijk.row(l) = m.ijk.row(b);
+    }
+    // The factory validates; an error on any rank stops all ranks with the same message.
+    std::string error;
+    try {
+      model = make_bricks(mine);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    agree_on_error(error, "InputError");
+  }
+
+  /// Collective: when any rank has an error, every rank throws the first such message.
+  void agree_on_error(const std::string& error, const char* kind) const {
+    const std::vector<std::string> all = Utilities::MPI::all_gather(comm, error);
+    for (const auto& e : all)
+      if (!e.empty()) {
+        if (std::string(kind) == "InputError") throw InputError(e);
+        throw SolverError(e);
+      }
+  }
+
+  /// Corner positions of local brick l: rest nodes plus the ghosted displacement u.
+  mss::ElementPositions positions(const mesh::HexMesh& m, size_t l, const Vector& u) const {
+    mss::ElementPositions xe;
+    for (int a = 0; a < 8; ++a) {
+      const int n = m.bricks(brick[l], a);
+      for (int c = 0; c < 3; ++c)
+        xe(c, a) = m.nodes(n, c) + u[brick_dofs[l][static_cast<size_t>(3 * a + c)]];
+    }
+    return xe;
+  }
+
+  /// Nodal vector (#N by 3, every rank) of a distributed one: owners fill, then a sum.
+  Eigen::MatrixX3d gather(const mesh::HexMesh& m, const Vector& v) const {
+    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> out =
+        Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>::Zero(m.num_nodes(), 3);
+    for (const auto& [n, d] : dof_of_node)
+      if (owned.is_element(d[0]))
+        for (int c = 0; c < 3; ++c) out(n, c) = v[d[static_cast<size_t>(c)]];
+    MPI_Allreduce(MPI_IN_PLACE, out.data(), static_cast<int>(out.size()), MPI_DOUBLE, MPI_SUM,
+                  comm);
+    return out;
+  }
+};
+
+/// The Dirichlet DOFs this rank sees (nodes of owned bricks) with their values.
+std::vector<std::pair<Dof, double>> dirichlet(const mesh::Problem& p, const Discretisation& d) {
+  std::vector<std::pair<Dof, double>> out;
+  for (const auto& [flat, value] : mesh::dirichlet_dofs(p)) {
+    const auto it = d.dof_of_node.find(flat / 3);
+    if (it != d.dof_of_node.end())
+      out.emplace_back(it->second[static_cast<size_t>(flat % 3)], value);
+  }
+  return out;
+}
+
+/// The external loads as an owned vector (zero at Dirichlet DOFs).
+Vector external_loads(const mesh::Problem& p, const Discretisation& d,
+                      const AffineConstraints<double>& fixed) {
+  const Eigen::MatrixX3d f = mesh::consistent_nodal_loads(p);
+  Vector out(d.owned, d.comm);
+  for (const auto& [n, dof] : d.dof_of_node)
+    for (int c = 0; c < 3; ++c) {
+      const Dof g = dof[static_cast<size_t>(c)];
+      if (d.owned.is_element(g) && !fixed.is_constrained(g)) out[g] = f(n, c);
+    }
+  out.compress(VectorOperation::insert);
+  return out;
+}
+
+/// R = forces(X + u) + s f_ext with zero rows at the Dirichlet DOFs; u ghosted.
+void residual(const mesh::Problem& p, const Discretisation& d,
+              const AffineConstraints<double>& fixed, const Vector& u_ghost, const Vector& f_ext,
+              double s, Vector& R) {
+  R = 0;
+  dealii::Vector<double> cell(24);
+  std::vector<Dof> idx(24);
+  for (size_t l = 0; l < d.brick.size(); ++l) {
+    const Eigen::Matrix<double, 3, 8> f =
+        mss::brick_forces(d.model, static_cast<int>(l), d.positions(p.mesh, l, u_ghost));
+    for (unsigned sl = 0; sl < 24; ++sl) {
+      cell[sl] = f(sl % 3, sl / 3);
+      idx[sl] = d.brick_dofs[l][sl];
+    }
+    fixed.distribute_local_to_global(cell, idx, R);
+  }
+  R.compress(VectorOperation::add);
+  R.add(s, f_ext);
+}
+
+/// K = -d forces / dx with the Dirichlet rows and columns replaced by a diagonal entry.
+void tangent(const mesh::Problem& p, const Discretisation& d,
+             const AffineConstraints<double>& fixed, const Vector& u_ghost, Matrix& K) {
+  K = 0;
+  FullMatrix<double> cell(24, 24);
+  std::vector<Dof> idx(24);
+  for (size_t l = 0; l < d.brick.size(); ++l) {
+    const mss::BrickTangent Kb =
+        mss::brick_tangent(d.model, static_cast<int>(l), d.positions(p.mesh, l, u_ghost));
+    for (unsigned r = 0; r < 24; ++r) {
+      idx[r] = d.brick_dofs[l][r];
+      for (unsigned c = 0; c < 24; ++c) cell(r, c) = Kb(r, c);
+    }
+    fixed.distribute_local_to_global(cell, idx, K);
+  }
+  K.compress(VectorOperation::add);
+}
+
+/// ML's near-null space at the owned DOFs (mode-major, owned-index order): 3 translations, 3
+/// rotations about the mesh centre and, when asked and the mesh has lattice indices, the 3
+/// hourglass fields.
+std::vector<double> near_null_space(const mesh::Problem& p, const Discretisation& d, bool hourglass,
+                                    int& count) {
+  const auto& m = p.mesh;
+  const Eigen::Vector3d centre =
+      0.5 * (m.nodes.colwise().minCoeff() + m.nodes.colwise().maxCoeff()).transpose();
+  // Lattice index of each node of an owned brick: its brick's ijk plus the corner's bits.
+  std::unordered_map<int, Eigen::Vector3i> lattice;
+  const bool hg = hourglass && m.ijk.rows() == m.num_bricks();
+  if (hg)
+    for (size_t l = 0; l < d.brick.size(); ++l)
+      for (int a = 0; a < 8; ++a)
+        lattice[m.bricks(d.brick[l], a)] =
+            m.ijk.row(d.brick[l]).transpose() + Eigen::Vector3i(a & 1, (a >> 1) & 1, (a >> 2) & 1);
+  count = hg ? 9 : 6;
+  const size_t n_local = d.owned.n_elements();
+  std::vector<double> modes(static_cast<size_t>(count) * n_local, 0.0);
+  for (const auto& [n, dof] : d.dof_of_node) {
+    if (!d.owned.is_element(dof[0])) continue;
+    const Eigen::Matrix<double, 3, 9> z = near_null_modes(
+        m.nodes.row(n).transpose() - centre, hg ? lattice.at(n) : Eigen::Vector3i::Zero());
+    for (size_t c = 0; c < 3; ++c) {
+      const size_t k = d.owned.index_within_set(dof[c]);
+      for (size_t j = 0; j < static_cast<size_t>(count); ++j)
+        modes[j * n_local + k] = z(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(j));
+    }
+  }
+  return modes;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 3, 9> near_null_modes(const Eigen::Vector3d& X, const Eigen::Vector3i& q) {
+  Eigen::Matrix<double, 3, 9> z = Eigen::Matrix<double, 3, 9>::Zero();
+  z.leftCols<3>().setIdentity();  // translations
+  z.col(3) << 0, -X.z(), X.y();   // rotation about x
+  z.col(4) << X.z(), 0, -X.x();   // about y
+  z.col(5) << -X.y(), X.x(), 0;   // about z
+  for (int c = 0; c < 3; ++c)     // u_c = (-1)^(sum of the other two indices)
+    z(c, 6 + c) = ((q((c + 1) % 3) + q((c + 2) % 3)) & 1) ? -1.0 : 1.0;
+  return z;
+}
+
+DistributedStaticResult solve_static(const mesh::Problem& problem,
+                                     const BrickModelFactory& make_bricks,
+                                     const DistributedOptions& o) {
+  if (o.load_steps < 1 || !(o.rtol > 0) || o.max_newton < 1 || !(o.gmres_rtol > 0) ||
+      o.gmres_restart < 1 || o.max_gmres < 1)
+    throw InputError(where() +
+                     "options out of range: load_steps, max_newton, gmres_restart and "
+                     "max_gmres must be >= 1, rtol and gmres_rtol > 0");
+  const auto t0 = std::chrono::steady_clock::now();
+  Discretisation d(problem, make_bricks);
+  const auto fixed_values = dirichlet(problem, d);
+  AffineConstraints<double> fixed(d.relevant);
+  for (const auto& [dof, value] : fixed_values) fixed.add_line(dof);
+  fixed.close();
+
+  DynamicSparsityPattern dsp(d.relevant);
+  DoFTools::make_sparsity_pattern(d.dofs, dsp, fixed, false);
+  SparsityTools::distribute_sparsity_pattern(dsp, d.owned, d.comm, d.relevant);
+  Matrix K;
+  K.reinit(d.owned, d.owned, dsp, d.comm);
+
+  const Vector f_ext = external_loads(problem, d, fixed);
+  Vector u(d.owned, d.comm), u_ghost(d.owned, d.relevant, d.comm), R(d.owned, d.comm),
+      du(d.owned, d.comm), trial(d.owned, d.comm);
+  DistributedStaticResult res;
+  res.ranks = static_cast<int>(Utilities::MPI::n_mpi_processes(d.comm));
+  res.dofs = static_cast<long long>(d.dofs.n_dofs());
+  const std::vector<double> modes =
+      near_null_space(problem, d, o.hourglass_modes, res.near_null_space);
+
+  auto eval = [&](const Vector& uu, double s, Vector& out) {
+    u_ghost = uu;
+    residual(problem, d, fixed, u_ghost, f_ext, s, out);
+    const double r = out.l2_norm();
+    if (!std::isfinite(r))
+      throw SolverError(where() + "the residual is not finite (a brick collapsed or inverted?)");
+    return r;
+  };
+
+  for (int step = 1; step <= o.load_steps; ++step) {
+    const double s = static_cast<double>(step) / o.load_steps;
+    d.model.load_scale = s;
+    for (const auto& [dof, value] : fixed_values)
+      if (d.owned.is_element(dof)) u[dof] = s * value;  // Dirichlet lift of this step
+    u.compress(VectorOperation::insert);
+    double r = eval(u, s, R);
+    const double ref = s * f_ext.l2_norm() + r;
+    int it = 0;
+    while (r > o.rtol * ref) {
+      if (it++ == o.max_newton) {
+        std::ostringstream os;
+        os << where() << "Newton did not converge in " << o.max_newton
+           << " iterations at load step " << step << " of " << o.load_steps << " (|R| = " << r
+           << " N, target " << o.rtol * ref << " N); try more load steps";
+        throw SolverError(os.str());
+      }
+      u_ghost = u;
+      tangent(problem, d, fixed, u_ghost, K);
+      TrilinosWrappers::PreconditionAMG::AdditionalData data;
+      data.elliptic = true;
+      data.n_cycles = 1;
+      data.aggregation_threshold = 1e-4;
+      data.smoother_sweeps = 2;  // Chebyshev degree
+      data.smoother_type = "Chebyshev";
+      data.coarse_type = "Amesos-KLU";
+      data.output_details = false;
+      Teuchos::ParameterList list;
+      std::unique_ptr<Epetra_MultiVector> unused_modes;
+      data.set_parameters(list, unused_modes, K);
+      list.set("PDE equations", 3);
+      list.set("null space: type", "pre-computed");
+      list.set("null space: dimension", res.near_null_space);
+      list.set("null space: vectors", const_cast<double*>(modes.data()));
+      TrilinosWrappers::PreconditionAMG amg;
+      amg.initialize(K, list);
+      SolverControl control(static_cast<unsigned>(o.max_gmres), o.gmres_rtol * r);
+      SolverGMRES<Vector>::AdditionalData gd(static_cast<unsigned>(o.gmres_restart) + 2, true);
+      SolverGMRES<Vector> gmres(control, gd);
+      du = 0;
+      try {
+        gmres.solve(K, du, R, amg);
+      } catch (const SolverControl::NoConvergence& e) {
+        std::ostringstream os;
+        os << where() << "GMRES did not converge in " << o.max_gmres << " iterations (relative "
+           << "residual " << e.last_residual / r << ", target " << o.gmres_rtol << ", " << res.dofs
+           << " DOFs)";
+        throw SolverError(os.str());
+      }
+      res.gmres_per_step.push_back(static_cast<int>(control.last_step()));
+      // Backtracking on |R|: halve the step until |R| decreases (at most 10 times).
+      double alpha = 1, r_new = 0;
+      for (int halving = 0;; ++halving) {
+        trial = u;
+        trial.add(alpha, du);
+        r_new = eval(trial, s, R);
+        if (r_new < (1 - 1e-4 * alpha) * r || halving == 10) break;
+        alpha /= 2;
+      }
+      ++res.newton_iterations;
+      if (!(r_new < r)) {
+        // No decrease along the Newton direction: the residual is at its round-off floor when
+        // it is already small, else Newton has stalled.
+        if (r <= 1e-8 * ref) break;
+        std::ostringstream os;
+        os << where() << "Newton stalled at load step " << step << " of " << o.load_steps
+           << " (|R| = " << r << " N after " << it << " iterations, target " << o.rtol * ref
+           << " N); try more load steps";
+        throw SolverError(os.str());
+      }
+      u = trial;
+      r = r_new;
+    }
+    res.residual = r;
+  }
+  u_ghost = u;
+  res.u = d.gather(problem.mesh, u_ghost);
+  res.seconds = Utilities::MPI::max(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), d.comm);
+  res.peak_rss_mib = Utilities::MPI::max(peak_rss_mib(), d.comm);
+  return res;
+}
+
+DistributedExplicitResult simulate_explicit(const mesh::Problem& problem,
+                                            const BrickModelFactory& make_bricks, double dt,
+                                            int steps) {
+  if (!(dt > 0) || !std::isfinite(dt) || steps < 0)
+    throw InputError(where() + "explicit run needs dt > 0 (got " + std::to_string(dt) +
+                     " s) and steps >= 0 (got " + std::to_string(steps) + ")");
+  if (!(problem.material.rho > 0))
+    throw InputError(where() + "explicit dynamics needs a density rho > 0 (got " +
+                     std::to_string(problem.material.rho) + " kg/m^3)");
+  Discretisation d(problem, make_bricks);
+  const auto fixed_values = dirichlet(problem, d);
+  AffineConstraints<double> fixed(d.relevant);
+  for (const auto& [dof, value] : fixed_values) fixed.add_line(dof);
+  fixed.close();
+  const Vector f_ext = external_loads(problem, d, fixed);
+
+  // Lumped masses rho V0 / 8 per brick corner (mss::lumped_masses), inverted at the free DOFs.
+  Vector minv(d.owned, d.comm);
+  for (size_t l = 0; l < d.brick.size(); ++l) {
+    const double mb = problem.material.rho * mesh::brick_volume(problem.mesh, d.brick[l]) / 8;
+    const std::vector<Dof> idx(d.brick_dofs[l].begin(), d.brick_dofs[l].end());
+    const std::vector<double> share(24, mb);
+    minv.add(idx, share);  // entries of other ranks too: summed by compress(add)
+  }
+  minv.compress(VectorOperation::add);
+  for (const auto g : d.owned) {
+    if (fixed.is_constrained(g)) continue;
+    if (!(minv[g] > 0))
+      throw InputError(where() + "free DOF " + std::to_string(g) + " has no mass");
+    minv[g] = 1.0 / minv[g];
+  }
+  minv.compress(VectorOperation::insert);
+
+  Vector u(d.owned, d.comm), v(d.owned, d.comm), a(d.owned, d.comm),
+      u_ghost(d.owned, d.relevant, d.comm);
+  for (const auto& [dof, value] : fixed_values)
+    if (d.owned.is_element(dof)) u[dof] = value;  // held at X + u_D
+  u.compress(VectorOperation::insert);
+  auto accel = [&] {  // a = M^-1 (forces(X + u) + f_ext), 0 at the Dirichlet DOFs
+    u_ghost = u;
+    residual(problem, d, fixed, u_ghost, f_ext, 1.0, a);
+    a.scale(minv);
+    if (!std::isfinite(a.l2_norm()))
+      throw SolverError(where() + "the explicit state is not finite (dt above the stable step?)");
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  accel();
+  for (int n = 0; n < steps; ++n) {  // velocity Verlet, as mss::simulate
+    v.add(0.5 * dt, a);
+    u.add(dt, v);
+    accel();
+    v.add(0.5 * dt, a);
+  }
+  DistributedExplicitResult res;
+  res.seconds = Utilities::MPI::max(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), d.comm);
+  res.steps = steps;
+  res.time = steps * dt;
+  res.ranks = static_cast<int>(Utilities::MPI::n_mpi_processes(d.comm));
+  u_ghost = u;
+  res.u = d.gather(problem.mesh, u_ghost);
+  Vector v_ghost(d.owned, d.relevant, d.comm);
+  v_ghost = v;
+  res.v = d.gather(problem.mesh, v_ghost);
+  return res;
+}
+
+}  // namespace mssfem::distributed

@@ -1,0 +1,153 @@
+// Run under mpirun (1 and 2 ranks): the distributed MSS solves equal the serial ones. Each rank
+// also solves the same problem alone with the serial solver (mss::solve_static, mss::simulate),
+// so the 1-rank and 2-rank runs are each compared with the same serial numbers.
+//  - Static: the cantilever (tip load, ~5 % of its length) and the L-shape (voxel mask, top face
+//    pushed down), Baudet with the `deformation` rule and springs only: max |u_dist - u_serial|
+//    <= 1e-10 max |u| (both Newton solves converged to |R| <= 1e-12 of the load scale).
+//  - Explicit: 100 velocity-Verlet steps of the full model: displacements and velocities agree
+//    to 1e-12 of their largest entry (only the summation order differs).
+//  - The near-null space (6 rigid modes, 3 hourglass fields) is annihilated by the unconstrained
+//    rest tangent: |K z| <= 1e-12 |K| |z| for each vector, for both Baudet variants.
+// Exit code 0 on success on all ranks.
+#include <mpi.h>
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+
+#include "mssfem/distributed/mss_distributed.hpp"
+#include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/mesh/geometry.hpp"
+#include "mssfem/mss/dynamics.hpp"
+#include "mssfem/mss/static_solver.hpp"
+
+namespace dist = mssfem::distributed;
+namespace mesh = mssfem::mesh;
+namespace mss = mssfem::mss;
+
+namespace {
+
+int rank = 0;
+int failures = 0;
+
+void check(bool ok, const char* what, double value, double limit) {
+  if (rank == 0)
+    std::printf("%-58s %10.3e (limit %.0e) %s\n", what, value, limit, ok ? "ok" : "FAIL");
+  if (!ok) ++failures;
+}
+
+mesh::Problem cantilever() {
+  mesh::Problem p;
+  p.mesh = mesh::build_hex_mesh(mesh::box_grid({0, 0, 0}, {4, 1, 1}, {8, 2, 2}));
+  p.material = {1000.0, 0.3, 1.0};
+  p.sets["clamp"] = mesh::faces_on_plane(p.mesh, 0, 0.0);
+  p.sets["tip"] = mesh::faces_on_plane(p.mesh, 0, 4.0);
+  p.dirichlet.push_back({"clamp", {true, true, true}, Eigen::Vector3d::Zero()});
+  p.tractions.push_back({"tip", mesh::traction_for_resultant(p, "tip", {0, 0, -2.0})});
+  return p;
+}
+
+mesh::Problem l_shape() {
+  mesh::Problem p;
+  p.mesh = mesh::build_hex_mesh(mesh::l_shape_grid({0, 0, 0}, {4, 4, 2}, 2.0, 2.0, {4, 4, 2}));
+  p.material = {1000.0, 0.25, 1.0};
+  p.sets["base"] = mesh::faces_on_plane(p.mesh, 2, 0.0);
+  p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 2.0);
+  p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
+  p.dirichlet.push_back({"top", {false, false, true}, Eigen::Vector3d(0, 0, -0.05)});
+  return p;
+}
+
+mss::ModelOptions baudet(mss::CorrectiveRule rule) {
+  mss::ModelOptions o;
+  o.rule = rule;
+  return o;
+}
+
+dist::BrickModelFactory factory(const mesh::Problem& p, const mss::ModelOptions& o) {
+  return [&p, o](const mesh::HexMesh& m) { return mss::make_brick_model(m, p.material, o); };
+}
+
+double rel(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
+
+void static_case(const char* name, const mesh::Problem& p, mss::CorrectiveRule rule) {
+  const mss::ModelOptions o = baudet(rule);
+  mss::StaticOptions so;
+  so.rtol = 1e-12;
+  const auto serial = mss::solve_static(p, o, so);
+  dist::DistributedOptions d;
+  d.rtol = 1e-12;
+  const auto r = dist::solve_static(p, factory(p, o), d);
+  char what[128];
+  std::snprintf(what, sizeof what, "static %s, %s: max|du| / max|u| (%d Newton, %d GMRES)", name,
+                mss::to_string(rule).c_str(), r.newton_iterations,
+                r.gmres_per_step.empty() ? 0 : r.gmres_per_step.back());
+  check(rel(r.u, serial.displacements) <= 1e-10, what, rel(r.u, serial.displacements), 1e-10);
+}
+
+void explicit_case(const mesh::Problem& p) {
+  const mss::ModelOptions o = baudet(mss::CorrectiveRule::deformation);
+  auto model = mss::make_model(p.mesh, p.material, o);
+  const Eigen::VectorXd f = mss::flatten(mesh::consistent_nodal_loads(p));
+  const auto fixed = mesh::dirichlet_dofs(p);
+  mss::DynamicsOptions dyn;
+  dyn.integrator = mss::Integrator::velocity_verlet;
+  dyn.steps = 100;
+  std::vector<int> fixed_dofs;
+  for (const auto& [dof, value] : fixed) fixed_dofs.push_back(dof);
+  dyn.dt = 0.5 * mss::stable_time_step(*model, fixed_dofs);
+  const auto serial = mss::simulate(*model, f, fixed, dyn);
+  const auto r = dist::simulate_explicit(p, factory(p, o), dyn.dt, dyn.steps);
+  const Eigen::MatrixX3d u_s = mss::unflatten(serial.x - model->rest_positions());
+  const Eigen::MatrixX3d v_s = mss::unflatten(serial.v);
+  check(rel(r.u, u_s) <= 1e-12, "explicit 100 Verlet steps: max|du| / max|u|", rel(r.u, u_s),
+        1e-12);
+  check(rel(r.v, v_s) <= 1e-12, "explicit 100 Verlet steps: max|dv| / max|v|", rel(r.v, v_s),
+        1e-12);
+}
+
+void null_space_case(const mesh::Problem& p, mss::CorrectiveRule rule) {
+  const auto model = mss::make_model(p.mesh, p.material, baudet(rule));
+  const Eigen::MatrixXd K = Eigen::MatrixXd(model->tangent(model->rest_positions()));
+  const Eigen::Vector3d centre =
+      0.5 * (p.mesh.nodes.colwise().minCoeff() + p.mesh.nodes.colwise().maxCoeff()).transpose();
+  Eigen::MatrixXd Z(K.rows(), 9);
+  for (int b = 0; b < p.mesh.num_bricks(); ++b)
+    for (int a = 0; a < 8; ++a) {
+      const int n = p.mesh.bricks(b, a);
+      const Eigen::Vector3i q =
+          p.mesh.ijk.row(b).transpose() + Eigen::Vector3i(a & 1, (a >> 1) & 1, (a >> 2) & 1);
+      Z.middleRows<3>(3 * n) = dist::near_null_modes(p.mesh.nodes.row(n).transpose() - centre, q);
+    }
+  double worst = 0;
+  for (int j = 0; j < 9; ++j)
+    worst = std::max(worst, (K * Z.col(j)).norm() / (K.norm() * Z.col(j).norm()));
+  char what[128];
+  std::snprintf(what, sizeof what, "near-null space, %s: max_j |K z_j| / (|K| |z_j|)",
+                mss::to_string(rule).c_str());
+  check(worst <= 1e-12, what, worst, 1e-12);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mssfem::fem_reference::MpiSession session(argc, argv);
+  rank = mssfem::fem_reference::mpi_rank();
+  try {
+    const mesh::Problem c = cantilever(), l = l_shape();
+    for (auto rule : {mss::CorrectiveRule::deformation, mss::CorrectiveRule::none}) {
+      static_case("cantilever 8x2x2", c, rule);
+      static_case("L-shape 4x4x2", l, rule);
+      null_space_case(c, rule);
+    }
+    explicit_case(c);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rank %d: %s\n", rank, e.what());
+    ++failures;
+  }
+  int total = 0;
+  MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+  return total == 0 ? 0 : 1;
+}
