@@ -5,6 +5,7 @@ add_custom_target(mssfem_git_version
   BYPRODUCTS ${_git_cpp}
   COMMENT "Recording the git commit")
 
+find_package(MPI REQUIRED COMPONENTS C)
 add_library(mssfem_experiments
   src/element_studies.cpp
   src/error_metrics.cpp
@@ -33,8 +34,8 @@ add_library(mssfem::experiments ALIAS mssfem_experiments)
 add_dependencies(mssfem_experiments mssfem_git_version)
 target_include_directories(mssfem_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mssfem_experiments
-  PUBLIC mssfem::models mssfem::mss mssfem::fem_reference mssfem::mesh nlohmann_json::nlohmann_json
-  PRIVATE mssfem::options ZLIB::ZLIB ${CMAKE_DL_LIBS}
+  PUBLIC mssfem::models mssfem::mss mssfem::fem_reference mssfem::distributed mssfem::mesh nlohmann_json::nlohmann_json
+  PRIVATE mssfem::options ZLIB::ZLIB MPI::MPI_C ${CMAKE_DL_LIBS}
           VTK::CommonCore VTK::CommonDataModel VTK::CommonMisc VTK::RenderingCore VTK::RenderingOpenGL2
           VTK::RenderingFreeType VTK::RenderingAnnotation VTK::InteractionStyle VTK::IOImage
           VTK::FiltersCore)

@@ -240,7 +240,27 @@ std::vector<double> near_null_space(const mesh::Problem& p, const Discretisation
       0.5 * (m.nodes.colwise().minCoeff() + m.nodes.colwise().maxCoeff()).transpose();
   // Lattice index of each node of an owned brick: its brick's ijk plus the corner's bits.
   std::unordered_map<int, Eigen::Vector3i> lattice;
-  const bool hg = hourglass && m.ijk.rows() == m.num_bricks();
+  bool hg = hourglass && m.ijk.rows() == m.num_bricks();
+  if (hg) {
+    // The hourglass fields are near-null only for a model whose bricks do not resist them (the
+    // 12-edge + 4-diagonal brick; not Van Gelder's tetrahedra): checked at rest on one brick of
+    // every rank that has one, and agreed by all.
+    int zero_energy = 1;
+    if (!d.brick.empty()) {
+      const int b = d.brick[0];
+      mss::ElementPositions xe;
+      Eigen::Matrix<double, 24, 3> z;
+      for (int a = 0; a < 8; ++a) {
+        xe.col(a) = m.nodes.row(m.bricks(b, a)).transpose();
+        const Eigen::Vector3i q =
+            m.ijk.row(b).transpose() + Eigen::Vector3i(a & 1, (a >> 1) & 1, (a >> 2) & 1);
+        z.middleRows<3>(3 * a) = near_null_modes(Eigen::Vector3d::Zero(), q).rightCols<3>();
+      }
+      const mss::BrickTangent K = mss::brick_tangent(d.model, 0, xe);
+      zero_energy = (K * z).norm() <= 1e-12 * K.norm() * z.norm() ? 1 : 0;
+    }
+    hg = Utilities::MPI::min(zero_energy, d.comm) == 1;
+  }
   if (hg)
     for (size_t l = 0; l < d.brick.size(); ++l)
       for (int a = 0; a < 8; ++a)

@@ -2,7 +2,11 @@
 // `simulate`, `models` and `bench`. `mssfem --help` documents all commands and options.
 #include "mssfem/experiments/cli.hpp"
 
+#include <mpi.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -18,10 +22,23 @@
 #include "mssfem/experiments/result_set.hpp"
 #include "mssfem/experiments/transient.hpp"
 #include "mssfem/experiments/verification.hpp"
+#include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
 
 namespace mssfem::experiments {
 namespace {
+
+/// A folder removed (with its contents) when the command ends; empty: none.
+struct ScratchFolder {
+  std::string path;
+  ScratchFolder() = default;
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  ~ScratchFolder() {
+    std::error_code ec;
+    if (!path.empty()) std::filesystem::remove_all(path, ec);
+  }
+};
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;
@@ -103,10 +120,17 @@ int cli_main(int argc, const char* const* argv) {
     add_common(app.add_subcommand(c.name, c.help), o, resolutions, no_node_files, no_large, quiet);
   app.get_subcommand("reproduce")
       ->add_flag("--force", force, "Rerun studies whose results are up to date");
+  const char* distributed_help =
+      "Solve the spring models that assemble brick by brick (baudet, vangelder) on deal.II's "
+      "distributed mesh over every MPI rank: mpirun -np N mssfem <study> --distributed. The "
+      "reference and the other models run on each rank; rank 0 writes the results";
   CLI::App* run =
       app.add_subcommand("run", "A user's own structural study from a deal.II parameter file");
   add_common(run, o, resolutions, no_node_files, no_large, quiet);
   run->add_option("file", prm_file, "Parameter file (.prm)");
+  for (CLI::App* c : {app.get_subcommand("shear-beam"), app.get_subcommand("l-shape"),
+                      app.get_subcommand("cantilever"), run})
+    c->add_flag("--distributed", o.distributed, distributed_help);
   run->add_flag("--print-parameters", print_parameters,
                 "Print the annotated default parameters and exit");
   CLI::App* sim = app.add_subcommand(
@@ -138,10 +162,31 @@ int cli_main(int argc, const char* const* argv) {
     return app.exit(e);
   }
 
+  // Under mpirun every rank runs the same command (the distributed solves are collective);
+  // rank 0 writes the results, the others write into a private scratch folder removed at exit.
+  const int rank = fem_reference::mpi_rank(), ranks = fem_reference::mpi_size();
+  ScratchFolder scratch;
+  if (rank != 0) {
+    quiet = true;
+    scratch.path = (std::filesystem::temp_directory_path() /
+                    ("mssfem-rank" + std::to_string(rank) + "-" + std::to_string(::getpid())))
+                       .string();
+  }
   set_progress_quiet(quiet);
   o.node_files = !no_node_files;
   o.large_load = !no_large;
   const std::string cmd = app.get_subcommands().front()->get_name();
+  // One line per failure and a status; on several ranks the job is aborted, so that no rank
+  // waits for the failed one in a collective solve.
+  const auto fail = [&](int status, const char* kind, const char* what) {
+    const std::string who = ranks > 1 ? " (rank " + std::to_string(rank) + ")" : "";
+    std::fprintf(stderr, "mssfem %s%s: %s%s\n", cmd.c_str(), who.c_str(), kind, what);
+    if (ranks > 1) {
+      std::fflush(stderr);
+      MPI_Abort(MPI_COMM_WORLD, status);
+    }
+    return status;
+  };
   try {
     for (const auto& r : resolutions) o.resolutions.push_back(mesh::parse_resolution(r));
     if (o.nu && !(*o.nu > -1.0 && *o.nu < 0.5))
@@ -163,6 +208,11 @@ int cli_main(int argc, const char* const* argv) {
                          (dir->empty() ? std::string("must name a folder")
                                        : "looks like an option, not a folder (write ./" + *dir +
                                              " for a folder of that name)"));
+    if (ranks > 1 && !o.distributed)
+      throw InputError("running on " + std::to_string(ranks) + " MPI ranks: only the structural "
+                       "studies (cantilever, shear-beam, l-shape) and run use them, with "
+                       "--distributed; run other commands without mpirun");
+    if (!scratch.path.empty()) o.out = scratch.path;
     if (cmd == "models") {
       std::fputs(models_table().c_str(), stdout);
       return 0;
@@ -210,17 +260,13 @@ int cli_main(int argc, const char* const* argv) {
                        [&](const std::string& staging) { run_simulation(spec, staging); });
     }
   } catch (const InputError& e) {
-    std::fprintf(stderr, "mssfem %s: input error: %s\n", cmd.c_str(), e.what());
-    return 2;
+    return fail(2, "input error: ", e.what());
   } catch (const SolverError& e) {
-    std::fprintf(stderr, "mssfem %s: solver error: %s\n", cmd.c_str(), e.what());
-    return 3;
+    return fail(3, "solver error: ", e.what());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "mssfem %s: error: %s\n", cmd.c_str(), e.what());
-    return 1;
+    return fail(1, "error: ", e.what());
   } catch (...) {  // nothing reaches the caller: every failure is one line and a status
-    std::fprintf(stderr, "mssfem %s: error: an exception of unknown type\n", cmd.c_str());
-    return 1;
+    return fail(1, "error: ", "an exception of unknown type");
   }
   return 0;
 }

@@ -173,6 +173,7 @@ nlohmann::json options_json(const CommonOptions& o) {
                       {"reference_max_dofs", o.reference_max_dofs}};
   j["E"] = o.E ? nlohmann::json(*o.E) : nlohmann::json(nullptr);
   j["nu"] = o.nu ? nlohmann::json(*o.nu) : nlohmann::json(nullptr);
+  if (o.distributed) j["distributed"] = true;  // absent for serial runs (older records match)
   return j;
 }
 

@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "mssfem/distributed/mss_distributed.hpp"
 #include "mssfem/experiments/error_metrics.hpp"
 #include "mssfem/experiments/model_list.hpp"
 #include "mssfem/experiments/progress.hpp"
@@ -101,12 +102,31 @@ struct ModelRun {
 };
 
 ModelRun run_model(const std::string& model, const mesh::Problem& p, const StructuralSpec& spec,
-                   int load_steps) {
+                   int load_steps, bool distributed) {
   const auto t0 = std::chrono::steady_clock::now();
   models::ModelSettings settings;
   settings.rule = mss::parse_corrective_rule(spec.corrective);
   settings.mc_base = models::parse_mc_base(spec.mc_base);
-  models::StaticRun s = model_registry().solve(model, p, settings, load_steps);
+  const models::ModelEntry& entry = model_registry().at(model);
+  models::StaticRun s;
+  if (distributed && entry.brick_model) {
+    // Collective over every rank: the per-brick model on deal.II's distributed mesh.
+    models::require_accepts(entry, p.mesh);
+    distributed::DistributedOptions d;
+    d.load_steps = load_steps;
+    const auto r = distributed::solve_static(
+        p, [&](const mesh::HexMesh& bricks) { return entry.brick_model(p, bricks, settings); }, d);
+    s.u = r.u;
+    s.info = {{"linear_solver", r.solver},
+              {"newton_iterations", r.newton_iterations},
+              {"load_steps", load_steps},
+              {"mpi_ranks", r.ranks},
+              {"gmres_iterations", r.gmres_per_step},
+              {"near_null_space", r.near_null_space},
+              {"peak_rss_mib_largest_rank", r.peak_rss_mib}};
+  } else {
+    s = model_registry().solve(model, p, settings, load_steps);
+  }
   ModelRun r;
   r.u = std::move(s.u);
   r.info = std::move(s.info);
@@ -304,7 +324,7 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
         // then reported, not fatal to the study.
         for (int steps = is_large ? kLargeLoadSteps : 1;; steps *= 2) {
           try {
-            run = run_model(m, pv, spec, steps);
+            run = run_model(m, pv, spec, steps, o.distributed);
             failure.clear();
             break;
           } catch (const SolverError& e) {

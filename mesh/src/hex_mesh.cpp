@@ -220,7 +220,7 @@ std::string trilinear_defect(const Eigen::Matrix<double, 8, 3>& X) {
   return {};
 }
 
-void validate(const HexMesh& mesh) {
+void validate(const HexMesh& mesh, bool every_node_used) {
   const int n = mesh.num_nodes();
   if (mesh.num_bricks() == 0) throw InputError("mesh: no bricks");
   if (mesh.sizes.rows() != 0 && mesh.sizes.rows() != mesh.bricks.rows())
@@ -268,7 +268,7 @@ void validate(const HexMesh& mesh) {
       }
     }
   }
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n && every_node_used; ++i)
     if (!used[static_cast<size_t>(i)])
       throw InputError("mesh: node " + std::to_string(i) + " belongs to no brick");
 }

@@ -27,6 +27,12 @@ ModelEntry baudet() {
   e.make = [](const mesh::Problem& p, const ModelSettings& s) -> std::unique_ptr<mss::ForceModel> {
     return mss::make_model(p.mesh, p.material, options(s));
   };
+  e.brick_model = [](const mesh::Problem& p, const mesh::HexMesh& bricks, const ModelSettings& s) {
+    mss::ModelOptions mo = options(s);
+    if (mo.rule == mss::CorrectiveRule::applied)  // as mss::solve_static(Problem)
+      mo.applied_face_forces = mss::applied_face_forces(bricks, mesh::consistent_nodal_loads(p));
+    return mss::make_brick_model(bricks, p.material, mo);
+  };
   // The `applied` rule reads the problem's loads, which mss::solve_static(Problem) sets up.
   e.solve = [](const mesh::Problem& p, const ModelSettings& s, int load_steps) {
     mss::StaticOptions so;

@@ -4,16 +4,26 @@
 #include "mssfem/mss/static_solver.hpp"
 
 namespace mssfem::models {
+namespace {
+
+mss::ModelOptions options(const ModelSettings& s) {
+  mss::ModelOptions mo;
+  mo.kind = mss::ModelKind::vangelder;
+  mo.tets_per_brick = s.tets_per_brick;
+  return mo;
+}
+
+}  // namespace
 
 ModelEntry vangelder() {
   ModelEntry e;
   e.name = "vangelder";
   e.description = "Van Gelder MSS: springs on the edges of 6 (or 5) tetrahedra per brick";
   e.make = [](const mesh::Problem& p, const ModelSettings& s) -> std::unique_ptr<mss::ForceModel> {
-    mss::ModelOptions mo;
-    mo.kind = mss::ModelKind::vangelder;
-    mo.tets_per_brick = s.tets_per_brick;
-    return mss::make_model(p.mesh, p.material, mo);
+    return mss::make_model(p.mesh, p.material, options(s));
+  };
+  e.brick_model = [](const mesh::Problem& p, const mesh::HexMesh& bricks, const ModelSettings& s) {
+    return mss::make_brick_model(bricks, p.material, options(s));
   };
   return e;
 }

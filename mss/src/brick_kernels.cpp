@@ -15,7 +15,8 @@ BrickModel make_brick_model(const mesh::HexMesh& mesh, const mesh::Material& mat
   m.corners = mesh.bricks;
   m.offset.assign(1, 0);
   if (opt.kind == ModelKind::vangelder) {
-    mesh::validate(mesh);                           // tetrahedra of general trilinear bricks
+    // Tetrahedra of general trilinear bricks; the bricks may be a subset over all the nodes.
+    if (mesh.num_bricks() > 0) mesh::validate(mesh, /*every_node_used=*/false);
     (void)brick_tetrahedra(opt.tets_per_brick, 0);  // validates tets_per_brick
     for (int b = 0; b < mesh.num_bricks(); ++b) {
       for (const BrickSpring& s : vangelder_brick_springs(mesh, b, material.E, opt.tets_per_brick))

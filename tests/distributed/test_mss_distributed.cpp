@@ -6,6 +6,7 @@
 //    <= 1e-10 max |u| (both Newton solves converged to |R| <= 1e-12 of the load scale).
 //  - Explicit: 100 velocity-Verlet steps of the full model: displacements and velocities agree
 //    to 1e-12 of their largest entry (only the summation order differs).
+//    Van Gelder's springs (6 tetrahedra per brick) on the cantilever likewise.
 //  - The near-null space (6 rigid modes, 3 hourglass fields) is annihilated by the unconstrained
 //    rest tangent: |K z| <= 1e-12 |K| |z| for each vector, for both Baudet variants.
 // Exit code 0 on success on all ranks.
@@ -72,8 +73,8 @@ double rel(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
   return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
 }
 
-void static_case(const char* name, const mesh::Problem& p, mss::CorrectiveRule rule) {
-  const mss::ModelOptions o = baudet(rule);
+void static_case(const char* name, const mesh::Problem& p, const mss::ModelOptions& o,
+                 int expected_modes) {
   mss::StaticOptions so;
   so.rtol = 1e-12;
   const auto serial = mss::solve_static(p, o, so);
@@ -81,10 +82,16 @@ void static_case(const char* name, const mesh::Problem& p, mss::CorrectiveRule r
   d.rtol = 1e-12;
   const auto r = dist::solve_static(p, factory(p, o), d);
   char what[128];
-  std::snprintf(what, sizeof what, "static %s, %s: max|du| / max|u| (%d Newton, %d GMRES)", name,
-                mss::to_string(rule).c_str(), r.newton_iterations,
-                r.gmres_per_step.empty() ? 0 : r.gmres_per_step.back());
+  int gmres = 0;
+  for (int g : r.gmres_per_step) gmres += g;
+  std::snprintf(what, sizeof what, "static %s, %s: max|du|/max|u| (%d Newton, %d GMRES, %d modes)",
+                name, o.kind == mss::ModelKind::vangelder ? "vangelder" : mss::to_string(o.rule).c_str(),
+                r.newton_iterations, gmres,
+                r.near_null_space);
   check(rel(r.u, serial.displacements) <= 1e-10, what, rel(r.u, serial.displacements), 1e-10);
+  // The hourglass fields join ML's near-null space only for the Baudet brick (zero energy).
+  check(r.near_null_space == expected_modes, "  near-null space vectors given to ML",
+        r.near_null_space, expected_modes);
 }
 
 void explicit_case(const mesh::Problem& p) {
@@ -138,10 +145,13 @@ int main(int argc, char** argv) {
   try {
     const mesh::Problem c = cantilever(), l = l_shape();
     for (auto rule : {mss::CorrectiveRule::deformation, mss::CorrectiveRule::none}) {
-      static_case("cantilever 8x2x2", c, rule);
-      static_case("L-shape 4x4x2", l, rule);
+      static_case("cantilever 8x2x2", c, baudet(rule), 9);
+      static_case("L-shape 4x4x2", l, baudet(rule), 9);
       null_space_case(c, rule);
     }
+    mss::ModelOptions vg;
+    vg.kind = mss::ModelKind::vangelder;
+    static_case("cantilever 8x2x2", c, vg, 6);
     explicit_case(c);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rank %d: %s\n", rank, e.what());

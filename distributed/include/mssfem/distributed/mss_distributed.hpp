@@ -45,8 +45,9 @@ struct DistributedOptions {
   double gmres_rtol = 1e-8;  ///< each Newton step's linear solve, relative to |R|
   int gmres_restart = 60;
   int max_gmres = 2000;  ///< per Newton step
-  /// Add the 3 hourglass fields to ML's near-null space (the Baudet brick's zero-energy fields;
-  /// needs mesh.ijk). False: the 6 rigid-body modes only.
+  /// Add the 3 hourglass fields to ML's near-null space when they are zero-energy fields of the
+  /// model's bricks at rest (the Baudet brick; checked) and the mesh has lattice indices
+  /// (mesh.ijk). False: the 6 rigid-body modes only.
   bool hourglass_modes = true;
 };
 

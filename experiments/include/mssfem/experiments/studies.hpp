@@ -29,6 +29,10 @@ struct CommonOptions {
   bool large_load = true;        ///< the large-load (nonlinear) variant of structural studies
   double reference_tolerance = 1e-3;        ///< converged-reference change, fraction of max |u|
   long long reference_max_dofs = 1500000;   ///< largest reference step attempted
+  /// Structural studies and `run`: solve the models that have a per-brick form (Baudet, Van
+  /// Gelder) on deal.II's distributed mesh over every MPI rank (mssfem::distributed); the
+  /// reference and the other models run on each rank as without it.
+  bool distributed = false;
 };
 
 void run_table1(const CommonOptions& o);

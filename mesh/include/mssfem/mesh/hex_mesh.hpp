@@ -101,10 +101,11 @@ Eigen::Matrix<double, 4, 3> face_field_loads(
 /// corners or the centre; empty when it is admissible.
 std::string trilinear_defect(const Eigen::Matrix<double, 8, 3>& X);
 
-/// Checks finite coordinates, valid corner indices and no unused nodes; on a box mesh, sizes > 0
-/// and corner positions consistent with the sizes; on a general mesh, det J > 0 at the 8 corners
-/// and the centre of every brick (not inverted, not degenerate, corners in the order
-/// a = sx + 2 sy + 4 sz). Throws InputError naming the brick.
-void validate(const HexMesh& mesh);
+/// Checks finite coordinates, valid corner indices and (every_node_used) no unused nodes; on a
+/// box mesh, sizes > 0 and corner positions consistent with the sizes; on a general mesh,
+/// det J > 0 at the 8 corners and the centre of every brick (not inverted, not degenerate,
+/// corners in the order a = sx + 2 sy + 4 sz). Throws InputError naming the brick.
+/// every_node_used = false checks a subset of a mesh's bricks over all of its nodes.
+void validate(const HexMesh& mesh, bool every_node_used = true);
 
 }  // namespace mssfem::mesh

@@ -21,6 +21,7 @@
 
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/mode_corrected.hpp"
+#include "mssfem/mss/brick_kernels.hpp"
 #include "mssfem/mss/corrective.hpp"
 #include "mssfem/mss/dynamics.hpp"
 #include "mssfem/mss/force_model.hpp"
@@ -101,6 +102,13 @@ struct ModelEntry {
   /// Static equilibrium under the problem's loads and Dirichlet sets in `load_steps` equal
   /// steps. Empty: make() then solve_with_force_model().
   std::function<StaticRun(const mesh::Problem&, const ModelSettings&, int load_steps)> solve;
+  /// The model brick by brick (mss/brick_kernels.hpp) on `bricks`, a subset of the problem's
+  /// bricks over all of its nodes, for solvers that assemble per brick (mssfem::distributed):
+  /// set for the spring models whose every force lives inside one brick (Baudet, Van Gelder).
+  /// Empty: the model has no per-brick form.
+  std::function<mss::BrickModel(const mesh::Problem&, const mesh::HexMesh& bricks,
+                                const ModelSettings&)>
+      brick_model;
   /// The mass matrices its modal analysis offers, in the order the modal study lists them.
   std::vector<MassKind> masses = {MassKind::lumped};
   /// The `modes` lowest modes with the given mass. Empty: make() + mss::modal_analysis with the

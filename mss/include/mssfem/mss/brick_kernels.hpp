@@ -36,7 +36,8 @@ struct BrickModel {
 };
 
 /// The per-brick form of make_model(mesh, material, opt): same validation, same springs and
-/// corrective elements. Throws InputError as make_model does.
+/// corrective elements. The mesh may hold a subset of a mesh's bricks over all of its nodes
+/// (nodes of no brick allowed). Throws InputError as make_model does.
 BrickModel make_brick_model(const mesh::HexMesh& mesh, const mesh::Material& material,
                             const ModelOptions& opt = {});
 
