@@ -11,3 +11,8 @@ foreach(np 1 2)
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(mss_distributed_np${np} PROPERTIES LABELS "mpi;dealii" TIMEOUT 300)
 endforeach()
+# The command line under mpirun: `--distributed` equals the serial study, rank 0 writes.
+add_test(NAME mss_distributed_cli
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_distributed.py ${MSSFEM_MPIRUN}
+                 $<TARGET_FILE:mssfem> ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+set_tests_properties(mss_distributed_cli PROPERTIES LABELS "mpi;dealii" TIMEOUT 600)
