@@ -53,4 +53,6 @@ target_link_libraries(mssfem_cli
   PRIVATE mssfem::bench_driver CLI11::CLI11 mssfem::options)
 
 add_executable(mssfem src/main.cpp)
+# `mssfem bench --only distributed` runs bench_distributed (next to mssfem) under mpirun.
+add_dependencies(mssfem bench_distributed)
 target_link_libraries(mssfem PRIVATE mssfem::cli mssfem::fem_reference mssfem::options)

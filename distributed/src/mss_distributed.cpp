@@ -26,6 +26,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -309,12 +310,21 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
   AffineConstraints<double> fixed(d.relevant);
   for (const auto& [dof, value] : fixed_values) fixed.add_line(dof);
   fixed.close();
+  double t_assembly = 0, t_amg = 0, t_gmres = 0;
+  auto t_mark = std::chrono::steady_clock::now();
+  const auto lap = [&t_mark](double& acc) {
+    const auto now = std::chrono::steady_clock::now();
+    acc += std::chrono::duration<double>(now - t_mark).count();
+    t_mark = now;
+  };
 
-  DynamicSparsityPattern dsp(d.relevant);
-  DoFTools::make_sparsity_pattern(d.dofs, dsp, fixed, false);
-  SparsityTools::distribute_sparsity_pattern(dsp, d.owned, d.comm, d.relevant);
   Matrix K;
-  K.reinit(d.owned, d.owned, dsp, d.comm);
+  {
+    DynamicSparsityPattern dsp(d.relevant);
+    DoFTools::make_sparsity_pattern(d.dofs, dsp, fixed, false);
+    SparsityTools::distribute_sparsity_pattern(dsp, d.owned, d.comm, d.relevant);
+    K.reinit(d.owned, d.owned, dsp, d.comm);
+  }  // the pattern's memory is released
 
   const Vector f_ext = external_loads(problem, d, fixed);
   Vector u(d.owned, d.comm), u_ghost(d.owned, d.relevant, d.comm), R(d.owned, d.comm),
@@ -325,15 +335,49 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
   const std::vector<double> modes =
       near_null_space(problem, d, o.hourglass_modes, res.near_null_space);
 
+  const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t_mark = std::chrono::steady_clock::now();
   auto eval = [&](const Vector& uu, double s, Vector& out) {
     u_ghost = uu;
     residual(problem, d, fixed, u_ghost, f_ext, s, out);
+    lap(t_assembly);
     const double r = out.l2_norm();
     if (!std::isfinite(r))
       throw SolverError(where() + "the residual is not finite (a brick collapsed or inverted?)");
     return r;
   };
 
+  std::unique_ptr<TrilinosWrappers::PreconditionAMG> amg;
+  int last_its = 0;
+  double rate_at_build = 0, last_rate = 0;
+  bool just_built = false;
+  const auto build_amg = [&] {
+    lap(t_assembly);
+    TrilinosWrappers::PreconditionAMG::AdditionalData data;
+    data.elliptic = true;
+    data.n_cycles = 1;
+    data.aggregation_threshold = 1e-4;
+    data.smoother_sweeps = 2;  // Chebyshev degree
+    data.smoother_type = "Chebyshev";
+    data.coarse_type = "Amesos-KLU";
+    data.output_details = false;
+    Teuchos::ParameterList list;
+    std::unique_ptr<Epetra_MultiVector> unused_modes;
+    data.set_parameters(list, unused_modes, K);
+    list.set("PDE equations", 3);
+    // Plain aggregation (no prolongator smoothing) unless asked: measured at 64^3 bricks on 2
+    // ranks, 32.6 s and 4.0 GiB against 37.5 s and 6.4 GiB smoothed (docs/performance.md).
+    if (!o.smoothed_aggregation) list.set("aggregation: damping factor", 0.0);
+    list.set("null space: type", "pre-computed");
+    list.set("null space: dimension", res.near_null_space);
+    list.set("null space: vectors", const_cast<double*>(modes.data()));
+    amg.reset();  // the old hierarchy's memory first
+    amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
+    amg->initialize(K, list);
+    ++res.preconditioner_builds;
+    just_built = true;
+    lap(t_amg);
+  };
   for (int step = 1; step <= o.load_steps; ++step) {
     const double s = static_cast<double>(step) / o.load_steps;
     d.model.load_scale = s;
@@ -343,6 +387,7 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
     double r = eval(u, s, R);
     const double ref = s * f_ext.l2_norm() + r;
     int it = 0;
+    double eta = o.gmres_forcing_start, r_previous = r;
     while (r > o.rtol * ref) {
       if (it++ == o.max_newton) {
         std::ostringstream os;
@@ -353,37 +398,53 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
       }
       u_ghost = u;
       tangent(problem, d, fixed, u_ghost, K);
-      TrilinosWrappers::PreconditionAMG::AdditionalData data;
-      data.elliptic = true;
-      data.n_cycles = 1;
-      data.aggregation_threshold = 1e-4;
-      data.smoother_sweeps = 2;  // Chebyshev degree
-      data.smoother_type = "Chebyshev";
-      data.coarse_type = "Amesos-KLU";
-      data.output_details = false;
-      Teuchos::ParameterList list;
-      std::unique_ptr<Epetra_MultiVector> unused_modes;
-      data.set_parameters(list, unused_modes, K);
-      list.set("PDE equations", 3);
-      list.set("null space: type", "pre-computed");
-      list.set("null space: dimension", res.near_null_space);
-      list.set("null space: vectors", const_cast<double*>(modes.data()));
-      TrilinosWrappers::PreconditionAMG amg;
-      amg.initialize(K, list);
-      SolverControl control(static_cast<unsigned>(o.max_gmres), o.gmres_rtol * r);
-      SolverGMRES<Vector>::AdditionalData gd(static_cast<unsigned>(o.gmres_restart) + 2, true);
-      SolverGMRES<Vector> gmres(control, gd);
-      du = 0;
-      try {
-        gmres.solve(K, du, R, amg);
-      } catch (const SolverControl::NoConvergence& e) {
-        std::ostringstream os;
-        os << where() << "GMRES did not converge in " << o.max_gmres << " iterations (relative "
-           << "residual " << e.last_residual / r << ", target " << o.gmres_rtol << ", " << res.dofs
-           << " DOFs)";
-        throw SolverError(os.str());
+      lap(t_assembly);
+      // ML's hierarchy is kept across Newton steps (and load steps) while GMRES needs at most
+      // o.amg_reuse_growth times the iterations per decade it needed right after the hierarchy
+      // was built; beyond that, or when GMRES fails with a kept one, it is rebuilt from this
+      // tangent.
+      const bool rebuild =
+          !amg || o.amg_reuse_growth <= 1 || last_rate > o.amg_reuse_growth * rate_at_build;
+      if (rebuild) build_amg();
+      double tol = o.gmres_rtol;
+      if (o.gmres_forcing_start > 0) {  // Eisenstat-Walker (as mss::solve_static)
+        if (it > 1) {
+          const double ratio = r / r_previous, prev = eta;
+          eta = 0.9 * ratio * ratio;
+          if (0.9 * prev * prev > 0.1) eta = std::max(eta, 0.9 * prev * prev);
+        }
+        eta = std::min(eta, 0.1);
+        tol = std::max({eta, 0.5 * o.rtol * ref / r, o.gmres_rtol});
       }
-      res.gmres_per_step.push_back(static_cast<int>(control.last_step()));
+      SolverControl control(static_cast<unsigned>(o.max_gmres), tol * r);
+      SolverGMRES<Vector>::AdditionalData gd(static_cast<unsigned>(o.gmres_restart) + 2, true);
+      du = 0;
+      bool solved = false;
+      for (int attempt = 0; !solved; ++attempt) {
+        try {
+          SolverGMRES<Vector> gmres(control, gd);
+          gmres.solve(K, du, R, *amg);
+          solved = true;
+        } catch (const SolverControl::NoConvergence& e) {
+          if (attempt == 0 && !rebuild) {  // a kept hierarchy: rebuild it and try once more
+            build_amg();
+            du = 0;
+            continue;
+          }
+          std::ostringstream os;
+          os << where() << "GMRES did not converge in " << o.max_gmres << " iterations (relative "
+             << "residual " << e.last_residual / r << ", target " << tol << ", "
+             << res.dofs << " DOFs)";
+          throw SolverError(os.str());
+        }
+      }
+      last_its = static_cast<int>(control.last_step());
+      // Iterations per decade of residual reduction (Eisenstat-Walker changes the tolerance).
+      last_rate = std::max(last_its, 1) / std::max(1.0, -std::log10(tol));
+      if (just_built) rate_at_build = std::max(last_rate, 1.0);
+      just_built = false;
+      lap(t_gmres);
+      res.gmres_per_step.push_back(last_its);
       // Backtracking on |R|: halve the step until |R| decreases (at most 10 times).
       double alpha = 1, r_new = 0;
       for (int halving = 0;; ++halving) {
@@ -405,6 +466,7 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
         throw SolverError(os.str());
       }
       u = trial;
+      r_previous = r;
       r = r_new;
     }
     res.residual = r;
@@ -413,7 +475,12 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
   res.u = d.gather(problem.mesh, u_ghost);
   res.seconds = Utilities::MPI::max(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), d.comm);
+  res.setup_seconds = Utilities::MPI::max(setup, d.comm);
+  res.assembly_seconds = Utilities::MPI::max(t_assembly, d.comm);
+  res.preconditioner_seconds = Utilities::MPI::max(t_amg, d.comm);
+  res.gmres_seconds = Utilities::MPI::max(t_gmres, d.comm);
   res.peak_rss_mib = Utilities::MPI::max(peak_rss_mib(), d.comm);
+  res.peak_rss_mib_sum = Utilities::MPI::sum(peak_rss_mib(), d.comm);
   return res;
 }
 

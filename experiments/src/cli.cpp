@@ -151,9 +151,12 @@ int cli_main(int argc, const char* const* argv) {
   bench->add_option("--out", bo.out, "Output directory")->capture_default_str();
   bench->add_flag("--quick", bo.quick, "Small meshes (smoke test)");
   bench->add_option("--only", bo.only,
-                    "Sections: explicit, static, dynamics, scaling, mss-mc, voxelize, realtime")
+                    "Sections: explicit, static, dynamics, scaling, mss-mc, voxelize, realtime "
+                    "(all by default), distributed (1 and 2 MPI ranks, about 12 minutes; only "
+                    "when named)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"explicit", "static", "dynamics", "scaling", "mss-mc", "voxelize", "realtime"}));
+      ->check(CLI::IsMember({"explicit", "static", "dynamics", "scaling", "mss-mc", "voxelize",
+                             "realtime", "distributed"}));
   bench->add_option("--max-bricks", bo.max_scaling_bricks, "Largest scaling cube, bricks")
       ->capture_default_str();
   try {

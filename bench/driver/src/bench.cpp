@@ -532,8 +532,10 @@ void bench_dynamics(const BenchOptions& o, Report& rep) {
   bench_dynamics_at("64x16x16", false, false, rep);
 }
 
+/// Every section but "distributed" runs by default; --only names the ones to run.
 bool wanted(const BenchOptions& o, const std::string& s) {
-  return o.only.empty() || std::find(o.only.begin(), o.only.end(), s) != o.only.end();
+  if (o.only.empty()) return s != "distributed";
+  return std::find(o.only.begin(), o.only.end(), s) != o.only.end();
 }
 
 }  // namespace
@@ -570,6 +572,8 @@ void run_bench(const BenchOptions& o) {
   if (wanted(o, "realtime"))
     for (const Figure& f : bench_realtime_lion(o.quick))
       rep.add(f.bench, f.metric, f.value, f.unit);
+  if (wanted(o, "distributed"))
+    for (const Figure& f : bench_distributed(o.quick)) rep.add(f.bench, f.metric, f.value, f.unit);
   if (getloadavg(load, 3) == 3)
     hdr << "load average at end: " << load[0] << " " << load[1] << " " << load[2] << "\n";
   rep.add("bench", "total_seconds", since(t0), "s");

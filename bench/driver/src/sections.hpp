@@ -21,4 +21,10 @@ std::vector<Figure> bench_voxelize(bool quick);
 /// of 2): the simulated seconds per wall second (realtime_section.cpp).
 std::vector<Figure> bench_realtime_lion(bool quick);
 
+/// "distributed": the distributed MSS on the clamped cube at 32^3, 64^3, 100^3 bricks (quick:
+/// 10^3, 16^3), each on 1 and 2 MPI ranks in its own mpirun job: time and its parts, Newton and
+/// GMRES iterations, peak memory of the largest rank and of all ranks (distributed_section.cpp).
+/// Not in the default bench (about 12 minutes): `mssfem bench --only scaling,distributed`.
+std::vector<Figure> bench_distributed(bool quick);
+
 }  // namespace mssfem::bench

@@ -43,8 +43,19 @@ struct DistributedOptions {
   double rtol = 1e-10;
   int max_newton = 40;       ///< Newton iterations per load step
   double gmres_rtol = 1e-8;  ///< each Newton step's linear solve, relative to |R|
+  /// > 0: the Eisenstat-Walker forcing term instead of gmres_rtol, as mss::StaticOptions's
+  /// (choice 2, gamma 0.9, alpha 2, safeguarded, started at this value, at most 0.1, no tighter
+  /// than half the Newton tolerance asks nor than gmres_rtol).
+  double gmres_forcing_start = 0;
   int gmres_restart = 60;
   int max_gmres = 2000;  ///< per Newton step
+  /// Keep ML's hierarchy across Newton steps while GMRES needs at most this many times the
+  /// iterations per decade of residual reduction it needed after the last build; <= 1: rebuild
+  /// at every Newton step.
+  double amg_reuse_growth = 3.0;
+  /// ML's smoothed aggregation (fewer iterations, about 1.6 times the memory) instead of plain
+  /// aggregation.
+  bool smoothed_aggregation = false;
   /// Add the 3 hourglass fields to ML's near-null space when they are zero-energy fields of the
   /// model's bricks at rest (the Baudet brick; checked) and the mesh has lattice indices
   /// (mesh.ijk). False: the 6 rigid-body modes only.
@@ -55,12 +66,18 @@ struct DistributedStaticResult {
   Eigen::MatrixX3d u;               ///< #N by 3 nodal displacements, m (every rank)
   int newton_iterations = 0;        ///< over all load steps
   std::vector<int> gmres_per_step;  ///< GMRES iterations of each Newton step
+  int preconditioner_builds = 0;    ///< ML hierarchies built
   double residual = 0;              ///< final |R|, N
   int ranks = 1;
   long long dofs = 0;
   int near_null_space = 0;  ///< vectors given to ML (6 or 9)
-  double seconds = 0;       ///< wall time of the solve, set-up included
-  double peak_rss_mib = 0;  ///< largest peak resident memory of any rank, MiB
+  double seconds = 0;        ///< wall time of the solve, set-up included (slowest rank)
+  double setup_seconds = 0;  ///< of which the mesh, partition, DoFs and per-brick model
+  double assembly_seconds = 0;  ///< of which residual and tangent assembly
+  double preconditioner_seconds = 0;  ///< of which ML's set-up
+  double gmres_seconds = 0;           ///< of which GMRES
+  double peak_rss_mib = 0;      ///< largest peak resident memory of any rank, MiB
+  double peak_rss_mib_sum = 0;  ///< sum over the ranks of their peak resident memory, MiB
   std::string solver = "trilinos-ml-gmres";
 };
 

@@ -1,0 +1,4 @@
+# Timed driver of the distributed MSS, run under mpirun by `mssfem bench --only distributed`.
+add_executable(bench_distributed bench_distributed.cpp)
+target_link_libraries(bench_distributed PRIVATE mssfem::distributed mssfem::fem_reference
+                      mssfem::options nlohmann_json::nlohmann_json)
