@@ -1,6 +1,7 @@
 // `mssfem bench`, section "distributed": the distributed MSS (mssfem::distributed) on the bench's
 // clamped cube at three sizes, on 1 and 2 MPI ranks, each run a separate `mpirun -np k
 // bench_distributed N` (bench/distributed/). Timings only here, never in tests.
+#include <malloc.h>
 #include <unistd.h>
 
 #include <array>
@@ -48,6 +49,19 @@ nlohmann::json run_job(const std::string& exe, int ranks, int N) {
   return result;
 }
 
+/// MemAvailable of /proc/meminfo, MiB (the physical memory if it cannot be read).
+double available_mib() {
+  FILE* f = std::fopen("/proc/meminfo", "r");
+  char line[256];
+  double kb = 0;
+  while (f && std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "MemAvailable: %lf kB", &kb) == 1) break;
+  if (f) std::fclose(f);
+  if (kb > 0) return kb / 1024;
+  return static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE)) /
+         (1 << 20);
+}
+
 }  // namespace
 
 std::vector<Figure> bench_distributed(bool quick) {
@@ -61,8 +75,10 @@ std::vector<Figure> bench_distributed(bool quick) {
     out.push_back({"distributed_1e6_bricks", "seconds_np2", std::nan(""), "s"});
     return out;
   }
-  const double ram_mib = static_cast<double>(sysconf(_SC_PHYS_PAGES)) *
-                         static_cast<double>(sysconf(_SC_PAGE_SIZE)) / (1 << 20);
+  // The jobs need the memory this process freed (the scaling section's solves): give it back,
+  // and size the runs by what is available now.
+  malloc_trim(0);
+  const double ram_mib = available_mib();
   const std::vector<int> sizes = quick ? std::vector<int>{10, 16} : std::vector<int>{32, 64, 100};
   std::array<double, 3> seconds_1e6 = {std::nan(""), std::nan(""), std::nan("")};
   double mib_per_dof = 0;  // all ranks together, of the last size run
@@ -73,7 +89,7 @@ std::vector<Figure> bench_distributed(bool quick) {
     for (int ranks : {1, 2}) {
       const std::string tag = "_np" + std::to_string(ranks);
       // Sizes whose memory (extrapolated per DOF from the last one, plus 10 %) would not fit in
-      // 85 % of the RAM are not run; the estimate is recorded.
+      // 85 % of the available memory are not run; the estimate is recorded.
       if (1.1 * mib_per_dof * dofs > 0.85 * ram_mib) {
         out.push_back({b, "estimated_peak_rss_not_run" + tag, 1.1 * mib_per_dof * dofs, "MiB"});
         continue;
