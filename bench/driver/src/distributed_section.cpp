@@ -81,17 +81,19 @@ std::vector<Figure> bench_distributed(bool quick) {
   const double ram_mib = available_mib();
   const std::vector<int> sizes = quick ? std::vector<int>{10, 16} : std::vector<int>{32, 64, 100};
   std::array<double, 3> seconds_1e6 = {std::nan(""), std::nan(""), std::nan("")};
-  double mib_per_dof = 0;  // all ranks together, of the last size run
+  double mib_per_dof = 0;  // all ranks together, the most of the last size run
   for (int N : sizes) {
     const long long nb = static_cast<long long>(N) * N * N;
     const double dofs = 3.0 * (N + 1) * (N + 1) * (N + 1);
     const std::string b = "distributed_" + std::to_string(nb) + "_bricks";
+    const double estimate = mib_per_dof;  // from the last size (fixed costs weigh less there)
+    mib_per_dof = 0;
     for (int ranks : {1, 2}) {
       const std::string tag = "_np" + std::to_string(ranks);
       // Sizes whose memory (extrapolated per DOF from the last one, plus 10 %) would not fit in
       // 85 % of the available memory are not run; the estimate is recorded.
-      if (1.1 * mib_per_dof * dofs > 0.85 * ram_mib) {
-        out.push_back({b, "estimated_peak_rss_not_run" + tag, 1.1 * mib_per_dof * dofs, "MiB"});
+      if (1.1 * estimate * dofs > 0.85 * ram_mib) {
+        out.push_back({b, "estimated_peak_rss_not_run" + tag, 1.1 * estimate * dofs, "MiB"});
         continue;
       }
       const nlohmann::json r = run_job(exe.string(), ranks, N);
