@@ -433,8 +433,8 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
           }
           std::ostringstream os;
           os << where() << "GMRES did not converge in " << o.max_gmres << " iterations (relative "
-             << "residual " << e.last_residual / r << ", target " << tol << ", "
-             << res.dofs << " DOFs)";
+             << "residual " << e.last_residual / r << ", target " << tol << ", " << res.dofs
+             << " DOFs)";
           throw SolverError(os.str());
         }
       }

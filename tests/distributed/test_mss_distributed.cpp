@@ -85,9 +85,9 @@ void static_case(const char* name, const mesh::Problem& p, const mss::ModelOptio
   int gmres = 0;
   for (int g : r.gmres_per_step) gmres += g;
   std::snprintf(what, sizeof what, "static %s, %s: max|du|/max|u| (%d Newton, %d GMRES, %d modes)",
-                name, o.kind == mss::ModelKind::vangelder ? "vangelder" : mss::to_string(o.rule).c_str(),
-                r.newton_iterations, gmres,
-                r.near_null_space);
+                name,
+                o.kind == mss::ModelKind::vangelder ? "vangelder" : mss::to_string(o.rule).c_str(),
+                r.newton_iterations, gmres, r.near_null_space);
   check(rel(r.u, serial.displacements) <= 1e-10, what, rel(r.u, serial.displacements), 1e-10);
   // The hourglass fields join ML's near-null space only for the Baudet brick (zero energy).
   check(r.near_null_space == expected_modes, "  near-null space vectors given to ML",

@@ -58,8 +58,8 @@ double available_mib() {
     if (std::sscanf(line, "MemAvailable: %lf kB", &kb) == 1) break;
   if (f) std::fclose(f);
   if (kb > 0) return kb / 1024;
-  return static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE)) /
-         (1 << 20);
+  return static_cast<double>(sysconf(_SC_PHYS_PAGES)) *
+         static_cast<double>(sysconf(_SC_PAGE_SIZE)) / (1 << 20);
 }
 
 }  // namespace
@@ -68,8 +68,9 @@ std::vector<Figure> bench_distributed(bool quick) {
   std::vector<Figure> out;
   const std::filesystem::path exe =
       std::filesystem::read_symlink("/proc/self/exe").parent_path() / "bench_distributed";
-  std::printf("\n[8] distributed MSS (deal.II p4est mesh, Trilinos ML + GMRES) on the clamped "
-              "cube, 1 and 2 MPI ranks\n");
+  std::printf(
+      "\n[8] distributed MSS (deal.II p4est mesh, Trilinos ML + GMRES) on the clamped "
+      "cube, 1 and 2 MPI ranks\n");
   if (!std::filesystem::exists(exe)) {
     std::printf("  %s not built; skipped\n", exe.c_str());
     out.push_back({"distributed_1e6_bricks", "seconds_np2", std::nan(""), "s"});
@@ -112,14 +113,17 @@ std::vector<Figure> bench_distributed(bool quick) {
       out.push_back({b, "newton_iterations" + tag, newton, ""});
       out.push_back({b, "gmres_iterations" + tag, gmres, ""});
       out.push_back({b, "gmres_per_newton" + tag, gmres / newton, ""});
-      out.push_back({b, "preconditioner_builds" + tag, r["preconditioner_builds"].get<double>(), ""});
+      out.push_back(
+          {b, "preconditioner_builds" + tag, r["preconditioner_builds"].get<double>(), ""});
       out.push_back({b, "seconds_per_newton" + tag,
-                     (r["seconds"].get<double>() - r["setup_seconds"].get<double>()) / newton, "s"});
+                     (r["seconds"].get<double>() - r["setup_seconds"].get<double>()) / newton,
+                     "s"});
       out.push_back(
           {b, "peak_rss_largest_rank" + tag, r["peak_rss_mib_largest_rank"].get<double>(), "MiB"});
       const double all = r["peak_rss_mib_all_ranks"].get<double>();
       out.push_back({b, "peak_rss_all_ranks" + tag, all, "MiB"});
-      out.push_back({b, "kib_per_brick_all_ranks" + tag, all * 1024 / static_cast<double>(nb), "KiB"});
+      out.push_back(
+          {b, "kib_per_brick_all_ranks" + tag, all * 1024 / static_cast<double>(nb), "KiB"});
       out.push_back({b, "dofs", r["dofs"].get<double>(), ""});
       mib_per_dof = std::max(mib_per_dof, all / dofs);
       if (N == 100) seconds_1e6[static_cast<size_t>(ranks)] = r["seconds"].get<double>();

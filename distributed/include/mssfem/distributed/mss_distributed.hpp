@@ -70,14 +70,14 @@ struct DistributedStaticResult {
   double residual = 0;              ///< final |R|, N
   int ranks = 1;
   long long dofs = 0;
-  int near_null_space = 0;  ///< vectors given to ML (6 or 9)
-  double seconds = 0;        ///< wall time of the solve, set-up included (slowest rank)
-  double setup_seconds = 0;  ///< of which the mesh, partition, DoFs and per-brick model
-  double assembly_seconds = 0;  ///< of which residual and tangent assembly
+  int near_null_space = 0;            ///< vectors given to ML (6 or 9)
+  double seconds = 0;                 ///< wall time of the solve, set-up included (slowest rank)
+  double setup_seconds = 0;           ///< of which the mesh, partition, DoFs and per-brick model
+  double assembly_seconds = 0;        ///< of which residual and tangent assembly
   double preconditioner_seconds = 0;  ///< of which ML's set-up
   double gmres_seconds = 0;           ///< of which GMRES
-  double peak_rss_mib = 0;      ///< largest peak resident memory of any rank, MiB
-  double peak_rss_mib_sum = 0;  ///< sum over the ranks of their peak resident memory, MiB
+  double peak_rss_mib = 0;            ///< largest peak resident memory of any rank, MiB
+  double peak_rss_mib_sum = 0;        ///< sum over the ranks of their peak resident memory, MiB
   std::string solver = "trilinos-ml-gmres";
 };
 
