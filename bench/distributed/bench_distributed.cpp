@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
     mssfem::distributed::DistributedOptions o;
     o.gmres_restart = 100;
     o.gmres_forcing_start = 1e-2;  // Eisenstat-Walker, as the bench's serial large solves
+    o.on_step = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
     const auto r = mssfem::distributed::solve_static(
         p, [&](const mesh::HexMesh& b) { return mss::make_brick_model(b, p.material); }, o);
     int gmres = 0;

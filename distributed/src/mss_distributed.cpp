@@ -406,6 +406,7 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
       const bool rebuild =
           !amg || o.amg_reuse_growth <= 1 || last_rate > o.amg_reuse_growth * rate_at_build;
       if (rebuild) build_amg();
+      bool just_rebuilt = rebuild;
       double tol = o.gmres_rtol;
       if (o.gmres_forcing_start > 0) {  // Eisenstat-Walker (as mss::solve_static)
         if (it > 1) {
@@ -428,6 +429,7 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
         } catch (const SolverControl::NoConvergence& e) {
           if (attempt == 0 && !rebuild) {  // a kept hierarchy: rebuild it and try once more
             build_amg();
+            just_rebuilt = true;
             du = 0;
             continue;
           }
@@ -468,6 +470,14 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
       u = trial;
       r_previous = r;
       r = r_new;
+      if (o.on_step && Utilities::MPI::this_mpi_process(d.comm) == 0) {
+        std::ostringstream os;
+        os << "load step " << step << ", Newton " << it << ": |R| = " << r << " N, GMRES "
+           << last_its << (just_rebuilt ? " (new ML hierarchy)" : "") << ", step " << alpha
+           << ", " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+           << " s";
+        o.on_step(os.str());
+      }
     }
     res.residual = r;
   }

@@ -56,6 +56,8 @@ struct DistributedOptions {
   /// ML's smoothed aggregation (fewer iterations, about 1.6 times the memory) instead of plain
   /// aggregation.
   bool smoothed_aggregation = false;
+  /// Called on rank 0 after every Newton step with a one-line report (empty: none).
+  std::function<void(const std::string&)> on_step;
   /// Add the 3 hourglass fields to ML's near-null space when they are zero-energy fields of the
   /// model's bricks at rest (the Baudet brick; checked) and the mesh has lattice indices
   /// (mesh.ijk). False: the 6 rigid-body modes only.
