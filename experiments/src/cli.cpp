@@ -152,12 +152,13 @@ int cli_main(int argc, const char* const* argv) {
   bench->add_flag("--quick", bo.quick, "Small meshes (smoke test)");
   bench->add_option("--only", bo.only,
                     "Sections: explicit, static, dynamics, scaling, mss-mc, voxelize, realtime "
-                    "(all by default), distributed (1 and 2 MPI ranks, about 12 minutes; only "
-                    "when named)")
+                    "(all by default), distributed (1 and 2 MPI ranks; only when named; 1e6 bricks "
+                    "take more than 20 minutes, see --max-bricks)")
       ->delimiter(',')
       ->check(CLI::IsMember({"explicit", "static", "dynamics", "scaling", "mss-mc", "voxelize",
                              "realtime", "distributed"}));
-  bench->add_option("--max-bricks", bo.max_scaling_bricks, "Largest scaling cube, bricks")
+  bench->add_option("--max-bricks", bo.max_scaling_bricks,
+                    "Largest cube of the scaling and distributed sections, bricks")
       ->capture_default_str();
   try {
     app.parse(argc, argv);

@@ -573,7 +573,7 @@ void run_bench(const BenchOptions& o) {
     for (const Figure& f : bench_realtime_lion(o.quick))
       rep.add(f.bench, f.metric, f.value, f.unit);
   if (wanted(o, "distributed"))
-    for (const Figure& f : bench_distributed(o.quick)) rep.add(f.bench, f.metric, f.value, f.unit);
+    for (const Figure& f : bench_distributed(o.quick, o.max_scaling_bricks)) rep.add(f.bench, f.metric, f.value, f.unit);
   if (getloadavg(load, 3) == 3)
     hdr << "load average at end: " << load[0] << " " << load[1] << " " << load[2] << "\n";
   rep.add("bench", "total_seconds", since(t0), "s");

@@ -64,7 +64,7 @@ double available_mib() {
 
 }  // namespace
 
-std::vector<Figure> bench_distributed(bool quick) {
+std::vector<Figure> bench_distributed(bool quick, long long max_bricks) {
   std::vector<Figure> out;
   const std::filesystem::path exe =
       std::filesystem::read_symlink("/proc/self/exe").parent_path() / "bench_distributed";
@@ -85,6 +85,7 @@ std::vector<Figure> bench_distributed(bool quick) {
   double mib_per_dof = 0;  // all ranks together, the most of the last size run
   for (int N : sizes) {
     const long long nb = static_cast<long long>(N) * N * N;
+    if (nb > max_bricks) continue;
     const double dofs = 3.0 * (N + 1) * (N + 1) * (N + 1);
     const std::string b = "distributed_" + std::to_string(nb) + "_bricks";
     const double estimate = mib_per_dof;  // from the last size (fixed costs weigh less there)
