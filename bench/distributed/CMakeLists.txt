@@ -2,3 +2,5 @@
 add_executable(bench_distributed bench_distributed.cpp)
 target_link_libraries(bench_distributed PRIVATE mssfem::distributed mssfem::fem_reference
                       mssfem::options nlohmann_json::nlohmann_json)
+# The clamped cube of the scaling section (header only).
+target_include_directories(bench_distributed PRIVATE ${PROJECT_SOURCE_DIR}/bench/driver/include)

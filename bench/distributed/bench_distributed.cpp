@@ -10,11 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "mssfem/bench/clamped_cube.hpp"
 #include "mssfem/distributed/mss_distributed.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
-#include "mssfem/mesh/geometry.hpp"
 
 namespace mesh = mssfem::mesh;
+using mssfem::bench::clamped_cube;
 namespace mss = mssfem::mss;
 
 int main(int argc, char** argv) {
@@ -26,14 +27,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    mesh::Problem p;
-    p.mesh = mesh::build_hex_mesh(
-        mesh::box_grid(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), {N, N, N}));
-    p.material = {1000.0, 0.3, 0.0};
-    p.sets["base"] = mesh::faces_on_plane(p.mesh, 2, 0.0);
-    p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 1.0);
-    p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
-    p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {1.0, 0, 0})});
+    const mesh::Problem p = clamped_cube(N);
     mssfem::distributed::DistributedOptions o;
     o.gmres_restart = 100;
     o.gmres_forcing_start = 1e-2;  // Eisenstat-Walker, as the bench's serial large solves

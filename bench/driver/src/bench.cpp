@@ -16,6 +16,7 @@
 #include <optional>
 #include <sstream>
 
+#include "mssfem/bench/clamped_cube.hpp"
 #include "mssfem/experiments/results.hpp"
 #include "mssfem/experiments/runtime_info.hpp"
 #include "mssfem/experiments/studies.hpp"
@@ -399,14 +400,7 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
     reset_peak();
     const double rss0 = rss_mib();
     const auto t0 = Clock::now();
-    mesh::Problem p;
-    p.mesh = mesh::build_hex_mesh(
-        mesh::box_grid(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), {N, N, N}));
-    p.material = {1000.0, 0.3, 0.0};
-    p.sets["base"] = mesh::faces_on_plane(p.mesh, 2, 0.0);
-    p.sets["top"] = mesh::faces_on_plane(p.mesh, 2, 1.0);
-    p.dirichlet.push_back({"base", {true, true, true}, Eigen::Vector3d::Zero()});
-    p.tractions.push_back({"top", mesh::traction_for_resultant(p, "top", {1.0, 0, 0})});
+    const mesh::Problem p = clamped_cube(N);
     const bool direct = N <= 22;
     const mss::StaticOptions so = direct ? mss::StaticOptions{} : mg_options(100);
     const mss::StaticResult r = mss::solve_static(p, {}, so);
