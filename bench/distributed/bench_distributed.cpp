@@ -22,15 +22,43 @@ int main(int argc, char** argv) {
   mssfem::fem_reference::MpiSession session(argc, argv);
   const int rank = mssfem::fem_reference::mpi_rank();
   const int N = argc > 1 ? std::atoi(argv[1]) : 0;
-  if (N < 1 || N > 400) {
-    if (rank == 0) std::fprintf(stderr, "usage: bench_distributed N (bricks per side, 1..400)\n");
+  mssfem::distributed::DistributedOptions o;
+  // GMRES(200): at 1e6 bricks the later Newton steps need 150-180 iterations, which GMRES(100)'s
+  // restarts stretched to 282 and beyond; deal.II allocates the Krylov vectors only as used.
+  o.gmres_restart = 200;
+  o.gmres_forcing_start = 1e-2;  // Eisenstat-Walker, as the bench's serial large solves
+  bool ok = N >= 1 && N <= 400;
+  for (int a = 2; ok && a < argc; ++a) {  // options for studies of the solver itself
+    const std::string arg = argv[a];
+    const bool has_value = a + 1 < argc;
+    if (arg == "--amg-reuse-growth" && has_value)
+      o.amg_reuse_growth = std::atof(argv[++a]);
+    else if (arg == "--smoother" && has_value)
+      o.smoother = argv[++a];
+    else if (arg == "--smoother-sweeps" && has_value)
+      o.smoother_sweeps = std::atoi(argv[++a]);
+    else if (arg == "--gmres-rtol" && has_value)
+      o.gmres_rtol = std::atof(argv[++a]);
+    else if (arg == "--forcing-start" && has_value)
+      o.gmres_forcing_start = std::atof(argv[++a]);
+    else if (arg == "--gmres-restart" && has_value)
+      o.gmres_restart = std::atoi(argv[++a]);
+    else if (arg == "--smoothed-aggregation")
+      o.smoothed_aggregation = true;
+    else
+      ok = false;
+  }
+  if (!ok) {
+    if (rank == 0)
+      std::fprintf(stderr,
+                   "usage: bench_distributed N [--amg-reuse-growth G] [--smoother NAME] "
+                   "[--smoother-sweeps K] [--gmres-rtol T] [--forcing-start F] [--gmres-restart M] "
+                   "[--smoothed-aggregation]\n"
+                   "  N: bricks per side, 1..400\n");
     return 2;
   }
   try {
     const mesh::Problem p = clamped_cube(N);
-    mssfem::distributed::DistributedOptions o;
-    o.gmres_restart = 100;
-    o.gmres_forcing_start = 1e-2;  // Eisenstat-Walker, as the bench's serial large solves
     o.on_step = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
     const auto r = mssfem::distributed::solve_static(
         p, [&](const mesh::HexMesh& b) { return mss::make_brick_model(b, p.material); }, o);
@@ -48,6 +76,11 @@ int main(int argc, char** argv) {
                         {"gmres_iterations", gmres},
                         {"gmres_per_step", r.gmres_per_step},
                         {"near_null_space", r.near_null_space},
+                        {"gmres_restart", o.gmres_restart},
+                        {"gmres_rtol", o.gmres_rtol},
+                        {"gmres_forcing_start", o.gmres_forcing_start},
+                        {"smoother", o.smoother + " " + std::to_string(o.smoother_sweeps)},
+                        {"aggregation", o.smoothed_aggregation ? "smoothed" : "plain"},
                         {"preconditioner_builds", r.preconditioner_builds},
                         {"peak_rss_mib_largest_rank", r.peak_rss_mib},
                         {"peak_rss_mib_all_ranks", r.peak_rss_mib_sum},

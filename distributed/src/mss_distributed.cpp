@@ -21,6 +21,7 @@
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
 
 #include <Teuchos_ParameterList.hpp>
 #include <array>
@@ -28,7 +29,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -53,6 +56,51 @@ double peak_rss_mib() {
   while (std::getline(in, line))
     if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
   return 0;
+}
+
+/// The displacement of the owned bricks as <name>.<rank>.vtu on every rank and the index
+/// <name>.pvtu on rank 0, in rank 0's `directory` (DistributedOptions::pvtu_directory).
+std::vector<std::string> write_pvtu(const DoFHandler<dim>& dofs, const Vector& u_ghost,
+                                    std::string directory, std::string name, MPI_Comm comm) {
+  directory = Utilities::MPI::broadcast(comm, directory, 0);
+  name = Utilities::MPI::broadcast(comm, name, 0);
+  const unsigned rank = Utilities::MPI::this_mpi_process(comm),
+                 ranks = Utilities::MPI::n_mpi_processes(comm);
+  const auto& tria = dofs.get_triangulation();
+  DataOut<dim> out;
+  out.attach_dof_handler(dofs);
+  out.add_data_vector(u_ghost, std::vector<std::string>(dim, "displacement"),
+                      DataOut<dim>::type_dof_data,
+                      std::vector<DataComponentInterpretation::DataComponentInterpretation>(
+                          dim, DataComponentInterpretation::component_is_part_of_vector));
+  dealii::Vector<float> rank_of_cell(tria.n_active_cells());
+  for (const auto& cell : tria.active_cell_iterators())
+    if (cell->is_locally_owned())
+      rank_of_cell[cell->active_cell_index()] = static_cast<float>(rank);
+  out.add_data_vector(rank_of_cell, "rank");
+  out.build_patches();
+  std::vector<std::string> files{name + ".pvtu"};
+  for (unsigned r = 0; r < ranks; ++r) files.push_back(name + "." + std::to_string(r) + ".vtu");
+  const auto write = [&](const std::string& file, const auto& body) {
+    std::ofstream f(directory + "/" + file);
+    body(f);
+    f.close();
+    if (!f) throw SolverError(where() + "cannot write " + directory + "/" + file);
+  };
+  int failed = 0;
+  try {
+    write(files[rank + 1], [&](std::ofstream& f) { out.write_vtu(f); });
+    if (rank == 0)
+      write(files[0], [&](std::ofstream& f) {
+        out.write_pvtu_record(f, std::vector<std::string>(files.begin() + 1, files.end()));
+      });
+  } catch (const SolverError&) {
+    failed = 1;
+  }
+  // Every piece is complete (or reported) before any rank goes on.
+  if (Utilities::MPI::max(failed, comm))
+    throw SolverError(where() + "cannot write the .pvtu output in " + directory);
+  return files;
 }
 
 /// The bricks as deal.II cells, their DoFs, and the per-brick model of the owned ones.
@@ -300,10 +348,10 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
                                      const BrickModelFactory& make_bricks,
                                      const DistributedOptions& o) {
   if (o.load_steps < 1 || !(o.rtol > 0) || o.max_newton < 1 || !(o.gmres_rtol > 0) ||
-      o.gmres_restart < 1 || o.max_gmres < 1)
+      o.gmres_restart < 1 || o.max_gmres < 1 || o.smoother_sweeps < 1)
     throw InputError(where() +
-                     "options out of range: load_steps, max_newton, gmres_restart and "
-                     "max_gmres must be >= 1, rtol and gmres_rtol > 0");
+                     "options out of range: load_steps, max_newton, gmres_restart, max_gmres "
+                     "and smoother_sweeps must be >= 1, rtol and gmres_rtol > 0");
   const auto t0 = std::chrono::steady_clock::now();
   Discretisation d(problem, make_bricks);
   const auto fixed_values = dirichlet(problem, d);
@@ -337,15 +385,21 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
 
   const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   t_mark = std::chrono::steady_clock::now();
-  auto eval = [&](const Vector& uu, double s, Vector& out) {
+  // |R(uu)| into `out`; a non-finite one is an error, or infinity for a trial step.
+  auto eval = [&](const Vector& uu, double s, Vector& out, bool trial_step = false) {
     u_ghost = uu;
     residual(problem, d, fixed, u_ghost, f_ext, s, out);
     lap(t_assembly);
     const double r = out.l2_norm();
-    if (!std::isfinite(r))
-      throw SolverError(where() + "the residual is not finite (a brick collapsed or inverted?)");
-    return r;
+    if (std::isfinite(r)) return r;
+    if (trial_step) return std::numeric_limits<double>::infinity();
+    throw SolverError(where() + "the residual is not finite (a brick collapsed or inverted?)");
   };
+  struct Watch {  // the point before a step taken under the watchdog, and that step
+    Vector u, du;
+    double r;
+  };
+  std::optional<Watch> watch;
 
   std::unique_ptr<TrilinosWrappers::PreconditionAMG> amg;
   int last_its = 0;
@@ -357,8 +411,8 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
     data.elliptic = true;
     data.n_cycles = 1;
     data.aggregation_threshold = 1e-4;
-    data.smoother_sweeps = 2;  // Chebyshev degree
-    data.smoother_type = "Chebyshev";
+    data.smoother_sweeps = static_cast<unsigned>(o.smoother_sweeps);
+    data.smoother_type = o.smoother.c_str();
     data.coarse_type = "Amesos-KLU";
     data.output_details = false;
     Teuchos::ParameterList list;
@@ -447,17 +501,36 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
       just_built = false;
       lap(t_gmres);
       res.gmres_per_step.push_back(last_its);
-      // Backtracking on |R|: halve the step until |R| decreases (at most 10 times).
-      double alpha = 1, r_new = 0;
-      for (int halving = 0;; ++halving) {
+      // The full step under the watchdog, as mss::solve_static's (Chamberlain, Powell,
+      // Lemarechal and Pedersen 1982): accepted on sufficient decrease against the watched point
+      // if any, or as the first step of a load step raising |R| at most watchdog_growth times
+      // (then watched); else, or when the next full step does not improve on the watched point
+      // (then restored), backtracking by halving (at most 10 times).
+      trial = u;
+      trial.add(1.0, du);
+      double alpha = 1, r_new = eval(trial, s, R, true);
+      bool watched = false, accepted = r_new <= (1 - 1e-4) * (watch ? watch->r : r);
+      if (accepted) {
+        watch.reset();
+      } else if (watch) {
+        u = watch->u;
+        du = watch->du;
+        r = watch->r;
+        watch.reset();
+      } else if (o.watchdog_growth > 1 && it == 1 && std::isfinite(r_new) &&
+                 r_new <= o.watchdog_growth * r) {
+        watch = Watch{u, du, r};
+        accepted = watched = true;
+      }
+      for (int halving = 1; !accepted && halving <= 10; ++halving) {
+        alpha /= 2;
         trial = u;
         trial.add(alpha, du);
-        r_new = eval(trial, s, R);
-        if (r_new < (1 - 1e-4 * alpha) * r || halving == 10) break;
-        alpha /= 2;
+        r_new = eval(trial, s, R, true);
+        accepted = r_new < (1 - 1e-4 * alpha) * r;
       }
       ++res.newton_iterations;
-      if (!(r_new < r)) {
+      if (!watched && !(r_new < r)) {
         // No decrease along the Newton direction: the residual is at its round-off floor when
         // it is already small, else Newton has stalled.
         if (r <= 1e-8 * ref) break;
@@ -473,9 +546,8 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
       if (o.on_step && Utilities::MPI::this_mpi_process(d.comm) == 0) {
         std::ostringstream os;
         os << "load step " << step << ", Newton " << it << ": |R| = " << r << " N, GMRES "
-           << last_its << (just_rebuilt ? " (new ML hierarchy)" : "") << ", step " << alpha
-           << ", " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
-           << " s";
+           << last_its << (just_rebuilt ? " (new ML hierarchy)" : "") << ", step " << alpha << ", "
+           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s";
         o.on_step(os.str());
       }
     }
@@ -491,6 +563,8 @@ DistributedStaticResult solve_static(const mesh::Problem& problem,
   res.gmres_seconds = Utilities::MPI::max(t_gmres, d.comm);
   res.peak_rss_mib = Utilities::MPI::max(peak_rss_mib(), d.comm);
   res.peak_rss_mib_sum = Utilities::MPI::sum(peak_rss_mib(), d.comm);
+  if (!o.pvtu_name.empty())  // not timed
+    res.pvtu_files = write_pvtu(d.dofs, u_ghost, o.pvtu_directory, o.pvtu_name, d.comm);
   return res;
 }
 

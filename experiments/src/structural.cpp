@@ -102,7 +102,8 @@ struct ModelRun {
 };
 
 ModelRun run_model(const std::string& model, const mesh::Problem& p, const StructuralSpec& spec,
-                   int load_steps, bool distributed) {
+                   int load_steps, bool distributed, const std::string& pvtu_directory = {},
+                   const std::string& pvtu_name = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   models::ModelSettings settings;
   settings.rule = mss::parse_corrective_rule(spec.corrective);
@@ -114,6 +115,8 @@ ModelRun run_model(const std::string& model, const mesh::Problem& p, const Struc
     models::require_accepts(entry, p.mesh);
     distributed::DistributedOptions d;
     d.load_steps = load_steps;
+    d.pvtu_directory = pvtu_directory;
+    d.pvtu_name = pvtu_name;
     const auto r = distributed::solve_static(
         p, [&](const mesh::HexMesh& bricks) { return entry.brick_model(p, bricks, settings); }, d);
     s.u = r.u;
@@ -124,6 +127,7 @@ ModelRun run_model(const std::string& model, const mesh::Problem& p, const Struc
               {"gmres_iterations", r.gmres_per_step},
               {"near_null_space", r.near_null_space},
               {"peak_rss_mib_largest_rank", r.peak_rss_mib}};
+    if (!r.pvtu_files.empty()) s.info["pvtu"] = r.pvtu_files.front();
   } else {
     s = model_registry().solve(model, p, settings, load_steps);
   }
@@ -290,6 +294,9 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
       u_ref.row(n) = u_ref_all.row(samples.index[r][static_cast<size_t>(n)]);
     const std::vector<bool> excluded = dirichlet_nodes(p);
     const std::string& rn = spec.resolutions[r];
+    const auto stem = [&](const std::string& m, bool is_large) {  // of the per-node files
+      return spec.name + (is_large ? "_large_" : "_") + m + "_" + rn;
+    };
     Eigen::MatrixX3d u_large(p.mesh.num_nodes(), 3);
     if (o.large_load) {
       for (int n = 0; n < p.mesh.num_nodes(); ++n)
@@ -324,7 +331,9 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
         // then reported, not fatal to the study.
         for (int steps = is_large ? kLargeLoadSteps : 1;; steps *= 2) {
           try {
-            run = run_model(m, pv, spec, steps, o.distributed);
+            // Distributed: each rank also writes its part of the displacement (.pvtu).
+            run = run_model(m, pv, spec, steps, o.distributed, o.out,
+                            o.node_files ? stem(m, is_large) : std::string());
             failure.clear();
             break;
           } catch (const SolverError& e) {
@@ -344,9 +353,7 @@ CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
         CsvTable& table = is_large ? large : summary;
         table.add({m, rn, static_cast<long long>(p.mesh.num_nodes()), e.rel.mean, e.rel.sd,
                    e.rel.max, e.nrm.mean, e.nrm.sd, e.nrm.max, run.seconds});
-        if (o.node_files)
-          write_node_files(o.out + "/" + spec.name + (is_large ? "_large_" : "_") + m + "_" + rn, p,
-                           run.u, ref_u, e);
+        if (o.node_files) write_node_files(o.out + "/" + stem(m, is_large), p, run.u, ref_u, e);
         if (spec.per_run && !is_large) spec.per_run(m, rn, p, run.u, ref_u);
         nlohmann::json info = run.info;
         info["model"] = m;

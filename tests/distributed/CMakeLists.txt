@@ -2,7 +2,7 @@
 find_package(MPI REQUIRED COMPONENTS C)
 add_executable(test_mss_distributed test_mss_distributed.cpp)
 target_link_libraries(test_mss_distributed PRIVATE mssfem::distributed mssfem::fem_reference
-                      mssfem::options MPI::MPI_C)
+                      mssfem::options MPI::MPI_C VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 find_program(MSSFEM_MPIRUN NAMES mpirun mpiexec REQUIRED)
 foreach(np 1 2)
   add_test(NAME mss_distributed_np${np}

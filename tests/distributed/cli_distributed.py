@@ -4,7 +4,9 @@
 The per-node displacements of every resolution whose MSS tangent is regular (8x2x2; the 4x1x1
 Baudet cantilever has zero-energy modes, so its solution is not unique) agree to 1e-10 of
 max |u|, the record says which solver ran on how many ranks, rank 1 leaves no scratch folder,
-and a command that cannot use the ranks is refused with status 2 on every rank.
+each model's .pvtu index and its two pieces (one per rank) are in the output folder and listed
+in the record with their checksums, and a command that cannot use the ranks is refused with
+status 2 on every rank.
 Usage: cli_distributed.py MPIRUN MSSFEM WORKDIR
 """
 import csv
@@ -62,6 +64,19 @@ if failures == 0:
     check(solvers == {"trilinos-ml-gmres"} and ranks == {2},
           "the record names the distributed solver and 2 ranks: %s, %s" % (solvers, ranks))
     check(record["options"].get("distributed") is True, "the record's options say distributed")
+    listed = {f["path"] for f in record["files"]}
+    for model in ("baudet", "vangelder"):
+        stem = "cantilever_%s_8x2x2" % model
+        parts = [stem + ".pvtu", stem + ".0.vtu", stem + ".1.vtu"]
+        present = [os.path.exists(os.path.join(work, "dist", f)) for f in parts]
+        check(all(present) and set(parts) <= listed,
+              "%s: the .pvtu and one piece per rank, written and listed: %s" % (model, present))
+        index = open(os.path.join(work, "dist", parts[0])).read() if present[0] else ""
+        check(all('Source="%s"' % f in index for f in parts[1:]),
+              "%s: the .pvtu names both pieces" % model)
+    pvtu = {r.get("pvtu") for r in runs if r.get("resolution") == "8x2x2"}
+    check(pvtu == {"cantilever_baudet_8x2x2.pvtu", "cantilever_vangelder_8x2x2.pvtu"},
+          "the runs name their .pvtu: %s" % pvtu)
 left = glob.glob(os.path.join(env["TMPDIR"], "mssfem-rank*"))
 check(not left, "no rank scratch folder left: %s" % left)
 

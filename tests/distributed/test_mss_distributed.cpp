@@ -9,12 +9,25 @@
 //    Van Gelder's springs (6 tetrahedra per brick) on the cantilever likewise.
 //  - The near-null space (6 rigid modes, 3 hourglass fields) is annihilated by the unconstrained
 //    rest tangent: |K z| <= 1e-12 |K| |z| for each vector, for both Baudet variants.
+//  - The .pvtu output, read back with VTK's parallel reader: every brick once, every rank's
+//    part, and at every point the displacement of the node there to 1e-6 max |u| (VTK's Float32
+//    rounds to 6e-8 relative).
 // Exit code 0 on success on all ranks.
 #include <mpi.h>
+#include <unistd.h>
+#include <vtkDataArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLPUnstructuredGridReader.h>
 
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
 
 #include "mssfem/distributed/mss_distributed.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
@@ -137,6 +150,58 @@ void null_space_case(const mesh::Problem& p, mss::CorrectiveRule rule) {
   check(worst <= 1e-12, what, worst, 1e-12);
 }
 
+void pvtu_case(const mesh::Problem& p, int ranks) {
+  const mss::ModelOptions o = baudet(mss::CorrectiveRule::deformation);
+  dist::DistributedOptions d;
+  d.pvtu_directory =
+      (std::filesystem::temp_directory_path() / ("mssfem-pvtu-test-" + std::to_string(::getpid())))
+          .string();  // rank 0's is used
+  d.pvtu_name = "cantilever";
+  if (rank == 0) std::filesystem::create_directories(d.pvtu_directory);
+  const auto r = dist::solve_static(p, factory(p, o), d);
+  if (rank != 0) return;
+  const std::string dir = d.pvtu_directory;
+  check(r.pvtu_files.size() == static_cast<size_t>(ranks) + 1, "pvtu: index and one piece per rank",
+        static_cast<double>(r.pvtu_files.size()), ranks + 1);
+  vtkNew<vtkXMLPUnstructuredGridReader> reader;
+  reader->SetFileName((dir + "/" + r.pvtu_files.front()).c_str());
+  reader->Update();
+  vtkUnstructuredGrid* g = reader->GetOutput();
+  check(g->GetNumberOfCells() == p.mesh.num_bricks(), "pvtu: cells read back = bricks",
+        static_cast<double>(g->GetNumberOfCells()), p.mesh.num_bricks());
+  std::map<std::array<long, 3>, int> node_at;  // the node at each point, by rounded coordinates
+  const auto key = [](const double* x) {
+    return std::array<long, 3>{std::lround(x[0] * 1e6), std::lround(x[1] * 1e6),
+                               std::lround(x[2] * 1e6)};
+  };
+  for (int n = 0; n < p.mesh.num_nodes(); ++n) {
+    const Eigen::Vector3d x = p.mesh.nodes.row(n).transpose();
+    node_at[key(x.data())] = n;
+  }
+  vtkDataArray* u = g->GetPointData()->GetArray("displacement");
+  vtkDataArray* owner = g->GetPointData()->GetArray("rank");  // DataOut writes cell data per point
+  double worst = u && owner ? 0 : 1e300;
+  for (vtkIdType i = 0; u && owner && i < g->GetNumberOfPoints(); ++i) {
+    double x[3], v[3];
+    g->GetPoint(i, x);
+    u->GetTuple(i, v);
+    const auto it = node_at.find(key(x));
+    if (it == node_at.end()) {
+      worst = 1e300;
+      break;
+    }
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(v[c] - r.u(it->second, c)));
+  }
+  worst /= r.u.cwiseAbs().maxCoeff();
+  check(worst <= 1e-6, "pvtu: max|u_file - u| / max|u| at every point", worst, 1e-6);
+  std::set<int> owners;
+  for (vtkIdType i = 0; owner && i < g->GetNumberOfPoints(); ++i)
+    owners.insert(static_cast<int>(owner->GetTuple1(i)));
+  check(static_cast<int>(owners.size()) == ranks, "pvtu: ranks that own cells",
+        static_cast<double>(owners.size()), ranks);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -153,6 +218,7 @@ int main(int argc, char** argv) {
     vg.kind = mss::ModelKind::vangelder;
     static_case("cantilever 8x2x2", c, vg, 6);
     explicit_case(c);
+    pvtu_case(c, mssfem::fem_reference::mpi_size());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rank %d: %s\n", rank, e.what());
     ++failures;

@@ -41,7 +41,12 @@ struct DistributedOptions {
   /// Newton: |R| <= rtol (s |f_ext| + |R after the Dirichlet lift|), or no further decrease
   /// once |R| is below 1e-8 of that (its round-off floor).
   double rtol = 1e-10;
-  int max_newton = 40;       ///< Newton iterations per load step
+  int max_newton = 40;  ///< Newton iterations per load step
+  /// Watchdog, as mss::StaticOptions's: the first full Newton step of a load step is taken
+  /// without the decrease test if it raises |R| at most this factor; the next full step must
+  /// pass the test against the point before it (else the iteration goes back there and
+  /// backtracks). <= 1: plain backtracking.
+  double watchdog_growth = 10;
   double gmres_rtol = 1e-8;  ///< each Newton step's linear solve, relative to |R|
   /// > 0: the Eisenstat-Walker forcing term instead of gmres_rtol, as mss::StaticOptions's
   /// (choice 2, gamma 0.9, alpha 2, safeguarded, started at this value, at most 0.1, no tighter
@@ -56,12 +61,22 @@ struct DistributedOptions {
   /// ML's smoothed aggregation (fewer iterations, about 1.6 times the memory) instead of plain
   /// aggregation.
   bool smoothed_aggregation = false;
+  /// ML's smoother on every level but the coarsest, as deal.II's
+  /// TrilinosWrappers::PreconditionAMG::AdditionalData::smoother_type names it ("Chebyshev",
+  /// "symmetric Gauss-Seidel", "ILU", ...); smoother_sweeps is its degree or sweep count.
+  std::string smoother = "Chebyshev";
+  int smoother_sweeps = 2;
   /// Called on rank 0 after every Newton step with a one-line report (empty: none).
   std::function<void(const std::string&)> on_step;
   /// Add the 3 hourglass fields to ML's near-null space when they are zero-energy fields of the
   /// model's bricks at rest (the Baudet brick; checked) and the mesh has lattice indices
   /// (mesh.ijk). False: the 6 rigid-body modes only.
   bool hourglass_modes = true;
+  /// Non-empty: after the solve, each rank writes the displacement of the bricks it owns, and
+  /// its rank as a field constant on each brick, to <pvtu_directory>/<pvtu_name>.<rank>.vtu, and
+  /// rank 0 writes the index <pvtu_name>.pvtu (deal.II's DataOut). Rank 0's directory and name are
+  /// used on every rank, so the directory must be on a file system the ranks share.
+  std::string pvtu_directory, pvtu_name;
 };
 
 struct DistributedStaticResult {
@@ -81,6 +96,7 @@ struct DistributedStaticResult {
   double peak_rss_mib = 0;            ///< largest peak resident memory of any rank, MiB
   double peak_rss_mib_sum = 0;        ///< sum over the ranks of their peak resident memory, MiB
   std::string solver = "trilinos-ml-gmres";
+  std::vector<std::string> pvtu_files;  ///< the index, then the pieces (names, no directory)
 };
 
 /// Static equilibrium of the problem's loads and Dirichlet sets. Throws InputError for bad input
