@@ -152,8 +152,8 @@ int cli_main(int argc, const char* const* argv) {
   bench->add_flag("--quick", bo.quick, "Small meshes (smoke test)");
   bench->add_option("--only", bo.only,
                     "Sections: explicit, static, dynamics, scaling, mss-mc, voxelize, realtime "
-                    "(all by default), distributed (1 and 2 MPI ranks; only when named; 1e6 bricks "
-                    "take more than 20 minutes, see --max-bricks)")
+                    "(all by default), distributed (1 and 2 MPI ranks; only when named; about 15 minutes "
+                    "on 2 cores, 13 of them at 1e6 bricks, see --max-bricks)")
       ->delimiter(',')
       ->check(CLI::IsMember({"explicit", "static", "dynamics", "scaling", "mss-mc", "voxelize",
                              "realtime", "distributed"}));

@@ -25,7 +25,7 @@ std::vector<Figure> bench_realtime_lion(bool quick);
 /// 10^3, 16^3), each on 1 and 2 MPI ranks in its own mpirun job: time and its parts, Newton and
 /// GMRES iterations, peak memory of the largest rank and of all ranks (distributed_section.cpp).
 /// Sizes above max_bricks are not run. Not in the default bench (2.6e5 bricks take about 1.5
-/// minutes on 1 and 2 ranks, 1e6 bricks more than 20): `mssfem bench --only scaling,distributed`.
+/// minutes on 1 and 2 ranks, 1e6 bricks 13 on 2 cores): `mssfem bench --only scaling,distributed`.
 std::vector<Figure> bench_distributed(bool quick, long long max_bricks);
 
 }  // namespace mssfem::bench
