@@ -231,14 +231,17 @@ class LatticeMultigrid final : public ExternalLinearSolver {
                    const MultigridOptions& opt)
       : opt_(opt) {
     if (opt.smoother_degree < 1 || opt.eigen_iterations < 1 || opt.coarse_max_dofs < 1 ||
-        !(opt.smoother_range > 1))
+        !(opt.smoother_range > 1) || !(opt.coarse_sqrt_factor >= 0))
       throw InputError(
           "make_lattice_multigrid: smoother_degree, eigen_iterations and coarse_max_dofs must be "
-          ">= 1 and smoother_range > 1");
+          ">= 1, smoother_range > 1 and coarse_sqrt_factor >= 0");
     Grid g = fine_grid(X, fixed);
     num_dofs_ = g.num_dofs;
+    const double coarse_max =
+        std::max(static_cast<double>(opt.coarse_max_dofs),
+                 opt.coarse_sqrt_factor * std::sqrt(static_cast<double>(g.num_dofs)));
     // Prolongations per depth while the level is too big for the direct solve and coarsens.
-    while (g.num_dofs > opt.coarse_max_dofs) {
+    while (g.num_dofs > coarse_max) {
       RowMajorMatrix P;
       Grid c = coarsen(g, P);
       if (c.num_dofs >= g.num_dofs || c.num_dofs == 0) break;

@@ -250,12 +250,13 @@ TEST(Multigrid, BadInputIsNamed) {
   EXPECT_NE(message(twice, {}, {}).find("nodes 4 and 5 are at the same lattice point"),
             std::string::npos);
   EXPECT_NE(message(m.nodes, {3 * m.num_nodes()}, {}).find("fixed DOF"), std::string::npos);
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < 5; ++k) {
     MultigridOptions o;
     if (k == 0) o.smoother_degree = 0;
     if (k == 1) o.smoother_range = 1.0;
     if (k == 2) o.eigen_iterations = 0;
     if (k == 3) o.coarse_max_dofs = 0;
+    if (k == 4) o.coarse_sqrt_factor = -1;
     EXPECT_NE(message(m.nodes, {}, o).find("must be"), std::string::npos) << k;
   }
   auto mg = make_lattice_multigrid(m.nodes, {}, {});

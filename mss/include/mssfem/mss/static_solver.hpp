@@ -51,7 +51,15 @@ struct MultigridOptions {
   int smoother_degree = 3;       ///< Chebyshev degree of each pre- and post-smoothing, >= 1
   double smoother_range = 15;    ///< lambda_max / lambda_min of the smoothed interval, > 1
   int eigen_iterations = 10;     ///< Lanczos steps for lambda_max of D^-1 A, >= 1
-  int coarse_max_dofs = 2000;    ///< a level with at most this many DOFs is factored, >= 1
+  /// A level is factored (the coarsest) when it has at most max(coarse_max_dofs,
+  /// coarse_sqrt_factor sqrt(fine DOFs)) DOFs. A 3D lattice factor of n DOFs costs O(n^2), so
+  /// the second term keeps it O(fine DOFs), as a V-cycle is, while the coarsest level, which
+  /// solves the smooth fields the `deformation` rule's unsymmetric part acts on exactly, grows
+  /// with the problem. Clamped cube, GMRES + V-cycles in all 4 Newton steps at 32^3 / 46^3 /
+  /// 64^3 / 100^3 bricks: 34 / 32 / 40 / 82 with 2000 alone; with this rule 100^3 factors its
+  /// 7,644-DOF level instead of a 1,029-DOF one and needs 60 (the others are unchanged).
+  int coarse_max_dofs = 2000;     ///< >= 1
+  double coarse_sqrt_factor = 5;  ///< >= 0
   bool hourglass_branch = true;  ///< the finest level's second (hourglass envelope) space
   /// An unsymmetric tangent's V-cycle is built from the tangent itself (Galerkin levels of the
   /// unsymmetric matrix, UMFPACK at the coarsest), not from its symmetric part. The
