@@ -21,7 +21,6 @@
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
-#include <deal.II/numerics/data_out.h>
 
 #include <Teuchos_ParameterList.hpp>
 #include <array>
@@ -36,6 +35,7 @@
 #include <unordered_map>
 
 #include "mssfem/mesh/error.hpp"
+#include "pvtu_output.hpp"
 
 namespace mssfem::distributed {
 namespace {
@@ -56,51 +56,6 @@ double peak_rss_mib() {
   while (std::getline(in, line))
     if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
   return 0;
-}
-
-/// The displacement of the owned bricks as <name>.<rank>.vtu on every rank and the index
-/// <name>.pvtu on rank 0, in rank 0's `directory` (DistributedOptions::pvtu_directory).
-std::vector<std::string> write_pvtu(const DoFHandler<dim>& dofs, const Vector& u_ghost,
-                                    std::string directory, std::string name, MPI_Comm comm) {
-  directory = Utilities::MPI::broadcast(comm, directory, 0);
-  name = Utilities::MPI::broadcast(comm, name, 0);
-  const unsigned rank = Utilities::MPI::this_mpi_process(comm),
-                 ranks = Utilities::MPI::n_mpi_processes(comm);
-  const auto& tria = dofs.get_triangulation();
-  DataOut<dim> out;
-  out.attach_dof_handler(dofs);
-  out.add_data_vector(u_ghost, std::vector<std::string>(dim, "displacement"),
-                      DataOut<dim>::type_dof_data,
-                      std::vector<DataComponentInterpretation::DataComponentInterpretation>(
-                          dim, DataComponentInterpretation::component_is_part_of_vector));
-  dealii::Vector<float> rank_of_cell(tria.n_active_cells());
-  for (const auto& cell : tria.active_cell_iterators())
-    if (cell->is_locally_owned())
-      rank_of_cell[cell->active_cell_index()] = static_cast<float>(rank);
-  out.add_data_vector(rank_of_cell, "rank");
-  out.build_patches();
-  std::vector<std::string> files{name + ".pvtu"};
-  for (unsigned r = 0; r < ranks; ++r) files.push_back(name + "." + std::to_string(r) + ".vtu");
-  const auto write = [&](const std::string& file, const auto& body) {
-    std::ofstream f(directory + "/" + file);
-    body(f);
-    f.close();
-    if (!f) throw SolverError(where() + "cannot write " + directory + "/" + file);
-  };
-  int failed = 0;
-  try {
-    write(files[rank + 1], [&](std::ofstream& f) { out.write_vtu(f); });
-    if (rank == 0)
-      write(files[0], [&](std::ofstream& f) {
-        out.write_pvtu_record(f, std::vector<std::string>(files.begin() + 1, files.end()));
-      });
-  } catch (const SolverError&) {
-    failed = 1;
-  }
-  // Every piece is complete (or reported) before any rank goes on.
-  if (Utilities::MPI::max(failed, comm))
-    throw SolverError(where() + "cannot write the .pvtu output in " + directory);
-  return files;
 }
 
 /// The bricks as deal.II cells, their DoFs, and the per-brick model of the owned ones.
