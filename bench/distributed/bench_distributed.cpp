@@ -4,8 +4,8 @@
 // mssfem::distributed::solve_static over every rank. Rank 0 prints one line
 // "RESULT {json}" with the figures.
 //   mpirun -np 2 bench_distributed 64
+#include <CLI/CLI.hpp>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -21,41 +21,28 @@ namespace mss = mssfem::mss;
 int main(int argc, char** argv) {
   mssfem::fem_reference::MpiSession session(argc, argv);
   const int rank = mssfem::fem_reference::mpi_rank();
-  const int N = argc > 1 ? std::atoi(argv[1]) : 0;
   mssfem::distributed::DistributedOptions o;
   // GMRES(200): at 1e6 bricks the later Newton steps need 150-180 iterations, which GMRES(100)'s
   // restarts stretched to 282 and beyond; deal.II allocates the Krylov vectors only as used.
   o.gmres_restart = 200;
   o.gmres_forcing_start = 1e-2;  // Eisenstat-Walker, as the bench's serial large solves
-  bool ok = N >= 1 && N <= 400;
-  for (int a = 2; ok && a < argc; ++a) {  // options for studies of the solver itself
-    const std::string arg = argv[a];
-    const bool has_value = a + 1 < argc;
-    if (arg == "--amg-reuse-growth" && has_value)
-      o.amg_reuse_growth = std::atof(argv[++a]);
-    else if (arg == "--smoother" && has_value)
-      o.smoother = argv[++a];
-    else if (arg == "--smoother-sweeps" && has_value)
-      o.smoother_sweeps = std::atoi(argv[++a]);
-    else if (arg == "--gmres-rtol" && has_value)
-      o.gmres_rtol = std::atof(argv[++a]);
-    else if (arg == "--forcing-start" && has_value)
-      o.gmres_forcing_start = std::atof(argv[++a]);
-    else if (arg == "--gmres-restart" && has_value)
-      o.gmres_restart = std::atoi(argv[++a]);
-    else if (arg == "--smoothed-aggregation")
-      o.smoothed_aggregation = true;
-    else
-      ok = false;
-  }
-  if (!ok) {
-    if (rank == 0)
-      std::fprintf(stderr,
-                   "usage: bench_distributed N [--amg-reuse-growth G] [--smoother NAME] "
-                   "[--smoother-sweeps K] [--gmres-rtol T] [--forcing-start F] [--gmres-restart M] "
-                   "[--smoothed-aggregation]\n"
-                   "  N: bricks per side, 1..400\n");
-    return 2;
+  int N = 0;
+  CLI::App app{"Timed distributed MSS solve of the bench's clamped cube (run under mpirun)"};
+  app.add_option("N", N, "Bricks per side")->required()->check(CLI::Range(1, 400));
+  // Options for studies of the solver itself (docs/performance.md).
+  app.add_option("--amg-reuse-growth", o.amg_reuse_growth, "DistributedOptions::amg_reuse_growth");
+  app.add_option("--smoother", o.smoother, "ML smoother (deal.II's smoother_type)");
+  app.add_option("--smoother-sweeps", o.smoother_sweeps, "Its degree or sweeps");
+  app.add_option("--gmres-rtol", o.gmres_rtol, "Fixed GMRES tolerance (with --forcing-start 0)");
+  app.add_option("--forcing-start", o.gmres_forcing_start, "Eisenstat-Walker start (0: off)");
+  app.add_option("--gmres-restart", o.gmres_restart, "GMRES restart length");
+  app.add_flag("--smoothed-aggregation", o.smoothed_aggregation, "ML smoothed aggregation");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (rank != 0) return e.get_exit_code() == 0 ? 0 : 2;
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
   }
   try {
     const mesh::Problem p = clamped_cube(N);

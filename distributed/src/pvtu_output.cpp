@@ -5,6 +5,7 @@
 #include <deal.II/lac/vector.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <exception>
 #include <fstream>
 
 #include "mssfem/mesh/error.hpp"
@@ -49,7 +50,7 @@ std::vector<std::string> write_pvtu(const DoFHandler<dim>& dofs,
       write(files[0], [&](std::ofstream& f) {
         out.write_pvtu_record(f, std::vector<std::string>(files.begin() + 1, files.end()));
       });
-  } catch (const SolverError&) {
+  } catch (const std::exception&) {  // ours or DataOut's: no rank may be left in the reduction
     failed = 1;
   }
   // Every piece is complete (or reported) before any rank goes on.
