@@ -1,7 +1,7 @@
 # The `mssfem bench` driver: timed runs that print and write figures (bench.csv, bench.md).
 add_library(mssfem_bench_driver src/bench.cpp src/mode_corrected_section.cpp
                                        src/voxelize_section.cpp src/realtime_section.cpp
-                                       src/distributed_section.cpp)
+                                       src/distributed_section.cpp src/dynamics_section.cpp)
 # The realtime section runs examples/lion.prm of this source tree.
 find_program(MSSFEM_MPIRUN NAMES mpirun mpiexec REQUIRED)
 target_compile_definitions(mssfem_bench_driver PRIVATE MSSFEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

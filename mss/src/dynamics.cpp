@@ -206,13 +206,15 @@ Eigen::VectorXd TimeLoop::implicit_euler(Eigen::VectorXd& x, const Eigen::Vector
     r_prev = rn;
     if (mg_) {
       Eigen::VectorXd dxf;
+      // Inexact Newton: gmres_tol, or looser where half the Newton tolerance suffices.
+      const double gtol = std::min(0.5, std::max(o.gmres_tol, 0.5 * o.rtol * scale / rn));
       const int gi = gmres(
-          *J_, r, [&](const Eigen::VectorXd& v) { return mg_->solve(v); }, o.gmres_tol,
+          *J_, r, [&](const Eigen::VectorXd& v) { return mg_->solve(v); }, gtol,
           o.gmres_max_iterations, o.gmres_restart, false, dxf);
       if (gi < 0)
         throw SolverError(o.caller + ": " + scheme + " " + where +
                           ": GMRES with the lattice multigrid did not reach " +
-                          std::to_string(o.gmres_tol) + " in " +
+                          std::to_string(gtol) + " in " +
                           std::to_string(o.gmres_max_iterations) + " iterations");
       linear_iterations_ += gi;
       x -= rs_.scatter(dxf);

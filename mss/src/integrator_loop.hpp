@@ -46,7 +46,13 @@ struct ImplicitEulerOptions {
   /// 6.4x at 55,488.)
   int multigrid_min_dofs = 3000;
   MultigridOptions multigrid;
-  double gmres_tol = 1e-6;  ///< relative GMRES tolerance of each multigrid Newton update
+  /// Relative GMRES tolerance of each multigrid Newton update (inexact Newton), loosened to
+  /// half of what the Newton tolerance needs when that is looser. Modified Newton's stale
+  /// Jacobian already limits each update's contraction: implicit Euler at 100x the stable
+  /// step, cantilever 32x8x8, 50 steps, 1e-6 / 1e-4 / 1e-3 / 1e-2 / 1e-1: 142 / 145 / 151 /
+  /// 162 / 193 Newton updates, 795 / 628 / 534 / 374 / 334 GMRES iterations, 36 / 30 / 28 /
+  /// 24 / 23 ms per step.
+  double gmres_tol = 1e-2;
   int gmres_max_iterations = 300;
   int gmres_restart = 50;
   std::string caller;       ///< error message prefix: "simulate", "simulate_driven"

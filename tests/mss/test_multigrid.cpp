@@ -203,9 +203,10 @@ TEST(Multigrid, ARebuildEqualsAFreshHierarchy) {
 }
 
 // Implicit dynamics: `automatic` takes the multigrid for the unsymmetric tangent of a lattice
-// with at least 3000 free DOFs and UMFPACK below; both stop at the same Newton tolerance, so the
-// states agree to about that tolerance times the Jacobian's condition (1e-7 / 1e4 here: 1e-10
-// of the displacement, measured 1e-13).
+// with at least 3000 free DOFs and UMFPACK below. Both stop at the same Newton tolerance rtol;
+// UMFPACK's exact updates land far below it, the multigrid's inexact ones (GMRES only as far
+// as rtol needs) near it, so the states differ by what rtol allows: 2.0e-12 of the
+// displacement at rtol 1e-9, 2.9e-9 at 1e-7 (measured). Limit: rtol / 10.
 TEST(Multigrid, ImplicitDynamicsTakesTheMultigridOnLargeLattices) {
   const auto run = [](const mesh::Problem& p, LinearSolver linear) {
     auto model = make_model(p.mesh, p.material);
@@ -213,7 +214,7 @@ TEST(Multigrid, ImplicitDynamicsTakesTheMultigridOnLargeLattices) {
     o.integrator = Integrator::implicit_euler;
     o.steps = 3;
     o.dt = 50 * stable_time_step(*model, {});
-    o.newton_rtol = 1e-7;
+    o.newton_rtol = 1e-9;
     o.linear = linear;
     return simulate(*model, flatten(mesh::consistent_nodal_loads(p)), mesh::dirichlet_dofs(p), o);
   };

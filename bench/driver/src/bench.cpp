@@ -442,90 +442,6 @@ void bench_scaling(const BenchOptions& o, Report& rep) {
   }
 }
 
-// ---------------------------------------------------------------- 4. dynamics
-/// Implicit Euler at 100x the stable step against symplectic Euler at the stable step on the
-/// gravity-loaded cantilever at `res`, for equal simulated time. The implicit run takes the
-/// default solver (`automatic`: the lattice multigrid from 3000 free DOFs) and, for comparison,
-/// UMFPACK with the same factor reuse.
-void bench_dynamics_at(const std::string& res, bool quick, bool main_rows, Report& rep) {
-  const std::string b = "dynamics_cantilever_" + res;
-  const mesh::Problem p = experiments::cantilever_spec(experiments::CommonOptions{}).build(res);
-  auto model = mss::make_model(p.mesh, p.material);
-  const Eigen::VectorXd fext = mss::flatten(mesh::consistent_nodal_loads(p));
-  const std::map<int, double> dir = mesh::dirichlet_dofs(p);
-  std::vector<int> fixed;
-  for (const auto& kv : dir) fixed.push_back(kv.first);
-  const double dt_stable = mss::stable_time_step(*model, fixed);
-  const double dt_e = 0.9 * dt_stable, dt_i = 100 * dt_e;
-  const int implicit_steps = quick ? 3 : 10, explicit_steps = 100 * implicit_steps;
-  Eigen::VectorXd minv(fext.size());
-  for (Eigen::Index d = 0; d < minv.size(); ++d)
-    minv(d) = dir.count(static_cast<int>(d)) ? 0.0 : 1.0 / model->masses()(d / 3);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(fext.size());
-  {
-    mss::ExplicitStepper warm(*model, model->rest_positions(), zero, minv, fext);
-    warm.step(dt_e);
-  }
-  // The explicit step `simulate` takes (ExplicitStepper: one pass on this lattice).
-  auto t0 = Clock::now();
-  mss::ExplicitStepper stepper(*model, model->rest_positions(), zero, minv, fext);
-  stepper.step(dt_e, explicit_steps);
-  const double t_exp = since(t0);
-  const Eigen::VectorXd x = stepper.positions();
-  mss::DynamicsOptions dop;
-  dop.integrator = mss::Integrator::implicit_euler;
-  dop.dt = dt_i;
-  dop.steps = implicit_steps;
-  // The round-off floor of the spring forces (k (l - L0) at |x| ~ 0.4 m) is ~4e-9 of the
-  // gravity load per node here: the default 1e-10 is out of reach.
-  dop.newton_rtol = 1e-7;
-  t0 = Clock::now();
-  const mss::DynamicsResult ir = mss::simulate(*model, fext, dir, dop);
-  const double t_imp = since(t0);
-  dop.linear = mss::LinearSolver::umfpack;
-  t0 = Clock::now();
-  const mss::DynamicsResult dr = mss::simulate(*model, fext, dir, dop);
-  const double t_dir = since(t0);
-  std::printf("  %s: implicit %s %.2f s, umfpack %.2f s, explicit %.3f s\n", b.c_str(),
-              ir.linear_solver.c_str(), t_imp, t_dir, t_exp);
-  rep.add(b, "free_dofs", static_cast<double>(fext.size()) - static_cast<double>(dir.size()), "");
-  if (main_rows) {
-    rep.add(b, "explicit_dt", dt_e, "s");
-    rep.add(b, "implicit_dt", dt_i, "s");
-    rep.add(b, "simulated_time", implicit_steps * dt_i, "s");
-  }
-  rep.add(b, "explicit_seconds_per_step", t_exp / explicit_steps, "s");
-  rep.add(b, "implicit_seconds_per_step", t_imp / implicit_steps, "s");
-  rep.add(b, "implicit_newton_iterations", ir.newton_iterations, "");
-  rep.add(b, "implicit_factorizations", ir.factorizations, "");
-  rep.add(b, "implicit_gmres_iterations", static_cast<double>(ir.linear_iterations), "");
-  rep.add(b, "implicit_umfpack_seconds_per_step", t_dir / implicit_steps, "s");
-  rep.add(b, "implicit_umfpack_over_default", t_dir / t_imp, "");
-  rep.add(b, "implicit_over_explicit_step_cost",
-          (t_imp / implicit_steps) / (t_exp / explicit_steps), "");
-  rep.add(b, "implicit_over_explicit_equal_time", t_imp / t_exp, "");
-  rep.add(b, "implicit_umfpack_vs_default_max_difference_over_max_u",
-          (ir.x - dr.x).cwiseAbs().maxCoeff() /
-              std::max(1e-300, (dr.x - model->rest_positions()).cwiseAbs().maxCoeff()),
-          "");
-  if (main_rows)
-    rep.add(b, "tip_displacement_difference_over_max",
-            (ir.x - x).cwiseAbs().maxCoeff() /
-                std::max(1e-300, (x - model->rest_positions()).cwiseAbs().maxCoeff()),
-            "");
-}
-
-void bench_dynamics(const BenchOptions& o, Report& rep) {
-  std::printf(
-      "\n[4] dynamics: cantilever, implicit Euler (100x dt) vs symplectic Euler (stable dt)\n");
-  if (o.quick) {
-    bench_dynamics_at("16x4x4", true, true, rep);
-    return;
-  }
-  bench_dynamics_at("32x8x8", false, true, rep);
-  bench_dynamics_at("64x16x16", false, false, rep);
-}
-
 /// Every section but "distributed" runs by default; --only names the ones to run.
 bool wanted(const BenchOptions& o, const std::string& s) {
   if (o.only.empty()) return s != "distributed";
@@ -556,7 +472,8 @@ void run_bench(const BenchOptions& o) {
   Report rep;
   if (wanted(o, "explicit")) bench_explicit(o, rep);
   if (wanted(o, "static")) bench_static(o, rep);
-  if (wanted(o, "dynamics")) bench_dynamics(o, rep);
+  if (wanted(o, "dynamics"))
+    for (const Figure& f : bench_dynamics(o.quick)) rep.add(f.bench, f.metric, f.value, f.unit);
   if (wanted(o, "scaling")) bench_scaling(o, rep);
   if (wanted(o, "mss-mc"))
     for (const Figure& f : bench_mode_corrected(o.quick))

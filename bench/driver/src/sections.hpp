@@ -11,6 +11,11 @@ struct Figure {
   std::string unit;
 };
 
+/// "dynamics": implicit Euler at 100x the stable step (the lattice multigrid, and UMFPACK) against
+/// the explicit step on the gravity-loaded cantilever for equal simulated time, at 32x8x8 (50
+/// implicit steps) and 64x16x16 (10; quick: 16x4x4, 3), and the parts of one Newton update at
+/// 32x8x8 (dynamics_section.cpp).
+std::vector<Figure> bench_dynamics(bool quick);
 /// "mss-mc": the mode-corrected brick's per-brick cost and stable time step beside Baudet's
 /// (mode_corrected_section.cpp).
 std::vector<Figure> bench_mode_corrected(bool quick);
