@@ -120,8 +120,19 @@ void ExplicitStepper::step_reporting(double dt, const std::vector<int>& dofs, Ei
   for (size_t i = 0; i < dofs.size(); ++i)
     f(static_cast<Eigen::Index>(i)) =
         force_((dofs[i] % 3) * len + soa_->point[static_cast<size_t>(dofs[i] / 3)]);
+  // W in one order for any thread count: per block of 256 points, then over the blocks. The
+  // blocks are summed on the threads whose sweep wrote them (a serial pass would pull the other
+  // threads' lines into this core and slow their next sweep 1.6x: examples/lion.prm).
+  const int nb = (soa_->n + 255) / 256;
+  energy_blocks_.resize(nb);
+#pragma omp parallel for schedule(static) if (nb >= 16)
+  for (int bk = 0; bk < nb; ++bk) {
+    double s = 0;
+    for (int p = 256 * bk; p < std::min(soa_->n, 256 * bk + 256); ++p) s += energy_(p);
+    energy_blocks_(bk) = s;
+  }
   W = 0;
-  for (Eigen::Index p = 0; p < soa_->n; ++p) W += energy_(p);  // one order for any thread count
+  for (int bk = 0; bk < nb; ++bk) W += energy_blocks_(bk);
 }
 
 void ExplicitStepper::set_damping(double alpha) {
@@ -170,6 +181,9 @@ void ExplicitStepper::gather(int first, Eigen::VectorXd& out) const {
   const Eigen::Index nn = model_.num_nodes(), len = soa_->len;
   out.resize(3 * nn);
   const double* b = buf_.data() + first * len;
+  // On all threads, each reading about the points its sweep wrote (nodes are numbered in
+  // lattice order on voxel meshes and box grids).
+#pragma omp parallel for schedule(static) if (nn >= 4096)
   for (Eigen::Index i = 0; i < nn; ++i) {
     const Eigen::Index p = soa_->point[static_cast<size_t>(i)];
     for (int r = 0; r < 3; ++r) out(3 * i + r) = b[r * len + p];

@@ -429,6 +429,51 @@ TEST(ExplicitStepper, MatchesForcesThenUpdateOnEveryLayout) {
   }
 }
 
+// The reporting step on a lattice large enough for its threaded passes (5,832 nodes, 23 blocks
+// of 256 points): the energy W(x) and the forces at the requested DOFs before the update equal
+// energy() and forces() at x to round-off, and 1 and 2 threads agree bit for bit (W, forces,
+// state: one summation order for any thread count).
+TEST(ExplicitStepper, ReportingStepIsThreadCountIndependent) {
+  const mesh::HexMesh box = block(17, 17, 17, Eigen::Vector3d(0.01, 0.01, 0.01));
+  ModelOptions o;
+  o.rule = CorrectiveRule::deformation;
+  auto model = make_model(box, mesh::Material{1000.0, 0.3, 1.0}, o);
+  const int n = model->num_nodes();
+  ASSERT_GE(n, 4096);
+  const Eigen::VectorXd x0 = perturbed(model->rest_positions(), 0.05, 21);
+  const Eigen::VectorXd v0 = perturbed(Eigen::VectorXd::Zero(3 * n), 1e-3, 22);
+  const Eigen::VectorXd minv = Eigen::VectorXd::Constant(3 * n, 2.0);
+  const Eigen::VectorXd fe = Eigen::VectorXd::Zero(3 * n);
+  std::vector<int> dofs;
+  for (int d = 0; d < 3 * n; d += 37) dofs.push_back(d);
+  const int saved = omp_get_max_threads();
+  double W[2];
+  Eigen::VectorXd f[2], x[2], v[2];
+  for (int t = 1; t <= 2; ++t) {
+    omp_set_num_threads(t);
+    ExplicitStepper s(*model, x0, v0, minv, fe);
+    ASSERT_TRUE(s.structure_of_arrays());
+    s.step_reporting(1e-4, dofs, f[t - 1], W[t - 1]);
+    s.state(x[t - 1], v[t - 1]);
+  }
+  omp_set_num_threads(saved);
+  const double W_ref = model->energy(x0);
+  const Eigen::VectorXd F = model->forces(x0);
+  EXPECT_GT(W_ref, 0.0);
+  EXPECT_NEAR(W[0], W_ref, 1e-12 * W_ref);
+  double fmax = 0, df = 0;
+  for (size_t i = 0; i < dofs.size(); ++i) {
+    fmax = std::max(fmax, std::abs(F(dofs[i])));
+    df = std::max(df, std::abs(f[0](static_cast<Eigen::Index>(i)) - F(dofs[i])));
+  }
+  EXPECT_GT(fmax, 0.0);
+  EXPECT_LT(df, 1e-12 * fmax);
+  EXPECT_EQ(W[0], W[1]);
+  EXPECT_EQ((f[0] - f[1]).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((x[0] - x[1]).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((v[0] - v[1]).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(ExplicitStepper, RefusesBadSizesMassesAndTimeSteps) {
   auto model =
       make_model(block(2, 2, 2, Eigen::Vector3d::Ones()), mesh::Material{1000.0, 0.3, 1.0});
