@@ -64,12 +64,14 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
                        " has the wrong size or is not finite");
     return f;
   };
+  std::vector<int> held;  // the planar z DOFs: all_fixed but not prescribed
+  for (int d : all_fixed)
+    if (!std::binary_search(fixed.begin(), fixed.end(), d)) held.push_back(d);
   auto impose = [&](Eigen::VectorXd& x, double t) {
     const Eigen::VectorXd u = uD(t);
     for (size_t i = 0; i < nd; ++i)
       x(motion.dofs[i]) = X(motion.dofs[i]) + u(static_cast<Eigen::Index>(i));
-    for (int d : all_fixed)
-      if (!std::binary_search(fixed.begin(), fixed.end(), d)) x(d) = X(d);
+    for (int d : held) x(d) = X(d);
   };
 
   if (opt.integrator == Integrator::newmark)
@@ -190,8 +192,7 @@ DrivenResult simulate_driven(ForceModel& model, const PrescribedMotion& motion,
         drive_work += reaction_work(R, x - xo);
         v = (x - xo) / dt;
         if (loop.damped()) dissipated += dt * v.dot(loop.damping(v));
-        for (int d : all_fixed)
-          if (!std::binary_search(fixed.begin(), fixed.end(), d)) v(d) = 0;
+        for (int d : held) v(d) = 0;
         break;
       }
       case Integrator::newmark:  // refused above
