@@ -120,15 +120,16 @@ void ExplicitStepper::step_reporting(double dt, const std::vector<int>& dofs, Ei
   for (size_t i = 0; i < dofs.size(); ++i)
     f(static_cast<Eigen::Index>(i)) =
         force_((dofs[i] % 3) * len + soa_->point[static_cast<size_t>(dofs[i] / 3)]);
-  // W in one order for any thread count: per block of 256 points, then over the blocks. The
-  // blocks are summed on the threads whose sweep wrote them (a serial pass would pull the other
+  // W in one order for any thread count: per block of the sweep's thread ranges, then over the
+  // blocks. Each thread sums about the blocks its sweep wrote (a serial pass would pull the other
   // threads' lines into this core and slow their next sweep 1.6x: examples/lion.prm).
-  const int nb = (soa_->n + 255) / 256;
+  constexpr int B = kLatticeBlock;
+  const int nb = (soa_->n + B - 1) / B;
   energy_blocks_.resize(nb);
 #pragma omp parallel for schedule(static) if (nb >= 16)
   for (int bk = 0; bk < nb; ++bk) {
     double s = 0;
-    for (int p = 256 * bk; p < std::min(soa_->n, 256 * bk + 256); ++p) s += energy_(p);
+    for (int p = B * bk; p < std::min(soa_->n, B * bk + B); ++p) s += energy_(p);
     energy_blocks_(bk) = s;
   }
   W = 0;

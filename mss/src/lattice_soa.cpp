@@ -13,7 +13,6 @@ namespace mssfem::mss {
 
 namespace {
 
-constexpr int kBlock = 256;  // thread ranges start at multiples of this many nodes
 constexpr int kAhead = 16;   // chunks of stiffnesses prefetched ahead (kb is padded for them)
 
 // The operations carry the AVX-512 target and are inlined where sweep_avx512 is flattened; the
@@ -385,7 +384,7 @@ void lattice_soa_symplectic_euler(const LatticeSoA& L, const SoAState& s, double
   const SweepFn kernel = L.bricks
                              ? (e ? sweep_kernel<true, true>() : sweep_kernel<true, false>())
                              : (e ? sweep_kernel<false, true>() : sweep_kernel<false, false>());
-  for_thread_ranges((L.n + 7) / 8 * 8, L.span, kBlock,
+  for_thread_ranges((L.n + 7) / 8 * 8, L.span, kLatticeBlock,
                     [&](int a, int b) { kernel(L, s, dt, a, b); });
 }
 

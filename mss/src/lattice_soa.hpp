@@ -19,6 +19,9 @@
 
 namespace mssfem::mss {
 
+/// Thread ranges of the sweep start at multiples of this many lattice points.
+constexpr int kLatticeBlock = 256;
+
 struct LatticeSoA {
   int n = 0;     ///< lattice points (holes included)
   int len = 0;   ///< length of every per-axis array: n rounded up to 8, plus span + 8 of zeros

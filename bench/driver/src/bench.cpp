@@ -25,7 +25,6 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/dynamics.hpp"
 #include "mssfem/mss/explicit_stepper.hpp"
 #include "mssfem/mss/force_model.hpp"
 #include "mssfem/mss/static_solver.hpp"

@@ -66,7 +66,7 @@ class ExplicitStepper {
   Eigen::VectorXd x_, v_, minv_, f_ext_;  // otherwise: flat 3N
   double alpha_ = 0;
   Eigen::VectorXd force_, energy_;  // lattice: step_reporting's outputs (3 len, len)
-  Eigen::VectorXd energy_blocks_;   // lattice: energy_ summed per 256 points
+  Eigen::VectorXd energy_blocks_;   // lattice: energy_ summed per kLatticeBlock points
   std::vector<int> report_dofs_;    // the DOFs force_chunks_ was built for
   std::vector<unsigned char> force_chunks_;
   void flat_step(double dt, Eigen::VectorXd* f, double* W);
