@@ -9,5 +9,5 @@ target_compile_definitions(mssfem_bench_driver PRIVATE MSSFEM_SOURCE_DIR="${PROJ
 add_library(mssfem::bench_driver ALIAS mssfem_bench_driver)
 target_include_directories(mssfem_bench_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mssfem_bench_driver
-  PRIVATE mssfem::experiments mssfem::solvers mssfem::mss mssfem::fem_reference mssfem::mesh
+  PRIVATE mssfem::experiments mssfem::registry mssfem::solvers mssfem::mss mssfem::fem_reference mssfem::mesh
           mssfem::options nlohmann_json::nlohmann_json)

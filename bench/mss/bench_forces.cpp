@@ -8,7 +8,7 @@
 #include <cstdlib>
 
 #include "mssfem/mesh/geometry.hpp"
-#include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
 
 int main(int argc, char** argv) {
   using namespace mssfem;

@@ -1,7 +1,7 @@
 // Registry entry: Baudet et al.'s mass-spring brick (model.md sections 4-6): 12 edge and 4
 // inner-diagonal springs per brick (eq. 10) plus per-brick corrective forces.
 #include "mssfem/models/registry.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace mssfem::models {
 namespace {

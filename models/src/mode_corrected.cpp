@@ -11,7 +11,7 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/models/brick_fem.hpp"
-#include "mssfem/mss/springs_volume.hpp"
+#include "mssfem/mss/forces/springs_volume.hpp"
 
 namespace mssfem::models {
 namespace {

@@ -8,9 +8,9 @@
 
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/models/brick_fem.hpp"
-#include "mssfem/mss/linearized.hpp"
-#include "mssfem/mss/modal.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/forces/linearized.hpp"
+#include "mssfem/mss/solvers/modal.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace mssfem::models {
 

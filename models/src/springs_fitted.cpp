@@ -11,7 +11,7 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/registry.hpp"
-#include "mssfem/mss/springs.hpp"
+#include "mssfem/mss/forces/springs.hpp"
 
 namespace mssfem::models {
 

@@ -1,7 +1,7 @@
-// Registry entry: the springs-volume brick (mss/include/mssfem/mss/springs_volume.hpp): 28
+// Registry entry: the springs-volume brick (mss/include/mssfem/mss/forces/springs_volume.hpp): 28
 // springs per brick plus a volume energy, exactly isotropic at small strain, conservative.
 #include "mssfem/models/registry.hpp"
-#include "mssfem/mss/springs_volume.hpp"
+#include "mssfem/mss/forces/springs_volume.hpp"
 
 namespace mssfem::models {
 

@@ -1,7 +1,7 @@
 // Registry entry: Van Gelder's spring baseline in 3D (model.md section 2): each brick split
 // into tetrahedra, k_c = E sum_T V_T / c^2 over the tetrahedra sharing edge c.
 #include "mssfem/models/registry.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace mssfem::models {
 namespace {

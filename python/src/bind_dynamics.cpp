@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "mssfem/experiments/model_list.hpp"
+#include "mssfem/registry/model_list.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/dynamics.hpp"
-#include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
 
 namespace py = pybind11;
 
@@ -65,7 +65,7 @@ py::dict simulate(const std::string& name, const mesh::Problem& p, const std::st
   opt.alpha = alpha;
   opt.beta = beta;
   opt.linear = mss::parse_linear_solver(linear);
-  const auto model = experiments::model_registry().build(name, p, settings(corrective, mc_base));
+  const auto model = registry::model_registry().build(name, p, settings(corrective, mc_base));
   const Eigen::VectorXd f_ext = mss::flatten(mesh::consistent_nodal_loads(p));
   const Eigen::VectorXd X = model->rest_positions();
   std::vector<double> time, kinetic, strain, total;
@@ -118,7 +118,7 @@ void bind_dynamics(py::module_& m) {
         models::ModalRun r;
         {
           py::gil_scoped_release release;
-          r = experiments::model_registry().modal(name, p, settings(corrective, mc_base),
+          r = registry::model_registry().modal(name, p, settings(corrective, mc_base),
                                                   parse_mass(mass), n);
         }
         return py::dict(py::arg("frequency_hz") = r.frequency_hz,
@@ -144,7 +144,7 @@ void bind_dynamics(py::module_& m) {
         models::TransientRun r;
         {
           py::gil_scoped_release release;
-          r = experiments::model_registry().transient(name, p, settings(corrective, mc_base), q);
+          r = registry::model_registry().transient(name, p, settings(corrective, mc_base), q);
         }
         return py::dict(py::arg("time") = r.time, py::arg("u") = r.u,
                         py::arg("total_energy") = r.energy, py::arg("strain_energy") = r.strain,

@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "mssfem/experiments/cli.hpp"
-#include "mssfem/experiments/error_metrics.hpp"
-#include "mssfem/experiments/model_list.hpp"
-#include "mssfem/experiments/results.hpp"
-#include "mssfem/experiments/runtime_info.hpp"
-#include "mssfem/experiments/studies.hpp"
+#include "mssfem/cli/cli.hpp"
+#include "mssfem/experiments/results/error_metrics.hpp"
+#include "mssfem/registry/model_list.hpp"
+#include "mssfem/experiments/results/results.hpp"
+#include "mssfem/experiments/results/runtime_info.hpp"
+#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
@@ -26,7 +26,7 @@
 #include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/registry.hpp"
-#include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
 
 namespace py = pybind11;
 using namespace mssfem;
@@ -178,7 +178,7 @@ int run_cli(const std::vector<std::string>& args) {
   std::vector<const char*> argv{"mssfem"};
   for (const auto& a : args) argv.push_back(a.c_str());
   py::gil_scoped_release release;
-  return experiments::cli_main(static_cast<int>(argv.size()), argv.data());
+  return cli::cli_main(static_cast<int>(argv.size()), argv.data());
 }
 
 }  // namespace
@@ -211,7 +211,7 @@ PYBIND11_MODULE(_mssfem, m) {
       "models",
       [] {
         py::list out;
-        for (const auto& e : experiments::model_registry().entries())
+        for (const auto& e : registry::model_registry().entries())
           out.append(py::dict(py::arg("name") = e.name, py::arg("description") = e.description,
                               py::arg("options") = e.options,
                               py::arg("nonlinear") = e.geometrically_nonlinear,
@@ -258,7 +258,7 @@ PYBIND11_MODULE(_mssfem, m) {
       [](const std::string& name, const mesh::Problem& p, const std::string& corrective,
          const std::string& mc_base) {
         check(p);
-        const models::ModelEntry& e = experiments::model_registry().at(name);
+        const models::ModelEntry& e = registry::model_registry().at(name);
         if (!e.make)
           throw InputError("model '" + name +
                            "' is solved outside the harness's solvers (deal.II): use solve()");
@@ -276,7 +276,7 @@ PYBIND11_MODULE(_mssfem, m) {
         models::StaticRun r;
         {
           py::gil_scoped_release release;
-          r = experiments::model_registry().solve(name, p, settings(corrective, mc_base),
+          r = registry::model_registry().solve(name, p, settings(corrective, mc_base),
                                                   load_steps);
         }
         return py::make_tuple(r.u, py::module_::import("json").attr("loads")(r.info.dump()));

@@ -32,8 +32,8 @@
 #include "mssfem/distributed/mss_distributed.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/geometry.hpp"
-#include "mssfem/mss/dynamics.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace dist = mssfem::distributed;
 namespace mesh = mssfem::mesh;

@@ -8,11 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "mssfem/experiments/modal.hpp"
-#include "mssfem/experiments/model_list.hpp"
+#include "mssfem/experiments/drivers/modal.hpp"
+#include "mssfem/registry/model_list.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/modal.hpp"
+#include "mssfem/mss/solvers/modal.hpp"
 
 namespace mssfem::experiments {
 namespace {
@@ -126,35 +126,35 @@ TEST(ModalStudy, ConsistentMassQ1BoundsQ2FromAbove) {
   // every eigenvalue of Q1 (consistent mass) lies above the same-index eigenvalue of Q2.
   const mesh::Problem p = modal_cantilever({8, 2, 2}, 1000, 0.3);
   const models::ModalRun q1 =
-      model_registry().modal("fem-q1", p, {}, models::MassKind::consistent, 12);
+      registry::model_registry().modal("fem-q1", p, {}, models::MassKind::consistent, 12);
   const models::ModalRun q2 =
-      model_registry().modal("fem-q2", p, {}, models::MassKind::consistent, 12);
+      registry::model_registry().modal("fem-q2", p, {}, models::MassKind::consistent, 12);
   const models::ModalRun q1i =
-      model_registry().modal("fem-q1i", p, {}, models::MassKind::consistent, 12);
+      registry::model_registry().modal("fem-q1i", p, {}, models::MassKind::consistent, 12);
   for (int j = 0; j < 12; ++j) {
     EXPECT_GT(q1.frequency_hz(j), q2.frequency_hz(j)) << j;
     // The incompatible modes enrich Q1 (the same space plus bubbles, condensed): lower again.
     EXPECT_LT(q1i.frequency_hz(j), q1.frequency_hz(j) * (1 + 1e-12)) << j;
   }
   // Lumped fem-q1 (Eigen Q1 stiffness) and consistent (deal.II) share the stiffness only.
-  const models::ModalRun q1l = model_registry().modal("fem-q1", p, {}, models::MassKind::lumped, 12);
+  const models::ModalRun q1l = registry::model_registry().modal("fem-q1", p, {}, models::MassKind::lumped, 12);
   EXPECT_LT(q1l.frequency_hz(0), q1.frequency_hz(0));
 }
 
 TEST(ModalStudy, RegistryRefusesBadModalInput) {
   mesh::Problem p = modal_cantilever({4, 1, 1}, 1000, 0.3);
   try {
-    model_registry().modal("baudet", p, {}, models::MassKind::consistent, 4);
+    registry::model_registry().modal("baudet", p, {}, models::MassKind::consistent, 4);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no consistent mass"), std::string::npos) << e.what();
   }
   // 4x1x1: 20 nodes, 16 free: 48 free DOFs.
-  EXPECT_THROW(model_registry().modal("springs-volume", p, {}, models::MassKind::lumped, 49),
+  EXPECT_THROW(registry::model_registry().modal("springs-volume", p, {}, models::MassKind::lumped, 49),
                InputError);
   p.material.rho = 0;
   try {
-    model_registry().modal("fem-q1i", p, {}, models::MassKind::lumped, 4);
+    registry::model_registry().modal("fem-q1i", p, {}, models::MassKind::lumped, 4);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("rho"), std::string::npos) << e.what();

@@ -2,13 +2,13 @@
 // no other change: the study loops over registered models and never branches on a name.
 #include <gtest/gtest.h>
 
-#include "mssfem/experiments/model_list.hpp"
+#include "mssfem/registry/model_list.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/models/brick_fem.hpp"
-#include "mssfem/experiments/progress.hpp"
-#include "mssfem/experiments/studies.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/experiments/results/progress.hpp"
+#include "mssfem/experiments/drivers/studies.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 #include "test_util.hpp"
 
 using namespace mssfem;
@@ -24,10 +24,10 @@ TEST(RegistryStudy, ModelRegisteredFromATestIsListedAndRunsAStudy) {
     mo.rule = mss::CorrectiveRule::trace;
     return std::unique_ptr<mss::ForceModel>(mss::make_model(p.mesh, p.material, mo));
   };
-  if (!model_registry().contains(e.name)) model_registry().add(e);
-  EXPECT_NE(models_table().find("test-baudet-trace  Baudet springs with the trace rule"),
+  if (!registry::model_registry().contains(e.name)) registry::model_registry().add(e);
+  EXPECT_NE(registry::models_table().find("test-baudet-trace  Baudet springs with the trace rule"),
             std::string::npos)
-      << models_table();
+      << registry::models_table();
 
   set_progress_quiet(true);
   CommonOptions o;
@@ -78,7 +78,7 @@ TEST(RegistryStudy, EigenQ1BrickAgreesWithDealIIFemQ1) {
   p.gravity = Eigen::Vector3d(0, -9.81, 0);
   auto q1 = models::make_brick_fem_model(p.mesh, p.material, models::BrickFormulation::q1);
   const Eigen::MatrixX3d u_eigen = models::solve_with_force_model(*q1, p, 1).u;
-  const Eigen::MatrixX3d u_dealii = model_registry().solve("fem-q1", p, {}, 1).u;
+  const Eigen::MatrixX3d u_dealii = registry::model_registry().solve("fem-q1", p, {}, 1).u;
   const double scale = u_dealii.cwiseAbs().maxCoeff();
   EXPECT_GT(scale, 0.0);
   EXPECT_LT((u_eigen - u_dealii).cwiseAbs().maxCoeff(), 1e-9 * scale);

@@ -10,8 +10,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "mssfem/experiments/result_set.hpp"
-#include "mssfem/experiments/results.hpp"
+#include "mssfem/experiments/results/result_set.hpp"
+#include "mssfem/experiments/results/results.hpp"
 #include "mssfem/mesh/error.hpp"
 
 namespace fs = std::filesystem;

@@ -4,11 +4,12 @@
 
 #include <cmath>
 
-#include "mssfem/experiments/model_list.hpp"
-#include "mssfem/experiments/progress.hpp"
-#include "mssfem/experiments/studies.hpp"
+#include "mssfem/registry/model_list.hpp"
+#include "mssfem/experiments/results/progress.hpp"
+#include "mssfem/experiments/drivers/studies.hpp"
 #include "test_util.hpp"
 
+using namespace mssfem;
 using namespace mssfem::experiments;
 using test_util::read_csv;
 
@@ -180,7 +181,7 @@ TEST(Studies, CantileverConvergesWithNeutralAxisAndLargeLoad) {
   // as a row of its own; the small-strain models are skipped.
   const auto large = read_csv(o.out + "/cantilever_large.csv");
   size_t nonlinear = 0;
-  for (const auto& e : model_registry().entries()) nonlinear += e.geometrically_nonlinear ? 1 : 0;
+  for (const auto& e : registry::model_registry().entries()) nonlinear += e.geometrically_nonlinear ? 1 : 0;
   EXPECT_EQ(nonlinear,
             6u);  // baudet, vangelder, springs-volume, springs-fitted, mss-mc, fem-q1-svk
   EXPECT_EQ(large.rows.size(), 2 * nonlinear + 2);
@@ -192,7 +193,7 @@ TEST(Studies, CantileverConvergesWithNeutralAxisAndLargeLoad) {
       EXPECT_GT(large.num(r, "mean_rel"), 0.02);
       continue;
     }
-    EXPECT_TRUE(model_registry().at(m).geometrically_nonlinear) << m;
+    EXPECT_TRUE(registry::model_registry().at(m).geometrically_nonlinear) << m;
   }
   // The finite-strain reference is recorded with its law, load factor and convergence table.
   const auto j = nlohmann::json::parse(test_util::slurp(o.out + "/cantilever.json"));
@@ -213,7 +214,7 @@ TEST(Studies, PoissonShowsVolumetricLockingOfQ1Only) {
                                                 "mean_rel", "sd_rel", "max_rel", "mean_nrm",
                                                 "sd_nrm", "max_nrm", "solve_s"}));
   // quick: nu in {0.3, 0.49} x (cantilever 4x1x1, 8x2x2; shear beam 2x2x6) x every model.
-  EXPECT_EQ(t.rows.size(), 2 * 3 * mssfem::experiments::model_registry().entries().size());
+  EXPECT_EQ(t.rows.size(), 2 * 3 * mssfem::registry::model_registry().entries().size());
   auto err = [&](const std::string& model, const std::string& nu) {
     for (size_t r = 0; r < t.rows.size(); ++r)
       if (t.rows[r].at("study") == "cantilever" && t.rows[r].at("resolution") == "8x2x2" &&

@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "mssfem/experiments/modal.hpp"
-#include "mssfem/experiments/model_list.hpp"
-#include "mssfem/experiments/transient.hpp"
+#include "mssfem/experiments/drivers/modal.hpp"
+#include "mssfem/registry/model_list.hpp"
+#include "mssfem/experiments/drivers/transient.hpp"
 #include "mssfem/mesh/error.hpp"
 
 namespace mssfem::experiments {
@@ -41,21 +41,21 @@ TEST(TransientStudy, RegistryRunsConserveEnergyAndRefuseWhatTheyCannotDo) {
   q.duration = 0.2;
   q.nodes = {p.mesh.num_nodes() - 1};
   for (const std::string m : {"baudet", "springs-volume", "mss-mc"}) {
-    const models::TransientRun r = model_registry().transient(m, p, {}, q);
+    const models::TransientRun r = registry::model_registry().transient(m, p, {}, q);
     ASSERT_EQ(r.time.size(), 201);
     // Newmark on the linearised model: the total energy is an invariant (round-off).
     EXPECT_LT((r.energy.array() - r.energy(0)).abs().maxCoeff(), 1e-10 * r.strain.maxCoeff()) << m;
     EXPECT_LT(r.u.col(1).minCoeff(), 0.0) << m;  // it falls under gravity
   }
   q.mass = models::MassKind::consistent;
-  const models::TransientRun q2 = model_registry().transient("fem-q2", p, {}, q);
+  const models::TransientRun q2 = registry::model_registry().transient("fem-q2", p, {}, q);
   EXPECT_LT((q2.energy.array() - q2.energy(0)).abs().maxCoeff(), 1e-10 * q2.strain.maxCoeff());
   q.integrator = mss::Integrator::velocity_verlet;
-  EXPECT_THROW(model_registry().transient("fem-q1", p, {}, q), InputError);  // consistent + explicit
-  EXPECT_THROW(model_registry().transient("baudet", p, {}, q), InputError);  // no consistent mass
+  EXPECT_THROW(registry::model_registry().transient("fem-q1", p, {}, q), InputError);  // consistent + explicit
+  EXPECT_THROW(registry::model_registry().transient("baudet", p, {}, q), InputError);  // no consistent mass
   q.mass = models::MassKind::lumped;
   q.duration = 0;
-  EXPECT_THROW(model_registry().transient("baudet", p, {}, q), InputError);
+  EXPECT_THROW(registry::model_registry().transient("baudet", p, {}, q), InputError);
 }
 
 TEST(TransientStudy, QuickRun) {

@@ -5,8 +5,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "mssfem/experiments/model_list.hpp"
-#include "mssfem/experiments/verification.hpp"
+#include "mssfem/registry/model_list.hpp"
+#include "mssfem/experiments/drivers/verification.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
 
@@ -45,10 +45,10 @@ TEST(Verification, ManufacturedBodyForceBalancesTheFiniteDifferenceStress) {
 TEST(Verification, FemFormulationsPassTheDistortedPatchTest) {
   for (const std::string& m : {std::string("fem-q1"), std::string("fem-q1-bbar"),
                                std::string("fem-q1i"), std::string("fem-q2")}) {
-    ASSERT_TRUE(model_registry().at(m).passes_patch_test) << m;
+    ASSERT_TRUE(registry::model_registry().at(m).passes_patch_test) << m;
     for (int state = 0; state < 6; ++state) {
       const mesh::Problem p = patch_problem(PatchKind::distorted, state);
-      const Eigen::MatrixX3d u = model_registry().solve_linear(m, p, {}).u;
+      const Eigen::MatrixX3d u = registry::model_registry().solve_linear(m, p, {}).u;
       const Eigen::Matrix3d eps = patch_strain(state);
       double err = 0, scale = 0;
       for (int n = 0; n < p.mesh.num_nodes(); ++n) {
@@ -67,7 +67,7 @@ TEST(Verification, TrilinearFemConvergesAtSecondOrderOnTheManufacturedSolution) 
   const int grids[2] = {8, 16};
   for (int g = 0; g < 2; ++g) {
     const mesh::Problem p = manufactured_problem(s, grids[g]);
-    const Eigen::MatrixX3d u = model_registry().solve_linear("fem-q1", p, {}).u;
+    const Eigen::MatrixX3d u = registry::model_registry().solve_linear("fem-q1", p, {}).u;
     double err = 0, scale = 0;
     for (int n = 0; n < p.mesh.num_nodes(); ++n) {
       const Eigen::Vector3d exact = s.displacement(p.mesh.nodes.row(n).transpose());
@@ -101,12 +101,12 @@ TEST(Verification, TwistLoadIsAPureUnitMomentOnEveryShape) {
 
 TEST(Verification, BoxBrickModelsRefuseMappedMeshesNamingTheBrick) {
   const mesh::Problem cook = cook_problem(2);
-  for (const auto& e : model_registry().entries()) {
+  for (const auto& e : registry::model_registry().entries()) {
     EXPECT_EQ(models::accepts(e, cook.mesh), !e.box_bricks_only) << e.name;
     EXPECT_TRUE(models::accepts(e, patch_problem(PatchKind::boxes, 0).mesh)) << e.name;
   }
   try {
-    model_registry().solve_linear("baudet", cook, {});
+    registry::model_registry().solve_linear("baudet", cook, {});
     FAIL() << "baudet accepted a mapped mesh";
   } catch (const InputError& e) {
     const std::string what = e.what();
@@ -116,7 +116,7 @@ TEST(Verification, BoxBrickModelsRefuseMappedMeshesNamingTheBrick) {
   }
   // The same box-only model on the MacNeal-Harder cubes (box bricks) runs.
   const mesh::Problem cubes = macneal_harder_problem(MhShape::cubic, MhLoad::extension);
-  const Eigen::MatrixX3d u = model_registry().solve_linear("springs-volume", cubes, {}).u;
+  const Eigen::MatrixX3d u = registry::model_registry().solve_linear("springs-volume", cubes, {}).u;
   EXPECT_NEAR(mh_tip_value(cubes, MhLoad::extension, u) / mh_theory(MhLoad::extension), 1.0, 0.01);
 }
 

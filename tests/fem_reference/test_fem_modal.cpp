@@ -12,7 +12,7 @@
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/mapped_block.hpp"
 #include "mssfem/models/brick_fem.hpp"
-#include "mssfem/mss/modal.hpp"
+#include "mssfem/mss/solvers/modal.hpp"
 
 namespace mssfem::fem_reference {
 namespace {

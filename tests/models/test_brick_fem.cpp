@@ -12,7 +12,7 @@
 #include "../mss/mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/models/brick_fem.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace mssfem::models {
 namespace {

@@ -10,7 +10,7 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/models/brick_fem.hpp"
-#include "mssfem/mss/dynamics.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
 
 namespace mssfem::models {
 namespace {

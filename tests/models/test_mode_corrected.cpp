@@ -13,8 +13,8 @@
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/mode_corrected.hpp"
 #include "mssfem/models/registry.hpp"
-#include "mssfem/mss/springs_volume.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/forces/springs_volume.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 using namespace mssfem;
 using namespace mssfem::models;

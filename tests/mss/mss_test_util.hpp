@@ -6,8 +6,8 @@
 
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/force_model.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace mssfem::mss::testing {
 

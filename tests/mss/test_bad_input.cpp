@@ -4,7 +4,7 @@
 
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/dynamics.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
 
 namespace mssfem::mss {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/brick_kernels.hpp"
+#include "mssfem/mss/forces/brick_kernels.hpp"
 
 namespace mssfem::mss {
 namespace {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "mss_test_util.hpp"
-#include "mssfem/mss/springs.hpp"
+#include "mssfem/mss/forces/springs.hpp"
 
 namespace mssfem::mss {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/explicit_stepper.hpp"
+#include "mssfem/mss/lattice/explicit_stepper.hpp"
 
 namespace mssfem::mss {
 namespace {

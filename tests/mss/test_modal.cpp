@@ -10,9 +10,9 @@
 
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/linearized.hpp"
-#include "mssfem/mss/modal.hpp"
-#include "mssfem/mss/modes.hpp"
+#include "mssfem/mss/forces/linearized.hpp"
+#include "mssfem/mss/solvers/modal.hpp"
+#include "mssfem/mss/solvers/modes.hpp"
 
 namespace mssfem::mss {
 namespace {

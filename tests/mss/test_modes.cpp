@@ -5,7 +5,7 @@
 
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/modes.hpp"
+#include "mssfem/mss/solvers/modes.hpp"
 
 namespace mssfem::mss {
 namespace {

@@ -13,9 +13,9 @@
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/dynamics.hpp"
-#include "mssfem/mss/multigrid.hpp"
-#include "mssfem/mss/reduced.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
+#include "mssfem/mss/lattice/multigrid.hpp"
+#include "mssfem/mss/solvers/reduced.hpp"
 
 namespace mssfem::mss {
 namespace {

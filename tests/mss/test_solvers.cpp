@@ -5,9 +5,9 @@
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/driven_dynamics.hpp"
-#include "mssfem/mss/dynamics.hpp"
-#include "mssfem/mss/reduced.hpp"
+#include "mssfem/mss/dynamics/driven_dynamics.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
+#include "mssfem/mss/solvers/reduced.hpp"
 
 namespace mssfem::mss {
 namespace {

@@ -13,8 +13,8 @@
 
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/dynamics.hpp"
-#include "mssfem/mss/springs_volume.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
+#include "mssfem/mss/forces/springs_volume.hpp"
 
 namespace mssfem::mss {
 namespace {

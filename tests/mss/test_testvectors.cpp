@@ -5,9 +5,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "mssfem/mss/corrective.hpp"
-#include "mssfem/mss/force_model.hpp"
-#include "mssfem/mss/springs.hpp"
+#include "mssfem/mss/forces/corrective.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/mss/forces/springs.hpp"
 
 namespace mssfem::mss {
 namespace {

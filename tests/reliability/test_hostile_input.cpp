@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "mssfem/experiments/result_set.hpp"
+#include "mssfem/experiments/results/result_set.hpp"
 
 namespace {
 

@@ -1,10 +1,10 @@
 // Dynamics with dragged nodes: rigid following of a free bar, energy conservation.
 #include <gtest/gtest.h>
 
-#include "mssfem/experiments/progress.hpp"
-#include "mssfem/experiments/simulate.hpp"
+#include "mssfem/experiments/results/progress.hpp"
+#include "mssfem/experiments/drivers/simulate.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/driven_dynamics.hpp"
+#include "mssfem/mss/dynamics/driven_dynamics.hpp"
 #include "sim_test_util.hpp"
 
 using namespace mssfem;

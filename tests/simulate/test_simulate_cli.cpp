@@ -13,8 +13,8 @@
 #include <sstream>
 #include <vector>
 
-#include "mssfem/experiments/progress.hpp"
-#include "mssfem/experiments/simulate.hpp"
+#include "mssfem/experiments/results/progress.hpp"
+#include "mssfem/experiments/drivers/simulate.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "sim_test_util.hpp"
 

@@ -10,8 +10,8 @@
 #include "mssfem/solvers/ml_amg.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/hex_mesh.hpp"
-#include "mssfem/mss/force_model.hpp"
-#include "mssfem/mss/reduced.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/mss/solvers/reduced.hpp"
 
 using namespace mssfem;
 

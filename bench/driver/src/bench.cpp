@@ -17,17 +17,17 @@
 #include <sstream>
 
 #include "mssfem/bench/clamped_cube.hpp"
-#include "mssfem/experiments/results.hpp"
-#include "mssfem/experiments/runtime_info.hpp"
-#include "mssfem/experiments/studies.hpp"
+#include "mssfem/experiments/results/results.hpp"
+#include "mssfem/experiments/results/runtime_info.hpp"
+#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/atomic_file.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/explicit_stepper.hpp"
-#include "mssfem/mss/force_model.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/lattice/explicit_stepper.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 #include "mssfem/solvers/ml_amg.hpp"
 #include "sections.hpp"
 

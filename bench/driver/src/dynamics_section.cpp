@@ -9,13 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "mssfem/experiments/studies.hpp"
+#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/dynamics.hpp"
-#include "mssfem/mss/explicit_stepper.hpp"
-#include "mssfem/mss/force_model.hpp"
-#include "mssfem/mss/multigrid.hpp"
-#include "mssfem/mss/reduced.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
+#include "mssfem/mss/lattice/explicit_stepper.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/mss/lattice/multigrid.hpp"
+#include "mssfem/mss/solvers/reduced.hpp"
 #include "sections.hpp"
 
 namespace mssfem::bench {

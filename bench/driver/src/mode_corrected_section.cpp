@@ -8,13 +8,13 @@
 #include <functional>
 #include <map>
 
-#include "mssfem/experiments/studies.hpp"
+#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/mode_corrected.hpp"
-#include "mssfem/mss/dynamics.hpp"
-#include "mssfem/mss/force_model.hpp"
-#include "mssfem/mss/springs_volume.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/mss/forces/springs_volume.hpp"
 #include "sections.hpp"
 
 namespace mssfem::bench {

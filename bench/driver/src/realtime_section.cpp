@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "mssfem/experiments/progress.hpp"
-#include "mssfem/experiments/simulate.hpp"
+#include "mssfem/experiments/results/progress.hpp"
+#include "mssfem/experiments/drivers/simulate.hpp"
 #include "sections.hpp"
 
 namespace mssfem::bench {

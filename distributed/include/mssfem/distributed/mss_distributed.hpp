@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/brick_kernels.hpp"
+#include "mssfem/mss/forces/brick_kernels.hpp"
 
 namespace mssfem::distributed {
 

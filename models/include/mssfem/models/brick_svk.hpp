@@ -21,7 +21,7 @@
 #include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
 
 namespace mssfem::models {
 

@@ -29,8 +29,8 @@
 
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/corrective.hpp"
-#include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/forces/corrective.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
 
 namespace mssfem::models {
 

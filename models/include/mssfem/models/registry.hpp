@@ -4,9 +4,9 @@
 // and a factory. The command line (`--model`, `mssfem models`), the parameter files, the studies
 // and the figures' legends all read it; a study loops over entries and never branches on a name.
 // The built-in list, in the order studies run and legends show them, is
-// experiments/src/model_list.cpp (experiments::model_registry()): each entry is a function
+// registry/src/model_list.cpp (registry::model_registry()): each entry is a function
 // `models::ModelEntry <name>()` defined in its own source file (models/src/ for models without
-// deal.II, fem_reference/src/fem_models.cpp for the deal.II ones).
+// deal.II, registry/src/fem_models.cpp for the deal.II ones).
 //
 // Sign convention of the models an entry builds: mss::ForceModel (force_model.hpp) —
 // forces(x) = -dW/dx (+ non-conservative parts), tangent(x) = -d forces/dx, equilibrium
@@ -21,12 +21,12 @@
 
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/mode_corrected.hpp"
-#include "mssfem/mss/brick_kernels.hpp"
-#include "mssfem/mss/corrective.hpp"
-#include "mssfem/mss/dynamics.hpp"
-#include "mssfem/mss/force_model.hpp"
-#include "mssfem/mss/springs.hpp"
-#include "mssfem/mss/static_solver.hpp"
+#include "mssfem/mss/forces/brick_kernels.hpp"
+#include "mssfem/mss/forces/corrective.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/mss/forces/springs.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace mssfem::models {
 

@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/force_model.hpp"
+#include "mssfem/mss/forces/force_model.hpp"
 
 namespace mssfem::models {
 

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <memory>
 
-#include "mssfem/mss/reduced.hpp"
+#include "mssfem/mss/solvers/reduced.hpp"
 
 namespace mssfem::solvers {
 

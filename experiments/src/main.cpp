@@ -1,9 +1,0 @@
-// mssfem: one executable for every study (the command line is experiments/src/cli.cpp).
-#include "mssfem/experiments/cli.hpp"
-#include "mssfem/fem_reference/fem_reference.hpp"
-
-int main(int argc, char** argv) {
-  // MPI (p4est, Trilinos) set up and torn down here, before static destructors run.
-  mssfem::fem_reference::MpiSession mpi(argc, argv);
-  return mssfem::experiments::cli_main(argc, argv);
-}

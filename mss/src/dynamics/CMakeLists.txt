@@ -1,0 +1,3 @@
+target_sources(mssfem_mss PRIVATE
+  dynamics.cpp
+  driven_dynamics.cpp)
