@@ -26,6 +26,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MssfemWarnings)
 include(MssfemDependencies)
+include(MssfemArchitecture)
 
 enable_testing()
 
@@ -51,3 +52,4 @@ if(MSSFEM_WITH_DEALII)
   endif()
 endif()
 add_subdirectory(tests)
+mssfem_write_link_graph()

@@ -17,6 +17,7 @@ add_library(mssfem_experiments
   src/drivers/simulate.cpp
   src/drivers/specs.cpp
   src/drivers/structural.cpp
+  src/drivers/study_table.cpp
   src/drivers/transient_study.cpp
   src/drivers/verification.cpp
   src/drivers/verification_problems.cpp

@@ -43,16 +43,6 @@ std::unique_ptr<mss::ForceModel> make_base(const mesh::HexMesh& mesh,
 
 }  // namespace
 
-McBase parse_mc_base(const std::string& name) {
-  if (name == "springs-volume") return McBase::springs_volume;
-  if (name == "baudet") return McBase::baudet;
-  throw InputError("mss-mc base '" + name + "' is not a spring brick (springs-volume, baudet)");
-}
-
-std::string to_string(McBase b) {
-  return b == McBase::baudet ? "baudet" : "springs-volume";
-}
-
 McMatrix spring_brick_rest_tangent(const Eigen::Vector3d& L, const mesh::Material& material,
                                    const ModeCorrectedOptions& options) {
   const mesh::HexMesh one =

@@ -18,9 +18,9 @@ StaticRun solve_with_force_model(mss::ForceModel& model, const mesh::Problem& pr
                                  int load_steps) {
   mss::StaticOptions so;
   so.load_steps = load_steps;
-  const mss::StaticResult s = mss::solve_static(
-      model, mss::flatten(mesh::consistent_nodal_loads(problem)), mesh::dirichlet_dofs(problem),
-      so);
+  const mss::StaticResult s =
+      mss::solve_static(model, mss::flatten(mesh::consistent_nodal_loads(problem)),
+                        mesh::dirichlet_dofs(problem), so);
   return static_run(s, load_steps);
 }
 
@@ -44,6 +44,20 @@ void require_accepts(const ModelEntry& entry, const mesh::HexMesh& mesh) {
   if (!accepts(entry, mesh)) mesh::require_box_mesh(mesh, "model '" + entry.name + "'");
 }
 
+namespace {
+
+bool same_declaration(const ModelOption& a, const ModelOption& b) {
+  if (a.prm_key != b.prm_key || a.kind != b.kind || a.default_value != b.default_value ||
+      a.min != b.min || a.max != b.max || a.keywords.size() != b.keywords.size())
+    return false;
+  for (size_t k = 0; k < a.keywords.size(); ++k)
+    if (a.keywords[k].name != b.keywords[k].name || a.keywords[k].value != b.keywords[k].value)
+      return false;
+  return true;
+}
+
+}  // namespace
+
 void Registry::add(ModelEntry entry) {
   if (entry.name.empty()) throw std::invalid_argument("Registry::add: a model needs a name");
   if (contains(entry.name))
@@ -51,7 +65,27 @@ void Registry::add(ModelEntry entry) {
   if (!entry.make && !entry.solve)
     throw std::invalid_argument("Registry::add: model '" + entry.name +
                                 "' has neither a factory nor a solver");
+  std::vector<ModelOption> added;
+  for (const ModelOption& o : entry.options) {
+    if (o.name.empty() || o.prm_key.empty())
+      throw std::invalid_argument("Registry::add: model '" + entry.name +
+                                  "' declares an option without a name or a key");
+    const ModelOption* known = option(o.name);
+    if (!known) {
+      added.push_back(o);
+    } else if (!same_declaration(*known, o)) {
+      throw std::invalid_argument("Registry::add: model '" + entry.name + "' declares option '" +
+                                  o.name + "' unlike the model that declared it first");
+    }
+  }
+  options_.insert(options_.end(), added.begin(), added.end());
   entries_.push_back(std::move(entry));
+}
+
+const ModelOption* Registry::option(const std::string& name) const {
+  for (const ModelOption& o : options_)
+    if (o.name == name) return &o;
+  return nullptr;
 }
 
 bool Registry::contains(const std::string& name) const {
@@ -85,7 +119,7 @@ std::unique_ptr<mss::ForceModel> Registry::build(const std::string& name,
 }
 
 StaticRun Registry::solve_linear(const std::string& name, const mesh::Problem& problem,
-                                const ModelSettings& settings) const {
+                                 const ModelSettings& settings) const {
   const ModelEntry& e = at(name);
   require_accepts(e, problem.mesh);
   if (!e.make) return e.solve(problem, settings, 1);
@@ -160,9 +194,9 @@ TransientRun transient_of_force_model(const mss::ForceModel& model, const mesh::
   };
   std::map<int, double> dirichlet;
   for (int d : fixed) dirichlet[d] = 0.0;
-  const mss::DynamicsResult res = mss::simulate(
-      lin, mss::flatten(mesh::consistent_nodal_loads(problem)), dirichlet, o);
-  r.info = {{"integrator", q.integrator == mss::Integrator::newmark          ? "newmark"
+  const mss::DynamicsResult res =
+      mss::simulate(lin, mss::flatten(mesh::consistent_nodal_loads(problem)), dirichlet, o);
+  r.info = {{"integrator", q.integrator == mss::Integrator::newmark           ? "newmark"
                            : q.integrator == mss::Integrator::velocity_verlet ? "velocity_verlet"
                            : q.integrator == mss::Integrator::implicit_euler  ? "implicit_euler"
                                                                               : "symplectic_euler"},
@@ -182,8 +216,8 @@ TransientRun Registry::transient(const std::string& name, const mesh::Problem& p
   if (std::find(e.masses.begin(), e.masses.end(), q.mass) == e.masses.end())
     throw InputError("model '" + name + "' offers no " + to_string(q.mass) + " mass matrix");
   if (!(problem.material.rho > 0))
-    throw InputError("transient run of model '" + name + "': density rho = " +
-                     std::to_string(problem.material.rho) + " must be > 0");
+    throw InputError("transient run of model '" + name +
+                     "': density rho = " + std::to_string(problem.material.rho) + " must be > 0");
   if (e.transient) return e.transient(problem, settings, q);
   mesh::validate(problem);
   std::unique_ptr<mss::ForceModel> model = e.make(problem, settings);
@@ -201,8 +235,8 @@ ModalRun Registry::modal(const std::string& name, const mesh::Problem& problem,
   if (std::find(e.masses.begin(), e.masses.end(), mass) == e.masses.end())
     throw InputError("model '" + name + "' offers no " + to_string(mass) + " mass matrix");
   if (!(problem.material.rho > 0))
-    throw InputError("modal analysis of model '" + name + "': density rho = " +
-                     std::to_string(problem.material.rho) + " must be > 0");
+    throw InputError("modal analysis of model '" + name +
+                     "': density rho = " + std::to_string(problem.material.rho) + " must be > 0");
   if (e.modal) return e.modal(problem, settings, mass, modes);
   mesh::validate(problem);
   std::unique_ptr<mss::ForceModel> model = e.make(problem, settings);

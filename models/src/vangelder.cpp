@@ -6,10 +6,17 @@
 namespace mssfem::models {
 namespace {
 
+const ModelOption& tets_option() {
+  static const ModelOption o =
+      integer_option("tets-per-brick", "Tetrahedra per brick",
+                     "Van Gelder: the tetrahedra each brick is split into (5 or 6)", 5, 6, 6);
+  return o;
+}
+
 mss::ModelOptions options(const ModelSettings& s) {
   mss::ModelOptions mo;
   mo.kind = mss::ModelKind::vangelder;
-  mo.tets_per_brick = s.tets_per_brick;
+  mo.tets_per_brick = static_cast<int>(s.integer(tets_option()));
   return mo;
 }
 
@@ -19,6 +26,7 @@ ModelEntry vangelder() {
   ModelEntry e;
   e.name = "vangelder";
   e.description = "Van Gelder MSS: springs on the edges of 6 (or 5) tetrahedra per brick";
+  e.options = {tets_option()};
   e.make = [](const mesh::Problem& p, const ModelSettings& s) -> std::unique_ptr<mss::ForceModel> {
     return mss::make_model(p.mesh, p.material, options(s));
   };

@@ -81,17 +81,15 @@ std::string describe(const mesh::Problem& p) {
   return s.str();
 }
 
-}  // namespace
-
-void bind_problem(py::module_& m) {
-  py::class_<mesh::Problem>(m, "Problem", "Mesh, material, named sets and loads (SI units)")
-      .def_static(
-          "box",
-          [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::array<int, 3>& res) {
-            return on(mesh::build_hex_mesh(mesh::box_grid(lo, hi, res)));
-          },
-          py::arg("lo"), py::arg("hi"), py::arg("resolution"),
-          "Box [lo, hi] (m) of resolution[0] x [1] x [2] bricks")
+// The constructors: boxes, L-shapes, mapped blocks, voxel masks, voxelized surfaces.
+void bind_constructors(py::class_<mesh::Problem>& c) {
+  c.def_static(
+       "box",
+       [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::array<int, 3>& res) {
+         return on(mesh::build_hex_mesh(mesh::box_grid(lo, hi, res)));
+       },
+       py::arg("lo"), py::arg("hi"), py::arg("resolution"),
+       "Box [lo, hi] (m) of resolution[0] x [1] x [2] bricks")
       .def_static(
           "l_shape",
           [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double x_notch, double y_notch,
@@ -129,8 +127,12 @@ void bind_problem(py::module_& m) {
           },
           py::arg("path"), py::arg("brick_size"),
           "Cubic bricks of the given size (m) whose centres are inside a closed .off, .stl, "
-          ".obj or .ply surface (generalized winding number)")
-      .def("__repr__", &describe)
+          ".obj or .ply surface (generalized winding number)");
+}
+
+// The mesh and the material.
+void bind_properties(py::class_<mesh::Problem>& c) {
+  c.def("__repr__", &describe)
       .def_property_readonly(
           "nodes", [](const mesh::Problem& p) { return p.mesh.nodes; }, "#N x 3 rest positions, m")
       .def_property_readonly(
@@ -155,20 +157,23 @@ void bind_problem(py::module_& m) {
             p.material = m;
           },
           py::arg("E"), py::arg("nu"), py::arg("rho") = 0.0,
-          "Young's modulus (Pa, > 0), Poisson's ratio (-1 < nu < 0.5), density (kg/m^3)")
-      .def(
-          "add_faces_on_plane",
-          [](mesh::Problem& p, const std::string& name, int axis, double value) {
-            if (axis < 0 || axis > 2)
-              throw InputError("add_faces_on_plane: axis must be 0, 1 or 2");
-            mesh::BoundarySet s = mesh::faces_on_plane(p.mesh, axis, value);
-            if (s.nodes.empty())
-              throw InputError("add_faces_on_plane: no boundary face on plane x[" +
-                               std::to_string(axis) + "] = " + std::to_string(value));
-            p.sets[name] = std::move(s);
-          },
-          py::arg("name"), py::arg("axis"), py::arg("value"),
-          "A named set: the boundary faces on the plane x[axis] = value")
+          "Young's modulus (Pa, > 0), Poisson's ratio (-1 < nu < 0.5), density (kg/m^3)");
+}
+
+// Named sets.
+void bind_sets(py::class_<mesh::Problem>& c) {
+  c.def(
+       "add_faces_on_plane",
+       [](mesh::Problem& p, const std::string& name, int axis, double value) {
+         if (axis < 0 || axis > 2) throw InputError("add_faces_on_plane: axis must be 0, 1 or 2");
+         mesh::BoundarySet s = mesh::faces_on_plane(p.mesh, axis, value);
+         if (s.nodes.empty())
+           throw InputError("add_faces_on_plane: no boundary face on plane x[" +
+                            std::to_string(axis) + "] = " + std::to_string(value));
+         p.sets[name] = std::move(s);
+       },
+       py::arg("name"), py::arg("axis"), py::arg("value"),
+       "A named set: the boundary faces on the plane x[axis] = value")
       .def(
           "add_faces_where",
           [](mesh::Problem& p, const std::string& name,
@@ -195,16 +200,20 @@ void bind_problem(py::module_& m) {
             for (const auto& [n, s] : p.sets) out[n] = s.nodes;
             return out;
           },
-          "Set name -> node indices")
-      .def(
-          "fix",
-          [](mesh::Problem& p, const std::string& set, const std::array<bool, 3>& components,
-             const Eigen::Vector3d& value) {
-            p.dirichlet.push_back({set, components, value});
-          },
-          py::arg("set"), py::arg("components") = std::array<bool, 3>{true, true, true},
-          py::arg("value") = Eigen::Vector3d::Zero(),
-          "Prescribe the displacement (m) of a set's nodes on the selected components")
+          "Set name -> node indices");
+}
+
+// Dirichlet conditions, loads and validation.
+void bind_conditions(py::class_<mesh::Problem>& c) {
+  c.def(
+       "fix",
+       [](mesh::Problem& p, const std::string& set, const std::array<bool, 3>& components,
+          const Eigen::Vector3d& value) {
+         p.dirichlet.push_back({set, components, value});
+       },
+       py::arg("set"), py::arg("components") = std::array<bool, 3>{true, true, true},
+       py::arg("value") = Eigen::Vector3d::Zero(),
+       "Prescribe the displacement (m) of a set's nodes on the selected components")
       .def(
           "fix_field",
           [](mesh::Problem& p, const std::string& set, const py::function& u,
@@ -254,6 +263,16 @@ void bind_problem(py::module_& m) {
       .def(
           "validate", [](const mesh::Problem& p) { mesh::validate(p); },
           "Raise ValueError naming the first bad item");
+}
+
+}  // namespace
+
+void bind_problem(py::module_& m) {
+  py::class_<mesh::Problem> c(m, "Problem", "Mesh, material, named sets and loads (SI units)");
+  bind_constructors(c);
+  bind_properties(c);
+  bind_sets(c);
+  bind_conditions(c);
 }
 
 }  // namespace mssfem::python

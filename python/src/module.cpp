@@ -14,30 +14,60 @@
 
 #include "bindings.hpp"
 #include "mssfem/cli/cli.hpp"
+#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/experiments/results/error_metrics.hpp"
-#include "mssfem/registry/model_list.hpp"
 #include "mssfem/experiments/results/results.hpp"
 #include "mssfem/experiments/results/runtime_info.hpp"
-#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/mesh_import.hpp"
-#include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/registry.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/registry/model_list.hpp"
 
 namespace py = pybind11;
 using namespace mssfem;
 
 models::ModelSettings python::settings(const std::string& corrective, const std::string& mc_base) {
   models::ModelSettings s;
-  s.rule = mss::parse_corrective_rule(corrective);
-  s.mc_base = models::parse_mc_base(mc_base);
+  const models::Registry& r = registry::model_registry();
+  s.set(*r.option("corrective"), r.option("corrective")->parse(corrective, "corrective"));
+  s.set(*r.option("mc-base"), r.option("mc-base")->parse(mc_base, "mc_base"));
   return s;
 }
-using python::settings;
+
+models::ModelSettings python::settings(const py::kwargs& options, const std::string& function) {
+  const models::Registry& r = registry::model_registry();
+  models::ModelSettings s;
+  for (const auto& [key, value] : options) {
+    const std::string k = py::str(key);
+    const models::ModelOption* o = nullptr;
+    for (const models::ModelOption& c : r.options())
+      if (c.field() == k) o = &c;
+    if (!o) {
+      std::string known;
+      for (const models::ModelOption& c : r.options())
+        known += (known.empty() ? "" : ", ") + c.field();
+      throw InputError(function + ": '" + k + "' is not a model option (" + known + ")");
+    }
+    const std::string what = function + "(" + k + "=...)";
+    if (py::isinstance<py::str>(value))
+      s.set(*o, o->parse(value.cast<std::string>(), what));
+    else if (o->kind != models::ModelOption::Kind::choice && py::isinstance<py::int_>(value))
+      s.set(*o, o->parse(std::to_string(value.cast<long long>()), what));
+    else if (o->kind == models::ModelOption::Kind::real && py::isinstance<py::float_>(value))
+      s.set(*o, value.cast<double>());
+    else
+      throw InputError(what + ": expected " +
+                       (o->kind == models::ModelOption::Kind::choice
+                            ? "one of " + o->admissible()
+                            : "a number from " + o->admissible()));
+  }
+  return s;
+}
 
 namespace {
 
@@ -46,6 +76,11 @@ void check(const mesh::Problem& p) {
   mesh::validate(p);
 }
 
+std::vector<std::string> option_names(const models::ModelEntry& e) {
+  std::vector<std::string> out;
+  for (const auto& o : e.options) out.push_back(o.name);
+  return out;
+}
 
 /// A registered model built on a problem (entries with a factory only).
 struct Model {
@@ -98,8 +133,8 @@ py::dict reference(const mesh::Problem& p, double tolerance, long long max_dofs,
                   py::arg("final_change") = r.final_change, py::arg("table") = table_of(r.table));
 }
 
-py::dict finite_strain_reference(const mesh::Problem& p, const std::string& law,
-                                 double tolerance, long long max_dofs, int load_steps) {
+py::dict finite_strain_reference(const mesh::Problem& p, const std::string& law, double tolerance,
+                                 long long max_dofs, int load_steps) {
   check(p);
   fem_reference::ConvergenceOptions co = convergence(tolerance, max_dofs);
   co.fem.direct_max_dofs = 100000;  // as the studies: CHOLMOD per Newton step up to 1e5 DOFs
@@ -181,10 +216,8 @@ int run_cli(const std::vector<std::string>& args) {
   return cli::cli_main(static_cast<int>(argv.size()), argv.data());
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_mssfem, m) {
-  m.doc() = "mssfem: calibrated mass-spring systems checked against deal.II finite elements";
+// InputError as ValueError, SolverError as mssfem.SolverError; deal.II's MPI.
+void bind_errors(py::module_& m) {
   static py::exception<SolverError> solver_error(m, "SolverError", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -205,7 +238,10 @@ PYBIND11_MODULE(_mssfem, m) {
   });
   py::class_<fem_reference::MpiSession, std::shared_ptr<fem_reference::MpiSession>>(m,
                                                                                     "_MpiSession");
+}
 
+// The registry: its models, a model built on a problem, static solves; imported meshes.
+void bind_models(py::module_& m) {
   m.def("commit", &experiments::commit_id, "The git commit the module was built from");
   m.def(
       "models",
@@ -213,15 +249,13 @@ PYBIND11_MODULE(_mssfem, m) {
         py::list out;
         for (const auto& e : registry::model_registry().entries())
           out.append(py::dict(py::arg("name") = e.name, py::arg("description") = e.description,
-                              py::arg("options") = e.options,
+                              py::arg("options") = option_names(e),
                               py::arg("nonlinear") = e.geometrically_nonlinear,
                               py::arg("force_model") = static_cast<bool>(e.make)));
         return out;
       },
       "The registered models, in the studies' order: name, description, options, nonlinear");
 
-  python::bind_problem(m);
-  python::bind_dynamics(m);
   m.def(
       "read_hex_mesh",
       [](const std::string& path) {
@@ -255,35 +289,39 @@ PYBIND11_MODULE(_mssfem, m) {
 
   m.def(
       "build_model",
-      [](const std::string& name, const mesh::Problem& p, const std::string& corrective,
-         const std::string& mc_base) {
+      [](const std::string& name, const mesh::Problem& p, const py::kwargs& options) {
         check(p);
+        const models::ModelSettings s = python::settings(options, "build_model");
         const models::ModelEntry& e = registry::model_registry().at(name);
         if (!e.make)
           throw InputError("model '" + name +
                            "' is solved outside the harness's solvers (deal.II): use solve()");
         models::require_accepts(e, p.mesh);
-        return Model{name,
-                     std::shared_ptr<mss::ForceModel>(e.make(p, settings(corrective, mc_base)))};
+        return Model{name, std::shared_ptr<mss::ForceModel>(e.make(p, s))};
       },
-      py::arg("model"), py::arg("problem"), py::arg("corrective") = "deformation",
-      py::arg("mc_base") = "springs-volume");
+      py::arg("model"), py::arg("problem"),
+      "The registered model built on a problem; keywords set its options (corrective=, "
+      "mc_base=, ...: `mssfem models`)");
   m.def(
       "solve",
-      [](const std::string& name, const mesh::Problem& p, const std::string& corrective,
-         const std::string& mc_base, int load_steps) {
+      [](const std::string& name, const mesh::Problem& p, int load_steps,
+         const py::kwargs& options) {
         check(p);
+        const models::ModelSettings s = python::settings(options, "solve");
         models::StaticRun r;
         {
           py::gil_scoped_release release;
-          r = registry::model_registry().solve(name, p, settings(corrective, mc_base),
-                                                  load_steps);
+          r = registry::model_registry().solve(name, p, s, load_steps);
         }
         return py::make_tuple(r.u, py::module_::import("json").attr("loads")(r.info.dump()));
       },
-      py::arg("model"), py::arg("problem"), py::arg("corrective") = "deformation",
-      py::arg("mc_base") = "springs-volume", py::arg("load_steps") = 1,
-      "Static equilibrium: (#N x 3 displacements in m, the solver's report as a dict)");
+      py::arg("model"), py::arg("problem"), py::arg("load_steps") = 1,
+      "Static equilibrium: (#N x 3 displacements in m, the solver's report as a dict); "
+      "keywords set the model's options (corrective=, mc_base=, ...)");
+}
+
+// The converged deal.II references: linear, finite strain, modes.
+void bind_references(py::module_& m) {
   m.def("reference", &reference, py::arg("problem"), py::arg("tolerance") = 1e-3,
         py::arg("max_dofs") = 1500000, py::arg("points") = std::nullopt,
         "The converged deal.II reference at the nodes, or at points (#P x 3 rest positions "
@@ -300,13 +338,23 @@ PYBIND11_MODULE(_mssfem, m) {
         "The n lowest natural modes of the deal.II reference (consistent mass), refined until "
         "every frequency changes by < tolerance: dict(frequency_hz, shapes: n x N x 3 at the "
         "nodes, converged, final_change, dofs)");
+}
+
+// The paper's studies and parameter files, per-node errors, the command line.
+void bind_studies(py::module_& m) {
   py::class_<Study>(m, "Study", "A structural study: its problem at each resolution")
       .def_property_readonly("name", [](const Study& s) { return s.spec.name; })
-      .def_property_readonly("resolutions", [](const Study& s) { return s.spec.resolutions; },
-                             "Resolution labels, coarsest first")
-      .def_property_readonly("models", [](const Study& s) { return s.spec.models; },
-                             "The models it compares (empty: every registered one)")
-      .def_property_readonly("corrective", [](const Study& s) { return s.spec.corrective; })
+      .def_property_readonly(
+          "resolutions", [](const Study& s) { return s.spec.resolutions; },
+          "Resolution labels, coarsest first")
+      .def_property_readonly(
+          "models", [](const Study& s) { return s.spec.models; },
+          "The models it compares (empty: every registered one)")
+      .def_property_readonly("corrective",
+                             [](const Study& s) {
+                               const auto& o = *registry::model_registry().option("corrective");
+                               return o.text(s.spec.settings.value(o));
+                             })
       .def_property_readonly("reference_tolerance",
                              [](const Study& s) { return s.options.reference_tolerance; })
       .def(
@@ -322,11 +370,22 @@ PYBIND11_MODULE(_mssfem, m) {
             return s.spec.build(resolution);
           },
           py::arg("resolution"), "The study's problem at one of its resolutions");
-  m.def("study", &study, py::arg("name"), py::arg("E") = std::nullopt,
-        py::arg("nu") = std::nullopt,
+  m.def("study", &study, py::arg("name"), py::arg("E") = std::nullopt, py::arg("nu") = std::nullopt,
         "A study's problems exactly as the command line builds them: 'cantilever', "
         "'shear-beam', 'l-shape' (E, nu override the defaults), or a study parameter file (.prm)");
   m.def("node_errors", &errors, py::arg("problem"), py::arg("u"), py::arg("u_ref"),
         "Per-node errors (model.md section 7) over the nodes not on a Dirichlet set");
   m.def("_run", &run_cli, py::arg("args"));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_mssfem, m) {
+  m.doc() = "mssfem: calibrated mass-spring systems checked against deal.II finite elements";
+  bind_errors(m);
+  python::bind_problem(m);
+  python::bind_dynamics(m);
+  bind_models(m);
+  bind_references(m);
+  bind_studies(m);
 }

@@ -43,8 +43,11 @@ ModelEntry deal_ii_fe_q(int degree, std::string name, std::string description) {
     r.shapes.resize(3 * p.mesh.num_nodes(), modes);
     for (int j = 0; j < modes; ++j)
       for (int n = 0; n < p.mesh.num_nodes(); ++n)
-        r.shapes.block<3, 1>(3 * n, j) = m.shapes_at_points[static_cast<size_t>(j)].row(n).transpose();
-    r.info = {{"solver", m.solver}, {"dofs", m.dofs}, {"arpack_iterations", m.iterations},
+        r.shapes.block<3, 1>(3 * n, j) =
+            m.shapes_at_points[static_cast<size_t>(j)].row(n).transpose();
+    r.info = {{"solver", m.solver},
+              {"dofs", m.dofs},
+              {"arpack_iterations", m.iterations},
               {"mass", "consistent"}};
     return r;
   };
@@ -63,7 +66,8 @@ ModelEntry deal_ii_fe_q(int degree, std::string name, std::string description) {
     to.dt = q.dt;
     to.steps = checked_count(q.duration / q.dt, "transient: steps = duration / dt");
     Eigen::MatrixX3d pts(static_cast<Eigen::Index>(q.nodes.size()), 3);
-    for (size_t i = 0; i < q.nodes.size(); ++i) pts.row(static_cast<Eigen::Index>(i)) = p.mesh.nodes.row(q.nodes[i]);
+    for (size_t i = 0; i < q.nodes.size(); ++i)
+      pts.row(static_cast<Eigen::Index>(i)) = p.mesh.nodes.row(q.nodes[i]);
     const fem_reference::FemTransient h = fem_reference::solve_fem_transient(p, fo, to, pts);
     TransientRun r;
     r.time = h.time;
@@ -71,8 +75,8 @@ ModelEntry deal_ii_fe_q(int degree, std::string name, std::string description) {
     r.energy = h.energy;
     r.strain = h.strain_energy;
     r.dt = q.dt;
-    r.info = {{"integrator", "newmark"}, {"dt", q.dt}, {"steps", to.steps}, {"mass", "consistent"},
-              {"dofs", h.dofs}, {"solver", "deal.II newmark/cholmod"}};
+    r.info = {{"integrator", "newmark"}, {"dt", q.dt},     {"steps", to.steps},
+              {"mass", "consistent"},    {"dofs", h.dofs}, {"solver", "deal.II newmark/cholmod"}};
     return r;
   };
   return e;
@@ -81,7 +85,8 @@ ModelEntry deal_ii_fe_q(int degree, std::string name, std::string description) {
 }  // namespace
 
 ModelEntry fem_q1() {
-  return deal_ii_fe_q(1, "fem-q1", "trilinear FEM (deal.II FE_Q(1), 2x2x2 Gauss) on the same bricks");
+  return deal_ii_fe_q(1, "fem-q1",
+                      "trilinear FEM (deal.II FE_Q(1), 2x2x2 Gauss) on the same bricks");
 }
 
 ModelEntry fem_q2() {

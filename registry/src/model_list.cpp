@@ -25,10 +25,10 @@ namespace mssfem::registry {
 models::Registry& model_registry() {
   static models::Registry registry = [] {
     models::Registry r;
-    for (auto* entry : {&models::baudet, &models::vangelder, &models::springs_volume,
-                        &models::springs_fitted, &models::mss_mc,
-                        &models::fem_q1, &models::fem_q1_bbar, &models::fem_q1i, &models::fem_q2,
-                        &models::fem_q1_svk})
+    for (auto* entry :
+         {&models::baudet, &models::vangelder, &models::springs_volume, &models::springs_fitted,
+          &models::mss_mc, &models::fem_q1, &models::fem_q1_bbar, &models::fem_q1i, &models::fem_q2,
+          &models::fem_q1_svk})
       r.add(entry());
     return r;
   }();
@@ -43,7 +43,7 @@ std::string models_table() {
     std::string line = e.name;
     line.resize(width, ' ');
     line += e.description;
-    for (const auto& opt : e.options) line += " [--" + opt + "]";
+    for (const auto& opt : e.options) line += " [--" + opt.name + "]";
     if (!e.geometrically_nonlinear) line += " [small strain]";
     if (e.box_bricks_only) line += " [box bricks only]";
     out += line + "\n";

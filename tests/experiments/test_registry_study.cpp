@@ -2,6 +2,7 @@
 // no other change: the study loops over registered models and never branches on a name.
 #include <gtest/gtest.h>
 
+#include "mssfem/models/baudet_options.hpp"
 #include "mssfem/registry/model_list.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
@@ -36,7 +37,7 @@ TEST(RegistryStudy, ModelRegisteredFromATestIsListedAndRunsAStudy) {
   o.large_load = false;
   o.node_files = false;
   o.models = {"test-baudet-trace", "baudet"};
-  o.corrective = {"trace"};
+  o.model_settings.set(models::corrective_option(), mss::CorrectiveRule::trace);
   run_structural(cantilever_spec(o), o);
   const auto t = test_util::read_csv(o.out + "/cantilever.csv");
   // Both models at both quick resolutions; the test model equals Baudet with the trace rule

@@ -177,7 +177,7 @@ TEST(ModeCorrection, TangentMatchesFiniteDifferences) {
 TEST(ModeCorrectedModel, RestTangentIsTheIncompatibleModeStiffness) {
   const mesh::HexMesh m = mss::testing::block(3, 2, 2, Eigen::Vector3d(0.5, 0.4, 0.6));
   for (McBase base : {McBase::springs_volume, McBase::baudet}) {
-    SCOPED_TRACE(to_string(base));
+    SCOPED_TRACE(std::string(kMcBases.name(base)));
     ModeCorrectedOptions o;
     o.base = base;
     const ModeCorrectedModel model(m, kSteelish, o);
@@ -242,9 +242,9 @@ TEST(ModeCorrectedModel, OneBrickPureBendingGivesTheExactEndRotation) {
     o.base = base;
     ModeCorrectedModel mc(b.mesh, mat, o);
     const double r = b.end_rotation(mc) / exact;
-    std::printf("mss-mc over %s: end rotation / exact - 1 = %.3g\n", to_string(base).c_str(),
+    std::printf("mss-mc over %s: end rotation / exact - 1 = %.3g\n", kMcBases.name(base),
                 r - 1);
-    EXPECT_NEAR(r, 1.0, 1e-5) << to_string(base);
+    EXPECT_NEAR(r, 1.0, 1e-5) << std::string(kMcBases.name(base));
   }
   auto sv = mss::make_springs_volume_model(b.mesh, mat);
   auto baudet = mss::make_model(b.mesh, mat);
@@ -269,7 +269,7 @@ TEST(ModeCorrectedModel, RefusesANonBoxBrickAndAnInvertedOne) {
   Eigen::VectorXd x = model.rest_positions();
   for (int a = 0; a < 8; ++a) x(3 * ok.bricks(1, a)) = 1.0 + (1.0 - ok.nodes(ok.bricks(1, a), 0));
   EXPECT_THROW(model.correction_forces(x), SolverError);  // brick 1 mirrored in x: inverted
-  EXPECT_THROW(parse_mc_base("q1i"), InputError);
+  EXPECT_THROW(kMcBases.parse("q1i"), InputError);
 }
 
 // On a cantilever (8 x 2 x 2 unit cubes, tip load) mss-mc's nodal displacements are fem-q1i's up

@@ -4,6 +4,7 @@
 
 #include "../mss/mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/models/baudet_options.hpp"
 #include "mssfem/models/registry.hpp"
 
 namespace mssfem::models {
@@ -63,7 +64,7 @@ TEST(Registry, BaudetEntryReadsTheCorrectiveRule) {
   r.add(models::baudet());
   const mesh::Problem p = mss::testing::cantilever(4, 1, 1, 0.5);
   models::ModelSettings trace;
-  trace.rule = mss::CorrectiveRule::trace;
+  trace.set(models::corrective_option(), mss::CorrectiveRule::trace);
   const Eigen::MatrixX3d u_def = r.solve("baudet", p, {}, 1).u;
   const Eigen::MatrixX3d u_trace = r.solve("baudet", p, trace, 1).u;
   mss::ModelOptions mo;

@@ -8,9 +8,9 @@
 #include <map>
 
 #include "mssfem/experiments/drivers/modal.hpp"
-#include "mssfem/registry/model_list.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mss/solvers/modal.hpp"
+#include "mssfem/registry/model_list.hpp"
 
 namespace mssfem::experiments {
 
@@ -27,15 +27,14 @@ CantileverStudyInputs cantilever_study_inputs(const CommonOptions& o) {
   CantileverStudyInputs in;
   in.E = o.E.value_or(1000.0);
   in.nu = o.nu.value_or(0.3);
-  in.settings.rule = o.corrective.empty() ? mss::CorrectiveRule::deformation
-                                          : mss::parse_corrective_rule(o.corrective.front());
-  in.settings.mc_base = models::parse_mc_base(o.mc_base);
+  in.settings = o.model_settings;
   in.models = o.models.empty() ? registry::model_registry().names() : o.models;
   registry::check_models(in.models, "--model");
   in.resolutions = o.resolutions;
   if (in.resolutions.empty())
-    in.resolutions = o.quick ? std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}}
-                             : std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}, {16, 4, 4}, {32, 8, 8}};
+    in.resolutions =
+        o.quick ? std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}}
+                : std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}, {16, 4, 4}, {32, 8, 8}};
   return in;
 }
 
@@ -93,11 +92,10 @@ std::string mode_family(const mesh::HexMesh& mesh, const Eigen::VectorXd& u) {
     if (den > 0) rotation += num * num / den;
   }
   if (!(total > 0)) return "other";
-  const std::array<std::pair<double, const char*>, 4> parts = {
-      {{mean_part.y(), "bending-y"},
-       {mean_part.z(), "bending-z"},
-       {mean_part.x(), "axial"},
-       {rotation, "torsion"}}};
+  const std::array<std::pair<double, const char*>, 4> parts = {{{mean_part.y(), "bending-y"},
+                                                                {mean_part.z(), "bending-z"},
+                                                                {mean_part.x(), "axial"},
+                                                                {rotation, "torsion"}}};
   const auto best = std::max_element(parts.begin(), parts.end());
   return best->first > 0.5 * total ? best->second : "other";
 }

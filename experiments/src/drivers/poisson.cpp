@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/experiments/results/progress.hpp"
 #include "mssfem/experiments/results/results.hpp"
-#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/mesh/error.hpp"
 
 namespace mssfem::experiments {
@@ -25,14 +25,14 @@ void run_poisson(const CommonOptions& o) {
     std::vector<mesh::Resolution> resolutions;
     std::string reference_mesh;  ///< the reference refines this coarse mesh
   };
-  const std::vector<Case> cases = {
-      {"cantilever", cantilever_spec,
-       o.quick ? std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}}
-               : std::vector<mesh::Resolution>{{16, 4, 4}, {32, 8, 8}},
-       "4x1x1"},
-      {"shear-beam", shear_beam_spec,
-       o.quick ? std::vector<mesh::Resolution>{{2, 2, 6}} : std::vector<mesh::Resolution>{{8, 8, 24}},
-       "2x2x6"}};
+  const std::vector<Case> cases = {{"cantilever", cantilever_spec,
+                                    o.quick ? std::vector<mesh::Resolution>{{4, 1, 1}, {8, 2, 2}}
+                                            : std::vector<mesh::Resolution>{{16, 4, 4}, {32, 8, 8}},
+                                    "4x1x1"},
+                                   {"shear-beam", shear_beam_spec,
+                                    o.quick ? std::vector<mesh::Resolution>{{2, 2, 6}}
+                                            : std::vector<mesh::Resolution>{{8, 8, 24}},
+                                    "2x2x6"}};
   // From nu = 0.49 on, the displacement-based reference converges slowly (at 0.49, 421k Q2 DOFs
   // and 170 s for 0.1 % on the cantilever), while the locking errors it must resolve are 10-90 %:
   // there it is converged to 1 % (kNearIncompressibleTolerance), elsewhere to the study's

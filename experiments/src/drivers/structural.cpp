@@ -5,18 +5,20 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "mssfem/distributed/mss_distributed.hpp"
+#include "mssfem/experiments/drivers/study_table.hpp"
 #include "mssfem/experiments/results/error_metrics.hpp"
-#include "mssfem/registry/model_list.hpp"
 #include "mssfem/experiments/results/progress.hpp"
 #include "mssfem/experiments/results/results.hpp"
-#include "mssfem/experiments/drivers/studies.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
+#include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/vtk_io.hpp"
 #include "mssfem/mss/forces/corrective.hpp"
+#include "mssfem/registry/model_list.hpp"
 
 namespace mssfem::experiments {
 namespace {
@@ -105,9 +107,7 @@ ModelRun run_model(const std::string& model, const mesh::Problem& p, const Struc
                    int load_steps, bool distributed, const std::string& pvtu_directory = {},
                    const std::string& pvtu_name = {}) {
   const auto t0 = std::chrono::steady_clock::now();
-  models::ModelSettings settings;
-  settings.rule = mss::parse_corrective_rule(spec.corrective);
-  settings.mc_base = models::parse_mc_base(spec.mc_base);
+  const models::ModelSettings& settings = spec.settings;
   const models::ModelEntry& entry = registry::model_registry().at(model);
   models::StaticRun s;
   if (distributed && entry.brick_model) {
@@ -158,264 +158,314 @@ void write_node_files(const std::string& stem, const mesh::Problem& p, const Eig
                    {"error_nrm", e.err_nrm}});
 }
 
-}  // namespace
+// ---- The study's state and its phases ------------------------------------------------------
 
-CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
-  std::filesystem::create_directories(o.out);
-  // Build and validate every problem before any work.
-  std::vector<mesh::Problem> problems;
+const std::vector<std::string> kColumns = {"model",   "resolution", "nodes",    "mean_rel",
+                                           "sd_rel",  "max_rel",    "mean_nrm", "sd_nrm",
+                                           "max_nrm", "solve_s"};
+
+struct StructuralStudy {
+  StructuralStudy(const StructuralSpec& s, const CommonOptions& options) : spec(s), o(options) {}
+  const StructuralSpec& spec;
+  const CommonOptions& o;
+  std::vector<mesh::Problem> problems;  ///< one per resolution, validated
+  std::vector<std::string> models, skipped_models;
+  SamplePoints samples;
+  std::unique_ptr<Progress> progress;
+  // The converged linear reference, on the coarsest mesh (or the spec's reference mesh).
+  fem_reference::ConvergenceOptions co;
+  std::string ref_mesh;
+  mesh::Problem ref_problem;
+  fem_reference::ConvergedReference ref;
+  double ref_seconds = 0, ref_max = 0;
+  // The large-load variant: every load times large_scale, against a finite-strain reference.
+  double large_scale = 1;
+  fem_reference::ConvergenceOptions large_co;
+  fem_reference::FiniteStrainOptions large_fs;
+  fem_reference::ConvergedFiniteStrain large_ref;
+  double large_ref_seconds = 0;
+  CsvTable summary{kColumns}, large{kColumns};
+  nlohmann::json runs = nlohmann::json::array();
+  nlohmann::json phase_seconds = nlohmann::json::object();
+};
+
+// Every problem built and validated, the models chosen, before any work.
+void inputs(StructuralStudy& st) {
+  const StructuralSpec& spec = st.spec;
+  std::filesystem::create_directories(st.o.out);
   for (const auto& r : spec.resolutions) {
-    problems.push_back(spec.build(r));
-    mesh::validate(problems.back());
+    st.problems.push_back(spec.build(r));
+    mesh::validate(st.problems.back());
   }
-  if (problems.empty()) throw InputError(spec.name + ": no resolution given");
-  std::vector<std::string> models = !o.models.empty()      ? o.models
-                                    : !spec.models.empty() ? spec.models
-                                                           : registry::model_registry().names();
-  registry::check_models(models, "--model");
+  if (st.problems.empty()) throw InputError(spec.name + ": no resolution given");
+  const auto& registry = registry::model_registry();
+  st.models = !st.o.models.empty()   ? st.o.models
+              : !spec.models.empty() ? spec.models
+                                     : registry.names();
+  registry::check_models(st.models, "--model");
   // By default every registered model that takes the meshes (box-brick models skip general
   // ones); a model named explicitly that refuses them is an error (Registry::solve).
-  std::vector<std::string> skipped_models;
-  if (o.models.empty() && spec.models.empty()) {
+  if (st.o.models.empty() && spec.models.empty()) {
     std::vector<std::string> kept;
-    for (const auto& m : models) {
+    for (const auto& m : st.models) {
       bool ok = true;
-      for (const auto& p : problems) ok = ok && models::accepts(registry::model_registry().at(m), p.mesh);
-      (ok ? kept : skipped_models).push_back(m);
+      for (const auto& p : st.problems) ok = ok && models::accepts(registry.at(m), p.mesh);
+      (ok ? kept : st.skipped_models).push_back(m);
     }
-    models = kept;
+    st.models = kept;
   }
-  // Every model on every resolution, before the reference: a model that cannot take a problem
-  // (Baudet's eq. (10) limit on nu and the brick's aspect ratio, a mesh it refuses) is refused now.
-  {
-    models::ModelSettings settings;
-    settings.rule = mss::parse_corrective_rule(spec.corrective);
-    settings.mc_base = models::parse_mc_base(spec.mc_base);
-    for (const auto& m : models)
-      for (size_t i = 0; i < problems.size(); ++i) {
-        try {
-          registry::model_registry().validate(m, problems[i], settings);
-        } catch (const InputError& e) {
-          throw InputError(spec.name + " " + spec.resolutions[i] + ", model " + m + ": " +
-                           e.what());
-        }
-      }
-  }
-  const SamplePoints samples = union_of_nodes(problems, spec.characteristic_length);
+}
 
-  Progress progress(
-      spec.name, (o.large_load ? 2 : 1) * (1 + static_cast<int>(problems.size() * models.size())));
-  // One converged reference on the coarsest mesh (every resolution is the same continuum
-  // problem: tractions and gravity are integrated exactly, Dirichlet sets are the same planes).
-  fem_reference::ConvergenceOptions co;
-  co.tolerance = o.reference_tolerance;
-  co.max_dofs = o.reference_max_dofs;
+// Every model on every resolution, before the reference: a model that cannot take a problem
+// (Baudet's eq. (10) limit on nu and the brick's aspect ratio, a mesh it refuses) is refused now.
+void validate(StructuralStudy& st) {
+  for (const auto& m : st.models)
+    for (size_t i = 0; i < st.problems.size(); ++i) {
+      try {
+        registry::model_registry().validate(m, st.problems[i], st.spec.settings);
+      } catch (const InputError& e) {
+        throw InputError(st.spec.name + " " + st.spec.resolutions[i] + ", model " + m + ": " +
+                         e.what());
+      }
+    }
+  st.samples = union_of_nodes(st.problems, st.spec.characteristic_length);
+  st.progress = std::make_unique<Progress>(
+      st.spec.name,
+      (st.o.large_load ? 2 : 1) * (1 + static_cast<int>(st.problems.size() * st.models.size())));
+}
+
+// A progress line before each refinement level (a level can take minutes).
+std::function<void(const fem_reference::RefinementStep&, long long)> announce(
+    Progress& progress, const std::string& what) {
+  return [&progress, what](const fem_reference::RefinementStep& st, long long dofs) {
+    progress.note(what + " Q" + std::to_string(st.degree) + " r" + std::to_string(st.refinements) +
+                  ": solving about " + std::to_string(dofs) + " DOFs");
+  };
+}
+
+// One converged reference on the coarsest mesh (every resolution is the same continuum problem:
+// tractions and gravity are integrated exactly, Dirichlet sets are the same planes).
+void linear_reference(StructuralStudy& st) {
+  const StructuralSpec& spec = st.spec;
+  Progress& progress = *st.progress;
+  st.co.tolerance = st.o.reference_tolerance;
+  st.co.max_dofs = st.o.reference_max_dofs;
   // Beyond the default (p, r) sequence: the L-shape's re-entrant edge converges slowly at its
   // nodes (2.1e-3 change at Q2 r3, 82k DOFs, from its 2x2x2 coarse mesh).
-  co.steps.push_back({3, 3});
-  co.steps.push_back({2, 4});
-  co.on_level = [&](const fem_reference::ConvergenceRow& row) {
+  st.co.steps.push_back({3, 3});
+  st.co.steps.push_back({2, 4});
+  st.co.on_level = [&progress](const fem_reference::ConvergenceRow& row) {
     progress.note("reference Q" + std::to_string(row.degree) + " r" +
                   std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +
                   short_number(row.seconds) + " s, change " + short_number(row.change));
   };
-  // A progress line before each refinement level (a level can take minutes).
-  const auto announce = [&](const std::string& what) {
-    return [&progress, what](const fem_reference::RefinementStep& st, long long dofs) {
-      progress.note(what + " Q" + std::to_string(st.degree) + " r" +
-                    std::to_string(st.refinements) + ": solving about " + std::to_string(dofs) +
-                    " DOFs");
-    };
-  };
-  co.on_start = announce("reference");
+  st.co.on_start = announce(progress, "reference");
   const auto t_ref = std::chrono::steady_clock::now();
-  const std::string& ref_mesh =
+  st.ref_mesh =
       spec.reference_resolution.empty() ? spec.resolutions.front() : spec.reference_resolution;
-  const mesh::Problem ref_problem =
-      spec.reference_resolution.empty() ? problems.front() : spec.build(ref_mesh);
-  const fem_reference::ConvergedReference ref =
-      fem_reference::converged_reference(ref_problem, samples.points, co);
-  const double ref_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ref).count();
-  progress.step("reference " + std::to_string(ref.solution.dofs) + " DOFs, change " +
-                format_number(ref.final_change));
-  const Eigen::MatrixX3d& u_ref_all = ref.solution.u_at_points;
-  double ref_max = 0;
-  for (Eigen::Index i = 0; i < u_ref_all.rows(); ++i)
-    ref_max = std::max(ref_max, u_ref_all.row(i).norm());
+  st.ref_problem =
+      spec.reference_resolution.empty() ? st.problems.front() : spec.build(st.ref_mesh);
+  st.ref = fem_reference::converged_reference(st.ref_problem, st.samples.points, st.co);
+  st.ref_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_ref).count();
+  progress.step("reference " + std::to_string(st.ref.solution.dofs) + " DOFs, change " +
+                format_number(st.ref.final_change));
+  const Eigen::MatrixX3d& u = st.ref.solution.u_at_points;
+  for (Eigen::Index i = 0; i < u.rows(); ++i) st.ref_max = std::max(st.ref_max, u.row(i).norm());
+  // The large-load variant: every load times the spec's factor (or the factor that makes the
+  // linear reference's max |u| 20 % of the characteristic length).
+  st.large_scale = spec.large_load_factor > 0 ? spec.large_load_factor
+                   : st.ref_max > 0           ? 0.2 * spec.characteristic_length / st.ref_max
+                                              : 1.0;
+}
 
-  const std::vector<std::string> columns = {"model",   "resolution", "nodes",    "mean_rel",
-                                            "sd_rel",  "max_rel",    "mean_nrm", "sd_nrm",
-                                            "max_nrm", "solve_s"};
-  CsvTable summary(columns), large(columns);
-  nlohmann::json runs = nlohmann::json::array();
-  // Large-load variant: every load times the spec's factor (or the factor that makes the linear
-  // reference's max |u| 20 % of the characteristic length), against a finite-strain (SVK)
-  // reference converged on the same coarse mesh; refinement stops at kFiniteStrainMaxDofs.
-  const double large_scale = spec.large_load_factor > 0 ? spec.large_load_factor
-                             : ref_max > 0              ? 0.2 * spec.characteristic_length / ref_max
-                                                        : 1.0;
-  fem_reference::ConvergedFiniteStrain large_ref;
-  fem_reference::ConvergenceOptions large_co = co;
-  fem_reference::FiniteStrainOptions large_fs;
-  large_fs.law = materials::HyperelasticLaw::svk;
-  double large_ref_seconds = 0;
-  if (o.large_load) {
-    // --quick (smoke tests): the first steps only, not converged (recorded as such).
-    large_co.max_dofs = o.quick
-                            ? std::min(co.max_dofs, 4000LL)
-                            : (o.all ? co.max_dofs : std::min(co.max_dofs, kFiniteStrainMaxDofs));
-    large_co.require_converged = false;  // recorded in the JSON and the progress line
-    // Newton solves one SPD system per iteration: CHOLMOD's factorization beats an AMG set-up
-    // plus CG up to ~1e5 DOFs here (8k Q2: 0.1 s against 0.25 s per iteration).
-    large_co.fem.direct_max_dofs = 100000;
-    large_co.on_start = announce("finite-strain reference");
-    large_co.on_level = [&](const fem_reference::ConvergenceRow& row) {  // with Newton's count
-      progress.note("finite-strain reference Q" + std::to_string(row.degree) + " r" +
-                    std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +
-                    std::to_string(row.newton_iterations) + " Newton iterations" +
-                    (row.nested ? " from the previous level, " : " in load increments, ") +
-                    short_number(row.seconds) + " s, change " + short_number(row.change));
-    };
-    const auto t0 = std::chrono::steady_clock::now();
-    large_ref = fem_reference::converged_finite_strain(scaled_loads(ref_problem, large_scale),
-                                                       samples.points, large_co, large_fs);
-    large_ref_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    progress.step("finite-strain reference " + std::to_string(large_ref.solution.fem.dofs) +
-                  " DOFs, change " + format_number(large_ref.final_change) +
-                  (large_ref.converged ? "" : " (not converged)"));
+// Against a finite-strain (SVK) reference converged on the same coarse mesh; refinement stops at
+// kFiniteStrainMaxDofs.
+void large_load_reference(StructuralStudy& st) {
+  st.large_co = st.co;
+  st.large_fs.law = materials::HyperelasticLaw::svk;
+  if (!st.o.large_load) return;
+  Progress& progress = *st.progress;
+  // --quick (smoke tests): the first steps only, not converged (recorded as such).
+  const long long cap = st.co.max_dofs;
+  st.large_co.max_dofs =
+      st.o.quick ? std::min(cap, 4000LL) : (st.o.all ? cap : std::min(cap, kFiniteStrainMaxDofs));
+  st.large_co.require_converged = false;  // recorded in the JSON and the progress line
+  // Newton solves one SPD system per iteration: CHOLMOD's factorization beats an AMG set-up
+  // plus CG up to ~1e5 DOFs here (8k Q2: 0.1 s against 0.25 s per iteration).
+  st.large_co.fem.direct_max_dofs = 100000;
+  st.large_co.on_start = announce(progress, "finite-strain reference");
+  st.large_co.on_level = [&progress](const fem_reference::ConvergenceRow& row) {
+    progress.note("finite-strain reference Q" + std::to_string(row.degree) + " r" +
+                  std::to_string(row.refinements) + ": " + std::to_string(row.dofs) + " DOFs, " +
+                  std::to_string(row.newton_iterations) + " Newton iterations" +
+                  (row.nested ? " from the previous level, " : " in load increments, ") +
+                  short_number(row.seconds) + " s, change " + short_number(row.change));
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  st.large_ref = fem_reference::converged_finite_strain(
+      scaled_loads(st.ref_problem, st.large_scale), st.samples.points, st.large_co, st.large_fs);
+  st.large_ref_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.step("finite-strain reference " + std::to_string(st.large_ref.solution.fem.dofs) +
+                " DOFs, change " + format_number(st.large_ref.final_change) +
+                (st.large_ref.converged ? "" : " (not converged)"));
+}
+
+/// The references at the nodes of resolution r.
+Eigen::MatrixX3d at_nodes(const StructuralStudy& st, const Eigen::MatrixX3d& u_all, size_t r) {
+  const mesh::Problem& p = st.problems[r];
+  Eigen::MatrixX3d u(p.mesh.num_nodes(), 3);
+  for (int n = 0; n < p.mesh.num_nodes(); ++n)
+    u.row(n) = u_all.row(st.samples.index[r][static_cast<size_t>(n)]);
+  return u;
+}
+
+/// One model at one resolution and load variant: a row of its table, its per-node files and
+/// its record. A large-load solve that does not converge is retried once with twice the load
+/// steps, then reported, not fatal to the study.
+void run_variant(StructuralStudy& st, size_t r, const std::string& m, bool is_large,
+                 const Eigen::MatrixX3d& ref_u, const std::vector<bool>& excluded) {
+  const mesh::Problem& p = st.problems[r];
+  const std::string& rn = st.spec.resolutions[r];
+  Progress& progress = *st.progress;
+  if (is_large && !registry::model_registry().at(m).geometrically_nonlinear) {
+    progress.step(m + " " + rn + " large (skipped: small-strain model)");
+    return;
   }
-  const Eigen::MatrixX3d& u_large_all = large_ref.solution.fem.u_at_points;
-  for (size_t r = 0; r < problems.size(); ++r) {
-    const mesh::Problem& p = problems[r];
-    Eigen::MatrixX3d u_ref(p.mesh.num_nodes(), 3);
-    for (int n = 0; n < p.mesh.num_nodes(); ++n)
-      u_ref.row(n) = u_ref_all.row(samples.index[r][static_cast<size_t>(n)]);
+  if (is_large && p.mesh.num_nodes() > kLargeLoadMaxNodes) {
+    // Each nonlinear load step refactors the unsymmetric tangent (UMFPACK): minutes here.
+    st.runs.push_back({{"model", m},
+                       {"resolution", rn},
+                       {"variant", "large-load"},
+                       {"skipped", "more than " + std::to_string(kLargeLoadMaxNodes) + " nodes"}});
+    progress.step(m + " " + rn + " large (skipped: > " + std::to_string(kLargeLoadMaxNodes) +
+                  " nodes)");
+    return;
+  }
+  const std::string stem = st.spec.name + (is_large ? "_large_" : "_") + m + "_" + rn;
+  const mesh::Problem& pv = is_large ? scaled_loads(p, st.large_scale) : p;
+  ModelRun run;
+  std::string failure;
+  for (int steps = is_large ? kLargeLoadSteps : 1;; steps *= 2) {
+    try {
+      // Distributed: each rank also writes its part of the displacement (.pvtu).
+      run = run_model(m, pv, st.spec, steps, st.o.distributed, st.o.out,
+                      st.o.node_files ? stem : std::string());
+      failure.clear();
+      break;
+    } catch (const SolverError& e) {
+      if (!is_large) throw;
+      failure = std::string(e.what()) + " (" + std::to_string(steps) + " load steps)";
+      if (steps >= 2 * kLargeLoadSteps) break;
+    }
+  }
+  if (!failure.empty()) {
+    st.runs.push_back(
+        {{"model", m}, {"resolution", rn}, {"variant", "large-load"}, {"failed", failure}});
+    progress.step(m + " " + rn + " large: FAILED (" + failure + ")");
+    return;
+  }
+  const NodeErrors e = node_errors(run.u, ref_u, excluded);
+  (is_large ? st.large : st.summary)
+      .add({m, rn, static_cast<long long>(p.mesh.num_nodes()), e.rel.mean, e.rel.sd, e.rel.max,
+            e.nrm.mean, e.nrm.sd, e.nrm.max, run.seconds});
+  if (st.o.node_files) write_node_files(st.o.out + "/" + stem, p, run.u, ref_u, e);
+  if (st.spec.per_run && !is_large) st.spec.per_run(m, rn, p, run.u, ref_u);
+  nlohmann::json info = run.info;
+  info["model"] = m;
+  info["resolution"] = rn;
+  info["variant"] = is_large ? "large-load" : "small-load";
+  info["nodes"] = p.mesh.num_nodes();
+  info["bricks"] = p.mesh.num_bricks();
+  st.runs.push_back(info);
+  progress.step(m + " " + rn + (is_large ? " large" : "") + ": mean_rel " +
+                format_number(e.rel.mean));
+}
+
+// Every model at every resolution, small load then large.
+void model_runs(StructuralStudy& st) {
+  for (size_t r = 0; r < st.problems.size(); ++r) {
+    const mesh::Problem& p = st.problems[r];
+    const Eigen::MatrixX3d u_ref = at_nodes(st, st.ref.solution.u_at_points, r);
     const std::vector<bool> excluded = dirichlet_nodes(p);
-    const std::string& rn = spec.resolutions[r];
-    const auto stem = [&](const std::string& m, bool is_large) {  // of the per-node files
-      return spec.name + (is_large ? "_large_" : "_") + m + "_" + rn;
-    };
     Eigen::MatrixX3d u_large(p.mesh.num_nodes(), 3);
-    if (o.large_load) {
-      for (int n = 0; n < p.mesh.num_nodes(); ++n)
-        u_large.row(n) = u_large_all.row(samples.index[r][static_cast<size_t>(n)]);
+    if (st.o.large_load) {
+      u_large = at_nodes(st, st.large_ref.solution.fem.u_at_points, r);
       // How wrong linear theory is at this load: the linear reference, scaled.
-      const NodeErrors e = node_errors(u_ref * large_scale, u_large, excluded);
-      large.add({std::string("linear-reference"), rn, static_cast<long long>(p.mesh.num_nodes()),
-                 e.rel.mean, e.rel.sd, e.rel.max, e.nrm.mean, e.nrm.sd, e.nrm.max, 0.0});
+      const NodeErrors e = node_errors(u_ref * st.large_scale, u_large, excluded);
+      st.large.add({std::string("linear-reference"), st.spec.resolutions[r],
+                    static_cast<long long>(p.mesh.num_nodes()), e.rel.mean, e.rel.sd, e.rel.max,
+                    e.nrm.mean, e.nrm.sd, e.nrm.max, 0.0});
     }
-    for (const auto& m : models) {
-      for (int variant = 0; variant < (o.large_load ? 2 : 1); ++variant) {
-        const bool is_large = variant == 1;
-        if (is_large && !registry::model_registry().at(m).geometrically_nonlinear) {
-          progress.step(m + " " + rn + " large (skipped: small-strain model)");
-          continue;
-        }
-        if (is_large && p.mesh.num_nodes() > kLargeLoadMaxNodes) {
-          // Each nonlinear load step refactors the unsymmetric tangent (UMFPACK): minutes here.
-          runs.push_back(
-              {{"model", m},
-               {"resolution", rn},
-               {"variant", "large-load"},
-               {"skipped", "more than " + std::to_string(kLargeLoadMaxNodes) + " nodes"}});
-          progress.step(m + " " + rn + " large (skipped: > " + std::to_string(kLargeLoadMaxNodes) +
-                        " nodes)");
-          continue;
-        }
-        const mesh::Problem& pv = is_large ? scaled_loads(p, large_scale) : p;
-        ModelRun run;
-        std::string failure;
-        // A large-load solve that does not converge is retried once with twice the load steps,
-        // then reported, not fatal to the study.
-        for (int steps = is_large ? kLargeLoadSteps : 1;; steps *= 2) {
-          try {
-            // Distributed: each rank also writes its part of the displacement (.pvtu).
-            run = run_model(m, pv, spec, steps, o.distributed, o.out,
-                            o.node_files ? stem(m, is_large) : std::string());
-            failure.clear();
-            break;
-          } catch (const SolverError& e) {
-            if (!is_large) throw;
-            failure = std::string(e.what()) + " (" + std::to_string(steps) + " load steps)";
-            if (steps >= 2 * kLargeLoadSteps) break;
-          }
-        }
-        if (!failure.empty()) {
-          runs.push_back(
-              {{"model", m}, {"resolution", rn}, {"variant", "large-load"}, {"failed", failure}});
-          progress.step(m + " " + rn + " large: FAILED (" + failure + ")");
-          continue;
-        }
-        const Eigen::MatrixX3d& ref_u = is_large ? u_large : u_ref;
-        const NodeErrors e = node_errors(run.u, ref_u, excluded);
-        CsvTable& table = is_large ? large : summary;
-        table.add({m, rn, static_cast<long long>(p.mesh.num_nodes()), e.rel.mean, e.rel.sd,
-                   e.rel.max, e.nrm.mean, e.nrm.sd, e.nrm.max, run.seconds});
-        if (o.node_files) write_node_files(o.out + "/" + stem(m, is_large), p, run.u, ref_u, e);
-        if (spec.per_run && !is_large) spec.per_run(m, rn, p, run.u, ref_u);
-        nlohmann::json info = run.info;
-        info["model"] = m;
-        info["resolution"] = rn;
-        info["variant"] = is_large ? "large-load" : "small-load";
-        info["nodes"] = p.mesh.num_nodes();
-        info["bricks"] = p.mesh.num_bricks();
-        runs.push_back(info);
-        progress.step(m + " " + rn + (is_large ? " large" : "") + ": mean_rel " +
-                      format_number(e.rel.mean));
-      }
-    }
+    for (const auto& m : st.models)
+      for (int variant = 0; variant < (st.o.large_load ? 2 : 1); ++variant)
+        run_variant(st, r, m, variant == 1, variant == 1 ? u_large : u_ref, excluded);
   }
-  summary.write(o.out + "/" + spec.name + ".csv");
-  if (o.large_load) large.write(o.out + "/" + spec.name + "_large.csv");
+}
 
+nlohmann::json large_reference_json(const StructuralStudy& st) {
+  const auto& fs = st.large_ref.solution;
+  return {{"law", fs.law},
+          {"load_factor", st.large_scale},
+          {"converged", st.large_ref.converged},
+          {"final_change", st.large_ref.final_change},
+          {"tolerance", st.large_co.tolerance},
+          {"max_dofs", st.large_co.max_dofs},
+          {"dofs", fs.fem.dofs},
+          {"degree", fs.fem.degree},
+          {"refinements", fs.fem.refinements},
+          {"max_abs_u", fs.fem.max_abs_u},
+          {"newton_iterations", fs.newton_iterations},
+          {"load_increments", fs.steps.size()},
+          {"failed_increments", fs.failures},
+          {"min_det_F", fs.min_J},
+          {"initial_load_steps", st.large_fs.load_steps},
+          {"newton_rtol", st.large_fs.newton_rtol},
+          {"seconds", st.large_ref_seconds},
+          {"coarse_mesh", st.ref_mesh},
+          {"convergence_table", table_json(st.large_ref.table, true)}};
+}
+
+void write(StructuralStudy& st) {
+  const StructuralSpec& spec = st.spec;
+  st.summary.write(st.o.out + "/" + spec.name + ".csv");
+  if (st.o.large_load) st.large.write(st.o.out + "/" + spec.name + "_large.csv");
   nlohmann::json j = run_record(spec.name);
-  j["options"] = options_json(o);
+  j["options"] = options_json(st.o);
   nlohmann::json inputs;
   if (spec.describe) spec.describe(inputs);
-  const std::vector<std::string>& res = spec.resolutions;
-  inputs["resolutions"] = res;
-  inputs["models"] = models;
-  if (!skipped_models.empty()) inputs["skipped_models (box bricks only)"] = skipped_models;
-  inputs["corrective"] = spec.corrective;
-  inputs["mc_base"] = spec.mc_base;
+  inputs["resolutions"] = spec.resolutions;
+  inputs["models"] = st.models;
+  if (!st.skipped_models.empty()) inputs["skipped_models (box bricks only)"] = st.skipped_models;
+  inputs.update(spec.settings.json(registry::model_registry().options()));
   inputs["E"] = spec.E;
   inputs["nu"] = spec.nu;
-  inputs["large_load_scale"] = large_scale;
+  inputs["large_load_scale"] = st.large_scale;
   j["inputs"] = inputs;
-  const nlohmann::json table = table_json(ref.table);
-  if (o.large_load) {
-    const auto& fs = large_ref.solution;
-    j["large_load_reference"] = {{"law", fs.law},
-                                 {"load_factor", large_scale},
-                                 {"converged", large_ref.converged},
-                                 {"final_change", large_ref.final_change},
-                                 {"tolerance", large_co.tolerance},
-                                 {"max_dofs", large_co.max_dofs},
-                                 {"dofs", fs.fem.dofs},
-                                 {"degree", fs.fem.degree},
-                                 {"refinements", fs.fem.refinements},
-                                 {"max_abs_u", fs.fem.max_abs_u},
-                                 {"newton_iterations", fs.newton_iterations},
-                                 {"load_increments", fs.steps.size()},
-                                 {"failed_increments", fs.failures},
-                                 {"min_det_F", fs.min_J},
-                                 {"initial_load_steps", large_fs.load_steps},
-                                 {"newton_rtol", large_fs.newton_rtol},
-                                 {"seconds", large_ref_seconds},
-                                 {"coarse_mesh", ref_mesh},
-                                 {"convergence_table", table_json(large_ref.table, true)}};
-  }
-  j["reference"] = {{"converged", ref.converged},    {"final_change", ref.final_change},
-                    {"tolerance", co.tolerance},     {"dofs", ref.solution.dofs},
-                    {"degree", ref.solution.degree}, {"refinements", ref.solution.refinements},
-                    {"max_abs_u", ref_max},          {"seconds", ref_seconds},
-                    {"coarse_mesh", ref_mesh},       {"convergence_table", table}};
-  j["runs"] = runs;
-  if (spec.finish) spec.finish(o.out, j);
-  write_json(o.out + "/" + spec.name + ".json", j);
-  return summary;
+  if (st.o.large_load) j["large_load_reference"] = large_reference_json(st);
+  j["reference"] = {
+      {"converged", st.ref.converged},    {"final_change", st.ref.final_change},
+      {"tolerance", st.co.tolerance},     {"dofs", st.ref.solution.dofs},
+      {"degree", st.ref.solution.degree}, {"refinements", st.ref.solution.refinements},
+      {"max_abs_u", st.ref_max},          {"seconds", st.ref_seconds},
+      {"coarse_mesh", st.ref_mesh},       {"convergence_table", table_json(st.ref.table)}};
+  j["runs"] = st.runs;
+  j["phase_seconds"] = st.phase_seconds;
+  if (spec.finish) spec.finish(st.o.out, j);
+  write_json(st.o.out + "/" + spec.name + ".json", j);
+}
+
+}  // namespace
+
+CsvTable run_structural(const StructuralSpec& spec, const CommonOptions& o) {
+  StructuralStudy st(spec, o);
+  run_phases(st, {{"inputs", inputs},
+                  {"validate", validate},
+                  {"reference", linear_reference},
+                  {"large-load reference", large_load_reference},
+                  {"model runs", model_runs},
+                  {"write", write}});
+  return st.summary;
 }
 
 }  // namespace mssfem::experiments

@@ -12,12 +12,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "mssfem/registry/model_list.hpp"
 #include "mssfem/experiments/results/progress.hpp"
 #include "mssfem/experiments/results/results.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/atomic_file.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/registry/model_list.hpp"
 
 namespace mssfem::experiments {
 namespace {
@@ -439,9 +439,7 @@ void cook_finite_strain(Study& st, Progress& progress, const std::vector<int>& s
 void run_verification(const CommonOptions& o) {
   std::filesystem::create_directories(o.out);
   Study st{o, {}, {}};
-  st.settings.rule = o.corrective.empty() ? mss::CorrectiveRule::deformation
-                                          : mss::parse_corrective_rule(o.corrective.front());
-  st.settings.mc_base = models::parse_mc_base(o.mc_base);
+  st.settings = o.model_settings;
   st.models = o.models.empty() ? registry::model_registry().names() : o.models;
   registry::check_models(st.models, "--model");
   const std::vector<int> grids = o.quick ? std::vector<int>{4, 8} : std::vector<int>{4, 8, 16, 32};
@@ -476,8 +474,6 @@ void run_verification(const CommonOptions& o) {
   j["options"] = options_json(o);
   j["inputs"] = {{"response", "linear (rest tangent)"},
                  {"patch_strain", kPatchStrain},
-                 {"corrective", mss::to_string(st.settings.rule)},
-                 {"mc_base", o.mc_base},
                  {"models", st.models},
                  {"manufactured_grids", grids},
                  {"cook_sides", sides},
@@ -490,6 +486,7 @@ void run_verification(const CommonOptions& o) {
                   "deal.II code gallery: mm geometry, thickness 1 mm, mu = 422.5 kPa, nu = 0.3, "
                   "decoupled neo-Hookean, 1 N dead traction, plane strain; u_y at (48, 52) mm"},
                  {"cook_finite_strain_sides", fs_sides}};
+  j["inputs"].update(st.settings.json(registry::model_registry().options()));
   j["runs"] = st.runs;
   write_json(o.out + "/verification.json", j);
 }

@@ -14,9 +14,9 @@
 #include <sstream>
 #include <vector>
 
-#include "mssfem/registry/model_list.hpp"
-#include "mssfem/mesh/error.hpp"
 #include "input/parameter_text.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/registry/model_list.hpp"
 
 namespace mssfem::experiments::parameters {
 namespace {
@@ -177,8 +177,9 @@ void ParameterFile::parse(const std::string& path) {
   std::vector<std::string> chain;
   // A file that sets and includes nothing (empty, blank or comments only) is not the one meant.
   if (!check_includes(path, chain))
-    throw InputError("sets no parameter (empty, or comments only); `--print-parameters` prints "
-                     "every parameter with its default");
+    throw InputError(
+        "sets no parameter (empty, or comments only); `--print-parameters` prints "
+        "every parameter with its default");
   prm_->parse_input(path, "", /*skip_undefined=*/false);  // unknown keys are errors
 }
 
@@ -223,17 +224,45 @@ void Material::parse_parameters(ParameterHandler& prm) {
   prm.leave_subsection();
 }
 
-void CorrectiveRule::declare_parameters(ParameterHandler& prm, const std::string& subsection) {
-  if (!subsection.empty()) prm.enter_subsection(subsection);
-  prm.declare_entry("Corrective rule", "deformation", Selection("deformation|trace|applied|none"),
-                    "Baudet corrective-force rule (model.md section 4)");
-  if (!subsection.empty()) prm.leave_subsection();
+namespace {
+
+std::unique_ptr<dealii::Patterns::PatternBase> pattern(const models::ModelOption& o) {
+  switch (o.kind) {
+    case models::ModelOption::Kind::choice: {
+      std::string keywords;
+      for (const auto& k : o.keywords) keywords += (keywords.empty() ? "" : "|") + k.name;
+      return std::make_unique<Selection>(keywords);
+    }
+    case models::ModelOption::Kind::integer:
+      return std::make_unique<Integer>(static_cast<int>(o.min), static_cast<int>(o.max));
+    case models::ModelOption::Kind::real:
+      break;
+  }
+  return std::make_unique<Double>(o.min, o.max);
 }
 
-void CorrectiveRule::parse_parameters(ParameterHandler& prm, const std::string& subsection) {
-  if (!subsection.empty()) prm.enter_subsection(subsection);
-  rule = mss::parse_corrective_rule(prm.get("Corrective rule"));
-  if (!subsection.empty()) prm.leave_subsection();
+std::string documentation(const models::ModelOption& o) {
+  std::string doc = o.help;
+  for (const auto& k : o.keywords)
+    doc += (k.name == o.keywords.front().name ? ": " : "; ") + k.name + " " + k.help;
+  return doc;
+}
+
+}  // namespace
+
+void ModelOptions::declare_parameters(ParameterHandler& prm, const std::string& subsection) {
+  prm.enter_subsection(subsection);
+  for (const models::ModelOption& o : registry::model_registry().options())
+    prm.declare_entry(o.prm_key, o.text(o.default_value), *pattern(o), documentation(o));
+  prm.leave_subsection();
+}
+
+void ModelOptions::parse_parameters(ParameterHandler& prm, const std::string& subsection) {
+  prm.enter_subsection(subsection);
+  for (const models::ModelOption& o : registry::model_registry().options())
+    settings.set(o,
+                 o.parse(prm.get(o.prm_key), "parameter '" + subsection + "/" + o.prm_key + "'"));
+  prm.leave_subsection();
 }
 
 // ---- mssfem run -----------------------------------------------------------------------------
@@ -245,9 +274,6 @@ void Study::declare_parameters(ParameterHandler& prm) {
   for (const auto& n : registry::model_registry().names()) names += (names.empty() ? "" : ", ") + n;
   prm.declare_entry("Models", "", Anything(),
                     "Comma-separated registered models (`mssfem models`); empty: all of " + names);
-  CorrectiveRule::declare_parameters(prm);
-  prm.declare_entry("Mss-mc base", "springs-volume", Selection("springs-volume|baudet"),
-                    "The spring brick model mss-mc corrects (baudet: with the Corrective rule)");
   prm.declare_entry("Resolutions", "2x2x6, 4x4x12", Anything(),
                     "Comma-separated bricks per axis NXxNYxNZ, coarsest first (box, l-shape)");
   prm.declare_entry("Brick sizes", "", Anything(),
@@ -255,6 +281,7 @@ void Study::declare_parameters(ParameterHandler& prm) {
   prm.declare_entry("Large load variant", "false", Bool(),
                     "Also solve with loads scaled to max |u| = 20 % of the largest extent");
   prm.leave_subsection();
+  ModelOptions::declare_parameters(prm, "Study");
 }
 
 void Study::parse_parameters(ParameterHandler& prm) {
@@ -264,16 +291,16 @@ void Study::parse_parameters(ParameterHandler& prm) {
   models = split(model_text, ',');
   // Blank means every model; a list must not have empty items ("baudet,", ",").
   if (model_text.find_first_not_of(" \t") != std::string::npos &&
-      models.size() != static_cast<size_t>(std::count(model_text.begin(), model_text.end(), ',')) + 1)
+      models.size() !=
+          static_cast<size_t>(std::count(model_text.begin(), model_text.end(), ',')) + 1)
     throw InputError("parameter 'Study/Models' = '" + model_text +
                      "': an empty item in the list (leave it blank for every model)");
   registry::check_models(models, "parameter 'Study/Models':");
-  corrective.parse_parameters(prm);
-  mc_base = prm.get("Mss-mc base");
   resolutions = split(prm.get("Resolutions"), ',');
   brick_sizes = split(prm.get("Brick sizes"), ',');
   large_load = prm.get_bool("Large load variant");
   prm.leave_subsection();
+  model_options.parse_parameters(prm, "Study");
 }
 
 void StudyGeometry::declare_parameters(ParameterHandler& prm) {
@@ -321,7 +348,8 @@ void StudyGeometry::parse_parameters(ParameterHandler& prm) {
     throw InputError("parameter 'Geometry/Block corners' has " + std::to_string(points.size()) +
                      " points (must be 8, 'x, y, z; ...')");
   for (int a = 0; a < 8; ++a)
-    block_corners.row(a) = vec3(points[static_cast<size_t>(a)], "Geometry/Block corners").transpose();
+    block_corners.row(a) =
+        vec3(points[static_cast<size_t>(a)], "Geometry/Block corners").transpose();
   prm.leave_subsection();
 }
 

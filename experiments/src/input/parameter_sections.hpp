@@ -14,6 +14,7 @@
 
 #include "mssfem/experiments/drivers/simulate.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/models/model_options.hpp"
 #include "mssfem/mss/forces/corrective.hpp"
 
 namespace dealii {
@@ -58,13 +59,13 @@ struct Material {
   mesh::Material material() const { return {youngs_modulus, poissons_ratio, density}; }
 };
 
-/// Key "Corrective rule" (run: in Study; simulate: in Material): Baudet's corrective-force rule
-/// (model.md section 4), parsed with mss::parse_corrective_rule. `subsection` is entered first
-/// unless empty (then the key is in the current subsection).
-struct CorrectiveRule {
-  mss::CorrectiveRule rule = mss::CorrectiveRule::deformation;
-  static void declare_parameters(ParameterHandler& prm, const std::string& subsection = "");
-  void parse_parameters(ParameterHandler& prm, const std::string& subsection = "");
+/// The models' own options (run: in Study; simulate: in Material), one key each, declared from
+/// the registry's declarations (models/model_options.hpp: key, pattern from the choices or the
+/// range, documentation, default): "Corrective rule", "Mss-mc base", ...
+struct ModelOptions {
+  models::ModelSettings settings;  ///< every option, as the file sets it or its default
+  static void declare_parameters(ParameterHandler& prm, const std::string& subsection);
+  void parse_parameters(ParameterHandler& prm, const std::string& subsection);
 };
 
 // ---- mssfem run (parameters.cpp) ---------------------------------------------------------------
@@ -73,8 +74,7 @@ struct CorrectiveRule {
 struct Study {
   std::string name;                      ///< output stem
   std::vector<std::string> models;       ///< registered model names; empty: all
-  CorrectiveRule corrective;             ///< key "Corrective rule"
-  std::string mc_base = "springs-volume";  ///< key "Mss-mc base": springs-volume | baudet
+  ModelOptions model_options;            ///< "Corrective rule", "Mss-mc base", ...
   std::vector<std::string> resolutions;  ///< NXxNYxNZ texts, coarsest first (box, l-shape)
   std::vector<std::string> brick_sizes;  ///< brick edge texts in m, coarsest first (surface)
   bool large_load = false;               ///< also the large-load variant

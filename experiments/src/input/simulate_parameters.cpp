@@ -4,10 +4,11 @@
 #include <filesystem>
 #include <iostream>
 
-#include "mssfem/experiments/drivers/simulate.hpp"
-#include "mssfem/mesh/error.hpp"
 #include "input/parameter_sections.hpp"
 #include "input/parameter_text.hpp"
+#include "mssfem/experiments/drivers/simulate.hpp"
+#include "mssfem/mesh/error.hpp"
+#include "mssfem/models/baudet_options.hpp"
 
 namespace mssfem::experiments {
 namespace {
@@ -22,7 +23,7 @@ struct SimulateSections {
   parameters::Simulation simulation;
   parameters::SimulateGeometry geometry;
   parameters::Material material;
-  parameters::CorrectiveRule corrective;  ///< key "Material/Corrective rule"
+  parameters::ModelOptions model_options;  ///< keys "Material/Corrective rule", ...
   parameters::SimulateBoundary boundary;
   parameters::Time time;
   parameters::Output output;
@@ -34,7 +35,7 @@ void SimulateSections::declare_parameters(parameters::ParameterHandler& prm) {
   parameters::Simulation::declare_parameters(prm);
   parameters::SimulateGeometry::declare_parameters(prm);
   parameters::Material::declare_parameters(prm, kMaterialDefaults);
-  parameters::CorrectiveRule::declare_parameters(prm, "Material");
+  parameters::ModelOptions::declare_parameters(prm, "Material");
   parameters::SimulateBoundary::declare_parameters(prm);
   parameters::Time::declare_parameters(prm);
   parameters::Output::declare_parameters(prm);
@@ -74,7 +75,7 @@ SimulateSpec read_simulate_parameters(const std::string& path) {
   if (std::filesystem::path(surf).is_relative())
     surf = (std::filesystem::path(path).parent_path() / surf).lexically_normal().string();
   in.material.parse_parameters(prm);
-  in.corrective.parse_parameters(prm, "Material");
+  in.model_options.parse_parameters(prm, "Material");
   in.boundary.parse_parameters(prm);
   in.time.parse_parameters(prm);
   in.output.parse_parameters(prm);
@@ -88,7 +89,8 @@ SimulateSpec read_simulate_parameters(const std::string& path) {
   s.scale = in.geometry.scale;
   s.brick_size = in.geometry.brick_size;
   s.material = in.material.material();
-  s.corrective = mss::to_string(in.corrective.rule);
+  s.corrective = mss::kCorrectiveRules.name(
+      in.model_options.settings.get<mss::CorrectiveRule>(models::corrective_option()));
   s.relative_boxes = in.boundary.relative_boxes;
   s.fixed = in.boundary.fixed;
   s.dragged = in.boundary.dragged;

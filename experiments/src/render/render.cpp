@@ -36,6 +36,8 @@
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "mssfem/experiments/drivers/simulate.hpp"
 #include "mssfem/mesh/atomic_file.hpp"
@@ -59,7 +61,9 @@ std::string find_on_path(const std::string& exe) {
     if (!dir.empty() && ::access((dir + "/" + exe).c_str(), X_OK) == 0) return dir + "/" + exe;
   return "";
 }
-bool on_path(const std::string& exe) { return !find_on_path(exe).empty(); }
+bool on_path(const std::string& exe) {
+  return !find_on_path(exe).empty();
+}
 
 /// An Xvfb server for this process when DISPLAY is unset; restores the environment after.
 class VirtualDisplay {
@@ -75,8 +79,8 @@ class VirtualDisplay {
     if (exe.empty()) throw std::runtime_error("render: Xvfb is not on PATH");
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("render: pipe() failed");
-    std::vector<std::string> args = {exe,  "-displayfd", "3", "-screen", "0", "1920x1080x24",
-                                     "-nolisten", "tcp", "-noreset"};
+    std::vector<std::string> args = {
+        exe, "-displayfd", "3", "-screen", "0", "1920x1080x24", "-nolisten", "tcp", "-noreset"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -184,9 +188,181 @@ void write_png(const std::string& path, const Image& im) {
     w->Write();
     if (w->GetErrorCode() != vtkErrorCode::NoError || !std::filesystem::exists(tmp) ||
         std::filesystem::file_size(tmp) == 0)
-      throw std::runtime_error("VTK failed to write '" + path + "': " +
-                               vtkErrorCode::GetStringFromErrorCode(w->GetErrorCode()));
+      throw std::runtime_error("VTK failed to write '" + path +
+                               "': " + vtkErrorCode::GetStringFromErrorCode(w->GetErrorCode()));
   });
+}
+
+/// Bounds over every frame, so that the camera stays fixed for the whole motion.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> bounds(const RenderScene& scene) {
+  Eigen::Vector3d lo = scene.positions[0].colwise().minCoeff().transpose();
+  Eigen::Vector3d hi = scene.positions[0].colwise().maxCoeff().transpose();
+  for (const auto& p : scene.positions) {
+    lo = lo.cwiseMin(p.colwise().minCoeff().transpose());
+    hi = hi.cwiseMax(p.colwise().maxCoeff().transpose());
+  }
+  return {lo, hi};
+}
+
+/// The VTK pipeline of the frames: the skin coloured by |u| (a lookup table and a scalar bar),
+/// the fixed and dragged nodes as points, a time label, and a camera fitted to every frame.
+class FramePipeline {
+ public:
+  explicit FramePipeline(const RenderScene& scene) : scene_(scene) {
+    win_->SetOffScreenRendering(1);
+    win_->SetSize(scene.width, scene.height);
+    win_->SetMultiSamples(0);
+    ren_->SetBackground(1.0, 1.0, 1.0);
+    win_->AddRenderer(ren_);
+    add_skin();
+    add_markers();
+    add_labels();
+    fit_camera();
+  }
+
+  /// Renders frame f into an image.
+  Image render(size_t f) {
+    auto poly = make_poly(*scene_.surface, scene_.positions[f], scene_.scalar[f]);
+    normals_->SetInputData(poly);
+    for (int k = 0; k < 2; ++k) {
+      if (f < scene_.marker_points[k].size()) {
+        auto pts = make_points(scene_.marker_points[k][f]);
+        mk_mapper_[k]->SetInputData(pts);
+        mk_actor_[k]->SetVisibility(1);
+      } else {
+        mk_actor_[k]->SetVisibility(0);
+      }
+    }
+    std::ostringstream label;
+    label.precision(3);
+    label << scene_.title << "  t = " << std::fixed << scene_.times[f] << " s";
+    text_->SetInput(label.str().c_str());
+    win_->Render();
+    vtkNew<vtkWindowToImageFilter> grab;
+    grab->SetInput(win_);
+    grab->SetInputBufferTypeToRGB();
+    grab->ReadFrontBufferOff();
+    grab->Update();
+    vtkImageData* img = grab->GetOutput();
+    int dims[3];
+    img->GetDimensions(dims);
+    Image im;
+    im.w = dims[0];
+    im.h = dims[1];
+    im.rgb.resize(static_cast<size_t>(im.w) * static_cast<size_t>(im.h) * 3);
+    std::memcpy(im.rgb.data(), img->GetScalarPointer(), im.rgb.size());
+    return im;
+  }
+
+ private:
+  void add_skin() {
+    lut_->SetHueRange(0.667, 0.0);
+    lut_->SetTableRange(0.0, scene_.scalar_max);
+    lut_->Build();
+    normals_->SetFeatureAngle(60.0);
+    normals_->SplittingOff();
+    normals_->ConsistencyOn();
+    mapper_->SetInputConnection(normals_->GetOutputPort());
+    mapper_->SetLookupTable(lut_);
+    mapper_->SetScalarRange(0.0, scene_.scalar_max);
+    mapper_->ScalarVisibilityOn();
+    actor_->SetMapper(mapper_);
+    actor_->GetProperty()->SetInterpolationToPhong();
+    actor_->GetProperty()->SetSpecular(0.2);
+    ren_->AddActor(actor_);
+  }
+  void add_markers() {
+    const double color[2][3] = {{0.1, 0.1, 0.1}, {0.85, 0.0, 0.6}};  // fixed, dragged
+    for (int k = 0; k < 2; ++k) {
+      mk_actor_[k]->SetMapper(mk_mapper_[k]);
+      mk_actor_[k]->GetProperty()->SetColor(color[k][0], color[k][1], color[k][2]);
+      mk_actor_[k]->GetProperty()->SetPointSize(3.0f);
+      mk_actor_[k]->GetProperty()->SetRepresentationToPoints();
+      mk_actor_[k]->GetProperty()->LightingOff();
+      ren_->AddActor(mk_actor_[k]);
+    }
+  }
+  void add_labels() {
+    bar_->SetLookupTable(lut_);
+    bar_->SetTitle(scene_.scalar_name.c_str());
+    bar_->SetNumberOfLabels(3);
+    bar_->SetWidth(0.08);
+    bar_->SetHeight(0.5);
+    bar_->SetPosition(0.9, 0.25);
+    bar_->GetTitleTextProperty()->SetColor(0, 0, 0);
+    bar_->GetLabelTextProperty()->SetColor(0, 0, 0);
+    bar_->GetTitleTextProperty()->SetFontSize(12);
+    bar_->GetLabelTextProperty()->SetFontSize(11);
+    bar_->UnconstrainedFontSizeOn();
+    ren_->AddViewProp(bar_);
+    text_->GetTextProperty()->SetColor(0, 0, 0);
+    text_->GetTextProperty()->SetFontSize(std::max(12, scene_.height / 20));
+    text_->SetDisplayPosition(10, 10);
+    ren_->AddViewProp(text_);
+  }
+  // Looking at the centre along -camera_direction, the bounds of every frame fitted.
+  void fit_camera() {
+    const auto [lo, hi] = bounds(scene_);
+    const Eigen::Vector3d c = 0.5 * (lo + hi);
+    const Eigen::Vector3d dir = scene_.camera_direction.normalized();
+    vtkCamera* cam = ren_->GetActiveCamera();
+    cam->SetFocalPoint(c.x(), c.y(), c.z());
+    const double R = 0.5 * (hi - lo).norm();
+    cam->SetPosition(c.x() + 4 * R * dir.x(), c.y() + 4 * R * dir.y(), c.z() + 4 * R * dir.z());
+    cam->SetViewUp(scene_.view_up.x(), scene_.view_up.y(), scene_.view_up.z());
+    const double b[6] = {lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z()};
+    ren_->ResetCamera(b);
+    cam->Zoom(1.15);
+    ren_->ResetCameraClippingRange(b);
+  }
+
+  const RenderScene& scene_;
+  vtkNew<vtkRenderWindow> win_;
+  vtkNew<vtkRenderer> ren_;
+  vtkNew<vtkLookupTable> lut_;
+  vtkNew<vtkPolyDataNormals> normals_;
+  vtkNew<vtkPolyDataMapper> mapper_;
+  vtkNew<vtkActor> actor_;
+  vtkNew<vtkPolyDataMapper> mk_mapper_[2];
+  vtkNew<vtkActor> mk_actor_[2];
+  vtkNew<vtkScalarBarActor> bar_;
+  vtkNew<vtkTextActor> text_;
+};
+
+/// Pixel (x, y), channel ch of an image.
+unsigned char& pixel(Image& im, int x, int y, int ch) {
+  return im.rgb[(static_cast<size_t>(y) * static_cast<size_t>(im.w) + static_cast<size_t>(x)) * 3 +
+                static_cast<size_t>(ch)];
+}
+
+/// Contact sheet: tiles at half size (2x2 box filter), `columns` per row, first frame top left,
+/// a thin grey frame between tiles.
+Image contact_sheet(std::vector<Image>& images, const std::vector<int>& sheet, int columns) {
+  const int tw = images[0].w / 2, th = images[0].h / 2;
+  const int n = static_cast<int>(sheet.size());
+  const int cols = std::min(columns, n), rows = (n + cols - 1) / cols;
+  Image S;
+  S.w = cols * tw;
+  S.h = rows * th;
+  S.rgb.assign(static_cast<size_t>(S.w) * static_cast<size_t>(S.h) * 3, 255);
+  for (int k = 0; k < n; ++k) {
+    Image& im = images.at(static_cast<size_t>(sheet[static_cast<size_t>(k)]));
+    const int r = k / cols, col = k % cols;
+    const int y0 = (rows - 1 - r) * th, x0 = col * tw;  // row 0 at the bottom in VTK images
+    for (int y = 0; y < th; ++y)
+      for (int x = 0; x < tw; ++x)
+        for (int ch = 0; ch < 3; ++ch) {
+          int sum = 0;
+          for (int dy = 0; dy < 2; ++dy)
+            for (int dx = 0; dx < 2; ++dx) sum += pixel(im, 2 * x + dx, 2 * y + dy, ch);
+          pixel(S, x0 + x, y0 + y, ch) = static_cast<unsigned char>((sum + 2) / 4);
+        }
+    for (int x = 0; x < tw; ++x)
+      for (int ch = 0; ch < 3; ++ch) pixel(S, x0 + x, y0, ch) = 200;
+    for (int y = 0; y < th; ++y)
+      for (int ch = 0; ch < 3; ++ch) pixel(S, x0, y0 + y, ch) = 200;
+  }
+  return S;
 }
 
 }  // namespace
@@ -202,148 +378,19 @@ bool rendering_available(std::string* why) {
 void render_frames(const RenderScene& scene, const std::vector<std::string>& png_paths,
                    const std::string& sheet_path, const std::vector<int>& sheet, int columns) {
   const size_t nf = scene.positions.size();
-  if (!scene.surface || png_paths.size() != nf || scene.scalar.size() != nf || scene.times.size() != nf)
+  if (!scene.surface || png_paths.size() != nf || scene.scalar.size() != nf ||
+      scene.times.size() != nf)
     throw std::invalid_argument("render_frames: frames, scalars, times and paths differ in number");
   if (nf == 0) return;
   VirtualDisplay display;
-  // Bounds over all frames, so the camera is fixed for the whole motion.
-  Eigen::Vector3d lo = scene.positions[0].colwise().minCoeff().transpose(), hi = scene.positions[0].colwise().maxCoeff().transpose();
-  for (const auto& p : scene.positions) {
-    lo = lo.cwiseMin(p.colwise().minCoeff().transpose());
-    hi = hi.cwiseMax(p.colwise().maxCoeff().transpose());
-  }
-  vtkNew<vtkRenderWindow> win;
-  win->SetOffScreenRendering(1);
-  win->SetSize(scene.width, scene.height);
-  win->SetMultiSamples(0);
-  vtkNew<vtkRenderer> ren;
-  ren->SetBackground(1.0, 1.0, 1.0);
-  win->AddRenderer(ren);
-  vtkNew<vtkLookupTable> lut;
-  lut->SetHueRange(0.667, 0.0);
-  lut->SetTableRange(0.0, scene.scalar_max);
-  lut->Build();
-  vtkNew<vtkPolyDataNormals> normals;
-  normals->SetFeatureAngle(60.0);
-  normals->SplittingOff();
-  normals->ConsistencyOn();
-  vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputConnection(normals->GetOutputPort());
-  mapper->SetLookupTable(lut);
-  mapper->SetScalarRange(0.0, scene.scalar_max);
-  mapper->ScalarVisibilityOn();
-  vtkNew<vtkActor> actor;
-  actor->SetMapper(mapper);
-  actor->GetProperty()->SetInterpolationToPhong();
-  actor->GetProperty()->SetSpecular(0.2);
-  ren->AddActor(actor);
-  vtkNew<vtkPolyDataMapper> mk_mapper[2];
-  vtkNew<vtkActor> mk_actor[2];
-  const double mk_color[2][3] = {{0.1, 0.1, 0.1}, {0.85, 0.0, 0.6}};
-  for (int k = 0; k < 2; ++k) {
-    mk_actor[k]->SetMapper(mk_mapper[k]);
-    mk_actor[k]->GetProperty()->SetColor(mk_color[k][0], mk_color[k][1], mk_color[k][2]);
-    mk_actor[k]->GetProperty()->SetPointSize(3.0f);
-    mk_actor[k]->GetProperty()->SetRepresentationToPoints();
-    mk_actor[k]->GetProperty()->LightingOff();
-    ren->AddActor(mk_actor[k]);
-  }
-  vtkNew<vtkScalarBarActor> bar;
-  bar->SetLookupTable(lut);
-  bar->SetTitle(scene.scalar_name.c_str());
-  bar->SetNumberOfLabels(3);
-  bar->SetWidth(0.08);
-  bar->SetHeight(0.5);
-  bar->SetPosition(0.9, 0.25);
-  bar->GetTitleTextProperty()->SetColor(0, 0, 0);
-  bar->GetLabelTextProperty()->SetColor(0, 0, 0);
-  bar->GetTitleTextProperty()->SetFontSize(12);
-  bar->GetLabelTextProperty()->SetFontSize(11);
-  bar->UnconstrainedFontSizeOn();
-  ren->AddViewProp(bar);
-  vtkNew<vtkTextActor> text;
-  text->GetTextProperty()->SetColor(0, 0, 0);
-  text->GetTextProperty()->SetFontSize(std::max(12, scene.height / 20));
-  text->SetDisplayPosition(10, 10);
-  ren->AddViewProp(text);
-  // Camera: looking at the centre along -camera_direction, bounds fitted.
-  const Eigen::Vector3d c = 0.5 * (lo + hi);
-  const Eigen::Vector3d dir = scene.camera_direction.normalized();
-  vtkCamera* cam = ren->GetActiveCamera();
-  cam->SetFocalPoint(c.x(), c.y(), c.z());
-  const double R = 0.5 * (hi - lo).norm();
-  cam->SetPosition(c.x() + 4 * R * dir.x(), c.y() + 4 * R * dir.y(), c.z() + 4 * R * dir.z());
-  cam->SetViewUp(scene.view_up.x(), scene.view_up.y(), scene.view_up.z());
-  const double b[6] = {lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z()};
-  ren->ResetCamera(b);
-  cam->Zoom(1.15);
-  ren->ResetCameraClippingRange(b);
-
+  FramePipeline pipeline(scene);
   std::vector<Image> images(nf);
   for (size_t f = 0; f < nf; ++f) {
-    auto poly = make_poly(*scene.surface, scene.positions[f], scene.scalar[f]);
-    normals->SetInputData(poly);
-    for (int k = 0; k < 2; ++k) {
-      if (f < scene.marker_points[k].size()) {
-        auto pts = make_points(scene.marker_points[k][f]);
-        mk_mapper[k]->SetInputData(pts);
-        mk_actor[k]->SetVisibility(1);
-      } else {
-        mk_actor[k]->SetVisibility(0);
-      }
-    }
-    std::ostringstream label;
-    label.precision(3);
-    label << scene.title << "  t = " << std::fixed << scene.times[f] << " s";
-    text->SetInput(label.str().c_str());
-    win->Render();
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(win);
-    grab->SetInputBufferTypeToRGB();
-    grab->ReadFrontBufferOff();
-    grab->Update();
-    vtkImageData* img = grab->GetOutput();
-    int dims[3];
-    img->GetDimensions(dims);
-    Image& im = images[f];
-    im.w = dims[0];
-    im.h = dims[1];
-    im.rgb.resize(static_cast<size_t>(im.w) * static_cast<size_t>(im.h) * 3);
-    std::memcpy(im.rgb.data(), img->GetScalarPointer(), im.rgb.size());
-    write_png(png_paths[f], im);
+    images[f] = pipeline.render(f);
+    write_png(png_paths[f], images[f]);
   }
   if (sheet.empty() || sheet_path.empty()) return;
-  // Contact sheet: tiles at half size (2x2 box filter), `columns` per row, first frame top left.
-  const int tw = images[0].w / 2, th = images[0].h / 2;
-  const int n = static_cast<int>(sheet.size());
-  const int cols = std::min(columns, n), rows = (n + cols - 1) / cols;
-  Image S;
-  S.w = cols * tw;
-  S.h = rows * th;
-  S.rgb.assign(static_cast<size_t>(S.w) * static_cast<size_t>(S.h) * 3, 255);
-  for (int k = 0; k < n; ++k) {
-    const Image& im = images.at(static_cast<size_t>(sheet[static_cast<size_t>(k)]));
-    const int r = k / cols, col = k % cols;
-    const int y0 = (rows - 1 - r) * th, x0 = col * tw;  // row 0 at the bottom in VTK images
-    for (int y = 0; y < th; ++y)
-      for (int x = 0; x < tw; ++x)
-        for (int ch = 0; ch < 3; ++ch) {
-          int sum = 0;
-          for (int dy = 0; dy < 2; ++dy)
-            for (int dx = 0; dx < 2; ++dx)
-              sum += im.rgb[(static_cast<size_t>(2 * y + dy) * static_cast<size_t>(im.w) + static_cast<size_t>(2 * x + dx)) * 3 + static_cast<size_t>(ch)];
-          S.rgb[(static_cast<size_t>(y0 + y) * static_cast<size_t>(S.w) + static_cast<size_t>(x0 + x)) * 3 + static_cast<size_t>(ch)] =
-              static_cast<unsigned char>((sum + 2) / 4);
-        }
-    // a thin grey frame between tiles
-    for (int x = 0; x < tw; ++x)
-      for (int ch = 0; ch < 3; ++ch)
-        S.rgb[(static_cast<size_t>(y0) * static_cast<size_t>(S.w) + static_cast<size_t>(x0 + x)) * 3 + static_cast<size_t>(ch)] = 200;
-    for (int y = 0; y < th; ++y)
-      for (int ch = 0; ch < 3; ++ch)
-        S.rgb[(static_cast<size_t>(y0 + y) * static_cast<size_t>(S.w) + static_cast<size_t>(x0)) * 3 + static_cast<size_t>(ch)] = 200;
-  }
-  write_png(sheet_path, S);
+  write_png(sheet_path, contact_sheet(images, sheet, columns));
 }
 
 }  // namespace mssfem::experiments

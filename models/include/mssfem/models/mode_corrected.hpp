@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "mssfem/mesh/choices.hpp"
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/mss/forces/corrective.hpp"
@@ -36,8 +37,10 @@ namespace mssfem::models {
 
 /// The spring brick the correction is added to.
 enum class McBase { springs_volume, baudet };
-McBase parse_mc_base(const std::string& name);  ///< "springs-volume" | "baudet"; InputError
-std::string to_string(McBase b);
+inline constexpr Choice<McBase> kMcBaseChoices[] = {
+    {McBase::springs_volume, "springs-volume", "the springs-volume brick"},
+    {McBase::baudet, "baudet", "Baudet's brick, with its corrective rule"}};
+inline constexpr Choices<McBase> kMcBases{"mss-mc base", kMcBaseChoices};
 
 struct ModeCorrectedOptions {
   McBase base = McBase::springs_volume;

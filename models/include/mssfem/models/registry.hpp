@@ -11,34 +11,23 @@
 // Sign convention of the models an entry builds: mss::ForceModel (force_model.hpp) —
 // forces(x) = -dW/dx (+ non-conservative parts), tangent(x) = -d forces/dx, equilibrium
 // forces(x) + f_ext = 0.
-#include <nlohmann/json.hpp>
-
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/models/mode_corrected.hpp"
+#include "mssfem/models/model_options.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
 #include "mssfem/mss/forces/brick_kernels.hpp"
 #include "mssfem/mss/forces/corrective.hpp"
-#include "mssfem/mss/dynamics/dynamics.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
 #include "mssfem/mss/forces/springs.hpp"
 #include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace mssfem::models {
-
-/// The options a study passes to every model; each model reads only the ones its entry lists
-/// in ModelEntry::options (by their command-line names) and ignores the rest.
-struct ModelSettings {
-  mss::CorrectiveRule rule = mss::CorrectiveRule::deformation;  ///< "corrective": Baudet's rule
-  int tets_per_brick = 6;  ///< Van Gelder: 5 or 6 tetrahedra per brick (API only)
-  mss::NegativeStiffness negative_stiffness = mss::NegativeStiffness::reject;
-  /// "mc-base": the spring brick under mss-mc's correction (the Baudet base reads "corrective").
-  McBase mc_base = McBase::springs_volume;
-};
 
 /// A static solve's result: #N by 3 nodal displacements (metres) and what the solver reports
 /// (recorded in the study's JSON).
@@ -82,7 +71,10 @@ struct TransientRun {
 struct ModelEntry {
   std::string name;         ///< e.g. "baudet": the --model value and the figures' legend
   std::string description;  ///< one line, shown by `mssfem models`
-  std::vector<std::string> options;  ///< the study options it reads, e.g. "corrective"
+  /// Its own options (model_options.hpp): the command line, the parameter files, Python and the
+  /// records take them from here. Several entries may declare the same option (the same
+  /// declaration, e.g. Baudet's corrective rule, which mss-mc's Baudet base reads too).
+  std::vector<ModelOption> options;
   /// False for small-strain models (linear FEM): the large-load variant skips them.
   bool geometrically_nonlinear = true;
   /// True for models built on axis-aligned box bricks only (the Baudet brick and the spring
@@ -93,8 +85,7 @@ struct ModelEntry {
   bool passes_patch_test = false;
   /// Builds the model on the problem's mesh and material (empty for models solved elsewhere,
   /// e.g. by deal.II). Throws InputError for a mesh or material it cannot take.
-  std::function<std::unique_ptr<mss::ForceModel>(const mesh::Problem&, const ModelSettings&)>
-      make;
+  std::function<std::unique_ptr<mss::ForceModel>(const mesh::Problem&, const ModelSettings&)> make;
   /// Refuses (InputError) a problem or settings the model cannot take, before any study work
   /// (a reference solve can take minutes). Empty: make() and discard the model, or nothing for a
   /// model without make.
@@ -148,9 +139,14 @@ TransientRun transient_of_force_model(const mss::ForceModel& model, const mesh::
 /// An ordered list of entries, names unique.
 class Registry {
  public:
-  /// Throws std::invalid_argument for an empty or duplicate name, or an entry with neither
-  /// make nor solve.
+  /// Throws std::invalid_argument for an empty or duplicate name, an entry with neither make
+  /// nor solve, or an option declared differently by another entry (same name, other key,
+  /// kind, keywords, range or default).
   void add(ModelEntry entry);
+  /// Every option of every entry, once each, in the order of first declaration.
+  const std::vector<ModelOption>& options() const { return options_; }
+  /// The option of that name (the command-line flag without "--"), or null.
+  const ModelOption* option(const std::string& name) const;
   /// Throws InputError naming the model and listing the registered names.
   const ModelEntry& at(const std::string& name) const;
   bool contains(const std::string& name) const;
@@ -186,6 +182,7 @@ class Registry {
 
  private:
   std::vector<ModelEntry> entries_;
+  std::vector<ModelOption> options_;
 };
 
 }  // namespace mssfem::models

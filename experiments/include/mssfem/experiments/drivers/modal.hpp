@@ -26,8 +26,8 @@ mesh::Problem modal_cantilever(const mesh::Resolution& n, double E, double nu);
 
 /// What the modal and transient studies read from the common options.
 struct CantileverStudyInputs {
-  double E = 1000.0, nu = 0.3;  ///< Pa, dimensionless (--E, --nu)
-  models::ModelSettings settings;  ///< --corrective (first rule), --mc-base
+  double E = 1000.0, nu = 0.3;      ///< Pa, dimensionless (--E, --nu)
+  models::ModelSettings settings;   ///< the models' own options (--corrective, --mc-base, ...)
   std::vector<std::string> models;  ///< --model, checked; default every registered model
   /// --resolutions; default 4x1x1, 8x2x2, 16x4x4, 32x8x8 (--quick: the first two)
   std::vector<mesh::Resolution> resolutions;

@@ -1,10 +1,9 @@
 #pragma once
 // The studies of the paper (section 6, Table 1) and a user's own study from a parameter file.
 // Each writes its CSV/JSON (and per-node CSV/VTU) results into CommonOptions::out.
-#include <nlohmann/json_fwd.hpp>
-
 #include <Eigen/Core>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,27 +11,35 @@
 #include "mssfem/experiments/results/results.hpp"
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/models/model_options.hpp"
+#include "mssfem/mss/forces/corrective_laws.hpp"
 
 namespace mssfem::experiments {
 
-/// Options shared by every study; unset values take the study's defaults.
+/// Options shared by every study, typed (the command line, the parameter files and Python parse
+/// them at the edge); unset values take the study's defaults.
 struct CommonOptions {
   std::string out = "results";
-  std::vector<std::string> models;              ///< registered model names; empty: all
-  std::optional<double> E, nu;                  ///< Pa, dimensionless
-  std::vector<std::string> corrective;          ///< rules (model.md section 4)
-  std::string mc_base = "springs-volume";       ///< mss-mc's spring brick
-  std::vector<mesh::Resolution> resolutions;    ///< structural studies
-  bool quick = false;            ///< reduced parameter sets (tests)
-  bool all = false;              ///< extended parameter sets that exceed reproduce's budget
-  bool node_files = true;        ///< per-node CSV and VTU for the structural studies
-  bool large_load = true;        ///< the large-load (nonlinear) variant of structural studies
-  double reference_tolerance = 1e-3;        ///< converged-reference change, fraction of max |u|
-  long long reference_max_dofs = 1500000;   ///< largest reference step attempted
+  std::vector<std::string> models;  ///< registered model names; empty: all
+  std::optional<double> E, nu;      ///< Pa, dimensionless
+  /// The models' own options (--corrective, --mc-base, ...: the registry's declarations); an
+  /// option not set is its declaration's default, or the parameter file's value.
+  models::ModelSettings model_settings;
+  /// The corrective rules the element studies compare (--corrective a,b,...; model.md section 4);
+  /// empty: each study's own list. The other studies read the rule from model_settings.
+  std::vector<mss::CorrectiveRule> rules;
+  std::vector<mesh::Resolution> resolutions;  ///< structural studies
+  bool quick = false;                         ///< reduced parameter sets (tests)
+  bool all = false;                   ///< extended parameter sets that exceed reproduce's budget
+  bool node_files = true;             ///< per-node CSV and VTU for the structural studies
+  bool large_load = true;             ///< the large-load (nonlinear) variant of structural studies
+  double reference_tolerance = 1e-3;  ///< converged-reference change, fraction of max |u|
+  long long reference_max_dofs = 1500000;  ///< largest reference step attempted
   /// Structural studies and `run`: solve the models that have a per-brick form (Baudet, Van
   /// Gelder) on deal.II's distributed mesh over every MPI rank (mssfem::distributed); the
   /// reference and the other models run on each rank as without it.
   bool distributed = false;
+  std::string parameter_file;  ///< `run`: the study's deal.II parameter file
 };
 
 void run_table1(const CommonOptions& o);
@@ -54,14 +61,13 @@ struct StructuralSpec {
   /// The coarse mesh the converged reference refines, if not resolutions.front() (a coarser
   /// one makes the reference's refinement sequence cheaper; same continuum problem).
   std::string reference_resolution;
-  std::vector<std::string> models;  ///< registered model names; empty: every registered model
-  std::string corrective = "deformation";
-  std::string mc_base = "springs-volume";  ///< mss-mc's spring brick
+  std::vector<std::string> models;     ///< registered model names; empty: every registered model
+  models::ModelSettings settings;      ///< the models' own options
   double characteristic_length = 1.0;  ///< m, the length scale of the sample-point keys
   /// The large-load variant multiplies every load (and Dirichlet value) by this; 0: the factor
   /// that makes the linear reference's max |u| 20 % of characteristic_length.
   double large_load_factor = 0;
-  double nu = 0.3, E = 1.0;            ///< recorded
+  double nu = 0.3, E = 1.0;                       ///< recorded
   std::function<void(nlohmann::json&)> describe;  ///< adds geometry/load inputs to the JSON
   /// Called after each small-load run (model, resolution name, problem, u, u_ref), e.g. for the
   /// cantilever's neutral-axis curve; then `finish` once with the output directory.
@@ -98,18 +104,8 @@ void run_parameter_file(const std::string& path, const CommonOptions& o);
 StructuralSpec read_parameter_file(const std::string& path, CommonOptions& opts);
 void print_default_parameters();
 
-/// A study's driver: writes its results into the options' `out`.
-using StudyRun = std::function<void(const CommonOptions&)>;
-/// The studies `mssfem <name>` runs and `reproduce` runs in this order: name and driver.
-const std::vector<std::pair<std::string, StudyRun>>& studies();
-
 /// The options as JSON (recorded in every result; `reproduce` compares them to skip up-to-date
 /// studies).
 nlohmann::json options_json(const CommonOptions& o);
-
-/// Every study above, in order. A study whose `<study>.json` (written last, atomically) records
-/// the same options and the same clean commit is skipped unless `force`; stale temporaries of
-/// an interrupted run are removed first.
-void run_reproduce(const CommonOptions& o, bool force = false);
 
 }  // namespace mssfem::experiments

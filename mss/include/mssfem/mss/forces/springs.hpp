@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mssfem/mesh/choices.hpp"
 #include "mssfem/mesh/hex_mesh.hpp"
 
 namespace mssfem::mss {
@@ -61,6 +62,12 @@ double baudet_min_nu(const Eigen::Vector3d& L);
 /// `allow` builds silently (e.g. nu < -1/4 for a cube, whose edge springs are then negative but
 /// whose infinitesimal E, nu, K stay exact).
 enum class NegativeStiffness { reject, warn, allow };
+inline constexpr Choice<NegativeStiffness> kNegativeStiffnessChoices[] = {
+    {NegativeStiffness::reject, "reject", "refuse a spring of stiffness <= 0, naming its brick"},
+    {NegativeStiffness::warn, "warn", "build it and warn on stderr"},
+    {NegativeStiffness::allow, "allow", "build it silently"}};
+inline constexpr Choices<NegativeStiffness> kNegativeStiffness{"negative-stiffness policy",
+                                                               kNegativeStiffnessChoices};
 
 /// Baudet M2 springs (12 edges + 4 inner diagonals per brick), shared springs merged with summed
 /// stiffness in order of first appearance (brick by brick). A brick whose eq. (10) edge
@@ -80,9 +87,9 @@ struct BrickSpring {
 /// axis, then the 4 inner diagonals (eq. 8). Applies `policy` to a non-positive eq. (10) edge
 /// stiffness (InputError naming the brick and the limit). The brick must be valid
 /// (validate_bricks).
-std::array<BrickSpring, 16> baudet_brick_springs(const mesh::HexMesh& mesh, int b, double E,
-                                                 double nu,
-                                                 NegativeStiffness policy = NegativeStiffness::reject);
+std::array<BrickSpring, 16> baudet_brick_springs(
+    const mesh::HexMesh& mesh, int b, double E, double nu,
+    NegativeStiffness policy = NegativeStiffness::reject);
 /// Van Gelder springs of brick b (see vangelder_springs_3d): the 6 edges of each tetrahedron of
 /// its split in order, k = E V_T / c^2 each (an edge of several tetrahedra appears once per
 /// tetrahedron; their sum is the brick's share).
