@@ -1,7 +1,7 @@
 # The model registry and the models that are neither the MSS core (mss/) nor deal.II
 # (fem_reference/): element-local 8-node brick FEM formulations and each model's registry entry.
 # Every source file in src/ is part of the target, so a new model is one new file here plus its
-# line in experiments/src/model_list.cpp.
+# line in registry/src/model_list.cpp.
 file(GLOB _models_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(mssfem_models ${_models_sources})
 add_library(mssfem::models ALIAS mssfem_models)

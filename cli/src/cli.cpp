@@ -239,11 +239,12 @@ int cli_main(int argc, const char* const* argv) {
   app.require_subcommand(1);
   Args a;
   for (const StudyEntry& s : experiments::study_table())
-    if (s.name != "run") add_study(app, s, a);
+    if (s.reproduce) add_study(app, s, a);
   CLI::App* reproduce = app.add_subcommand("reproduce", "Every study above");
   add_common(reproduce, a, false);
   reproduce->add_flag("--force", a.force, "Rerun studies whose results are up to date");
-  add_study(app, *experiments::find_study("run"), a);
+  for (const StudyEntry& s : experiments::study_table())
+    if (!s.reproduce) add_study(app, s, a);
   add_simulate(app, a);
   app.add_subcommand("models", "List the registered models (name, description, options they read)");
   add_bench(app, a);

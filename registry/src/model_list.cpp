@@ -10,8 +10,8 @@
 namespace mssfem::models {
 ModelEntry baudet();          // models/src/baudet.cpp
 ModelEntry vangelder();       // models/src/vangelder.cpp
-ModelEntry fem_q1();          // experiments/src/fem_models.cpp
-ModelEntry fem_q2();          // experiments/src/fem_models.cpp
+ModelEntry fem_q1();          // registry/src/fem_models.cpp
+ModelEntry fem_q2();          // registry/src/fem_models.cpp
 ModelEntry fem_q1i();         // models/src/fem_bricks.cpp
 ModelEntry fem_q1_bbar();     // models/src/fem_bricks.cpp
 ModelEntry fem_q1_svk();      // models/src/brick_svk.cpp

@@ -18,7 +18,7 @@
 
 namespace mssfem::models {
 
-ModelEntry fem_q1_svk();  // models/src/brick_svk.cpp (listed by experiments/src/model_list.cpp)
+ModelEntry fem_q1_svk();  // models/src/brick_svk.cpp (listed by registry/src/model_list.cpp)
 
 namespace {
 

@@ -63,12 +63,6 @@ struct Keyword {
   const char* name;
 };
 
-const Keyword<GeometryType> kGeometryTypes[] = {{GeometryType::box, "box"},
-                                                {GeometryType::l_shape, "l-shape"},
-                                                {GeometryType::voxel_mask, "voxel-mask"},
-                                                {GeometryType::surface, "surface"},
-                                                {GeometryType::mapped_block, "mapped-block"},
-                                                {GeometryType::mesh_file, "mesh-file"}};
 const Keyword<Drive> kDrives[] = {{Drive::displacement, "displacement"}, {Drive::force, "force"}};
 const Keyword<LoadPath> kPaths[] = {{LoadPath::linear_ramp, "linear-ramp"},
                                     {LoadPath::smooth_ramp, "smooth-ramp"},
@@ -194,7 +188,7 @@ std::string ParameterFile::short_json() const {
 }
 
 std::string to_string(GeometryType t) {
-  return keyword(t, kGeometryTypes);
+  return kGeometryTypes.name(t);
 }
 std::string to_string(Drive d) {
   return keyword(d, kDrives);
@@ -305,13 +299,7 @@ void Study::parse_parameters(ParameterHandler& prm) {
 
 void StudyGeometry::declare_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Geometry");
-  prm.declare_entry(
-      "Type", "box", Selection("box|l-shape|voxel-mask|surface|mapped-block|mesh-file"),
-      "box: [Lower, Upper]; l-shape: box minus [Notch x, Upper x] x [Notch y, Upper y]; "
-      "voxel-mask: Mask file; surface: Surface file voxelized at Brick sizes; mapped-block: "
-      "the trilinear block of Block corners, subdivided at Resolutions (general bricks: "
-      "models that take box bricks only are skipped); mesh-file: the hexahedral meshes of "
-      "Mesh files, with their boundary sets");
+  prm.declare_entry("Type", "box", Selection(kGeometryTypes.pattern()), kGeometryTypes.help());
   prm.declare_entry("Lower corner", "0, 0, 0", Anything(), "x, y, z in m");
   prm.declare_entry("Upper corner", "0.1, 0.1, 0.3", Anything(), "x, y, z in m");
   prm.declare_entry("Notch x", "2", Double(), "l-shape: x where the notch starts, m");
@@ -333,7 +321,7 @@ void StudyGeometry::declare_parameters(ParameterHandler& prm) {
 
 void StudyGeometry::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Geometry");
-  type = selection(prm, "Type", kGeometryTypes);
+  type = kGeometryTypes.parse(prm.get("Type"));
   lower_text = prm.get("Lower corner");
   upper_text = prm.get("Upper corner");
   lower = vec3(lower_text, "Geometry/Lower corner");

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "mssfem/experiments/drivers/simulate.hpp"
+#include "mssfem/mesh/choices.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/model_options.hpp"
 #include "mssfem/mss/forces/corrective.hpp"
@@ -84,6 +85,17 @@ struct Study {
 
 /// Key "Geometry/Type" of the run file.
 enum class GeometryType { box, l_shape, voxel_mask, surface, mapped_block, mesh_file };
+inline constexpr Choice<GeometryType> kGeometryTypeChoices[] = {
+    {GeometryType::box, "box", "[Lower, Upper]"},
+    {GeometryType::l_shape, "l-shape", "box minus [Notch x, Upper x] x [Notch y, Upper y]"},
+    {GeometryType::voxel_mask, "voxel-mask", "Mask file"},
+    {GeometryType::surface, "surface", "Surface file voxelized at Brick sizes"},
+    {GeometryType::mapped_block, "mapped-block",
+     "the trilinear block of Block corners, subdivided at Resolutions (general bricks: models "
+     "that take box bricks only are skipped)"},
+    {GeometryType::mesh_file, "mesh-file",
+     "the hexahedral meshes of Mesh files, with their boundary sets"}};
+inline constexpr Choices<GeometryType> kGeometryTypes{"geometry type", kGeometryTypeChoices};
 std::string to_string(GeometryType t);  ///< the Selection keyword ("l-shape", ...)
 
 /// Section "Geometry" of the run file.
