@@ -10,8 +10,13 @@
 
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "refinement.hpp"
 
 namespace mssfem::fem_reference {
+
+using detail::check_refinement;
+using detail::refine;
+using detail::Refinement;
 
 namespace {
 // Estimate of the DOF count of Q_p on the mesh refined r times (3 per support point): k^3
@@ -36,26 +41,27 @@ std::string table_text(const std::vector<ConvergenceRow>& table, bool converged,
   return s.str();
 }
 
-// Refines along options.steps until the sampled displacements change by < tolerance: solve(o)
-// returns a result, fem_of(result) its FemSolution; ref gets the table and the last result.
-template <class Result, class Solve, class Fem, class Annotate>
-void converge(const mesh::Problem& problem, const Eigen::MatrixX3d& sample_points,
-              const ConvergenceOptions& options, Solve solve, Fem fem_of, Annotate annotate,
-              Result& ref) {
-  if (options.steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
-  if (!(options.tolerance > 0))
-    throw InputError("fem_reference: convergence tolerance must be > 0");
+// The converged_reference / converged_finite_strain study of `options`: Level is a
+// FemSolution or a FiniteStrainSolution (fem_of gives its FemSolution); change is
+// max_n |u_k - u_{k-1}| / max_n |u_k| over the sample points.
+template <class Level, class FemOf>
+Refinement<RefinementStep, Level, ConvergenceRow> displacement_refinement(
+    const mesh::Problem& problem, const Eigen::MatrixX3d& sample_points,
+    const ConvergenceOptions& options, FemOf fem_of) {
+  check_refinement(options.steps.size(), options.tolerance);
   if (sample_points.rows() == 0)
     throw InputError("fem_reference: convergence needs at least one sample point");
-  Eigen::MatrixX3d previous;
-  for (const auto& step : options.steps) {
-    if (!ref.table.empty() && estimated_dofs(problem, step) > options.max_dofs) continue;
-    if (options.on_start) options.on_start(step, estimated_dofs(problem, step));
-    FemOptions o = options.fem;
-    o.degree = step.degree;
-    o.refinements = step.refinements;
-    auto result = solve(o);
-    const FemSolution& s = fem_of(result);
+  Refinement<RefinementStep, Level, ConvergenceRow> r;
+  r.steps = options.steps;
+  r.tolerance = options.tolerance;
+  r.require_converged = options.require_converged;
+  r.estimated_dofs = [&problem](const RefinementStep& s) { return estimated_dofs(problem, s); };
+  r.max_dofs = options.max_dofs;
+  r.what = "reference";
+  r.label = "convergence step";
+  r.verbose = options.fem.verbose;
+  r.row = [fem_of](const RefinementStep& step, const Level& level) {
+    const FemSolution& s = fem_of(level);
     ConvergenceRow row;
     row.degree = step.degree;
     row.refinements = step.refinements;
@@ -64,28 +70,24 @@ void converge(const mesh::Problem& problem, const Eigen::MatrixX3d& sample_point
     row.iterations = s.iterations;
     row.seconds = s.total_s;
     row.solver = s.solver;
-    if (previous.rows() > 0) {
-      const double scale = s.max_abs_u > 0 ? s.max_abs_u : 1.0;
-      row.change = (s.u_at_points - previous).rowwise().norm().maxCoeff() / scale;
-      ref.final_change = row.change;
-    }
-    previous = s.u_at_points;
-    annotate(result, row);
-    ref.solution = std::move(result);
-    ref.table.push_back(row);
-    if (options.on_level) options.on_level(row);
-    if (options.fem.verbose && mpi_rank() == 0)
-      std::cerr << "fem_reference: convergence step Q" << row.degree << " r" << row.refinements
-                << ": " << row.dofs << " DOFs, change " << row.change << "\n";
-    if (row.change >= 0 && row.change < options.tolerance) {
-      ref.converged = true;
-      break;
-    }
-  }
-  if (!ref.converged && options.require_converged)
-    throw SolverError("fem_reference: reference not converged to " +
-                      std::to_string(options.tolerance) + " within max_dofs " +
-                      std::to_string(options.max_dofs) + ":\n" + ref.table_text());
+    return row;
+  };
+  r.change = [fem_of](const Level& level, const Level& previous) {
+    const FemSolution &s = fem_of(level), &prev = fem_of(previous);
+    const double scale = s.max_abs_u > 0 ? s.max_abs_u : 1.0;
+    return (s.u_at_points - prev.u_at_points).rowwise().norm().maxCoeff() / scale;
+  };
+  r.on_start = options.on_start;
+  r.on_level = options.on_level;
+  return r;
+}
+
+// options.fem with the step's degree and refinements.
+FemOptions options_of(const ConvergenceOptions& options, const RefinementStep& step) {
+  FemOptions o = options.fem;
+  o.degree = step.degree;
+  o.refinements = step.refinements;
+  return o;
 }
 }  // namespace
 
@@ -99,12 +101,14 @@ std::string ConvergedFiniteStrain::table_text() const {
 ConvergedReference converged_reference(const mesh::Problem& problem,
                                        const Eigen::MatrixX3d& sample_points,
                                        const ConvergenceOptions& options) {
-  ConvergedReference ref;
-  converge(
+  auto r = displacement_refinement<FemSolution>(
       problem, sample_points, options,
-      [&](const FemOptions& o) { return solve_fem(problem, o, sample_points); },
-      [](const FemSolution& s) -> const FemSolution& { return s; },
-      [](const FemSolution&, ConvergenceRow&) {}, ref);
+      [](const FemSolution& s) -> const FemSolution& { return s; });
+  r.solve = [&](const RefinementStep& step) {
+    return solve_fem(problem, options_of(options, step), sample_points);
+  };
+  ConvergedReference ref;
+  refine(r, ref, [](ConvergedReference& c, FemSolution&& s) { c.solution = std::move(s); });
   return ref;
 }
 
@@ -112,25 +116,29 @@ ConvergedFiniteStrain converged_finite_strain(const mesh::Problem& problem,
                                               const Eigen::MatrixX3d& sample_points,
                                               const ConvergenceOptions& options,
                                               const FiniteStrainOptions& finite_strain) {
-  ConvergedFiniteStrain ref;
+  auto r = displacement_refinement<FiniteStrainSolution>(
+      problem, sample_points, options,
+      [](const FiniteStrainSolution& s) -> const FemSolution& { return s.fem; });
   FiniteStrainOptions fs = finite_strain;
   fs.keep_field = true;
-  converge(
-      problem, sample_points, options,
-      [&](const FemOptions& o) {
-        FiniteStrainSolution s = solve_fem_finite_strain(problem, o, fs, sample_points);
-        fs.initial_guess = std::move(s.field);  // nested iteration: the next level starts here
-        return s;
-      },
-      [](const FiniteStrainSolution& s) -> const FemSolution& { return s.fem; },
-      [](const FiniteStrainSolution& s, ConvergenceRow& row) {
-        row.newton_iterations = s.newton_iterations;
-        row.nested = s.from_initial_guess;
-      },
-      ref);
+  r.solve = [&](const RefinementStep& step) {
+    FiniteStrainSolution s =
+        solve_fem_finite_strain(problem, options_of(options, step), fs, sample_points);
+    fs.initial_guess = std::move(s.field);  // nested iteration: the next level starts here
+    return s;
+  };
+  const auto displacement_row = r.row;
+  r.row = [displacement_row](const RefinementStep& step, const FiniteStrainSolution& s) {
+    ConvergenceRow row = displacement_row(step, s);
+    row.newton_iterations = s.newton_iterations;
+    row.nested = s.from_initial_guess;
+    return row;
+  };
+  ConvergedFiniteStrain ref;
+  refine(r, ref,
+         [](ConvergedFiniteStrain& c, FiniteStrainSolution&& s) { c.solution = std::move(s); });
   return ref;
 }
-
 
 std::string ConvergedModes::table_text() const {
   std::ostringstream s;
@@ -150,42 +158,36 @@ std::string ConvergedModes::table_text() const {
 ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
                                const Eigen::MatrixX3d& sample_points,
                                const ConvergenceOptions& options) {
-  if (options.steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
-  if (!(options.tolerance > 0))
-    throw InputError("fem_reference: convergence tolerance must be > 0");
-  ConvergedModes ref;
-  for (const auto& step : options.steps) {
-    if (!ref.table.empty() && estimated_dofs(problem, step) > options.max_dofs) continue;
-    if (options.on_start) options.on_start(step, estimated_dofs(problem, step));
-    FemOptions o = options.fem;
-    o.degree = step.degree;
-    o.refinements = step.refinements;
-    FemModes m = solve_fem_modes(problem, o, modes, sample_points);
+  check_refinement(options.steps.size(), options.tolerance);
+  Refinement<RefinementStep, FemModes, ModalConvergenceRow> r;
+  r.steps = options.steps;
+  r.tolerance = options.tolerance;
+  r.require_converged = options.require_converged;
+  r.estimated_dofs = [&problem](const RefinementStep& s) { return estimated_dofs(problem, s); };
+  r.max_dofs = options.max_dofs;
+  r.what = "modal reference";
+  r.label = "modal step";
+  r.verbose = options.fem.verbose;
+  r.on_start = options.on_start;
+  r.solve = [&](const RefinementStep& step) {
+    return solve_fem_modes(problem, options_of(options, step), modes, sample_points);
+  };
+  r.row = [](const RefinementStep& step, const FemModes& m) {
     ModalConvergenceRow row;
     row.degree = step.degree;
     row.refinements = step.refinements;
     row.dofs = m.dofs;
     row.frequency_hz = m.frequency_hz;
     row.seconds = m.seconds;
-    if (!ref.table.empty()) {
-      const Eigen::VectorXd& prev = ref.table.back().frequency_hz;
-      row.change = ((m.frequency_hz - prev).array().abs() / m.frequency_hz.array()).maxCoeff();
-      ref.final_change = row.change;
-    }
-    ref.modes = std::move(m);
-    ref.table.push_back(row);
-    if (options.fem.verbose)
-      std::cerr << "fem_reference: modal step Q" << row.degree << " r" << row.refinements << ": "
-                << row.dofs << " DOFs, change " << row.change << "\n";
-    if (row.change >= 0 && row.change < options.tolerance) {
-      ref.converged = true;
-      break;
-    }
-  }
-  if (!ref.converged && options.require_converged)
-    throw SolverError("fem_reference: modal reference not converged to " +
-                      std::to_string(options.tolerance) + " within max_dofs " +
-                      std::to_string(options.max_dofs) + ":\n" + ref.table_text());
+    return row;
+  };
+  // max_k |f_k - f_k(previous)| / f_k
+  r.change = [](const FemModes& m, const FemModes& previous) {
+    return ((m.frequency_hz - previous.frequency_hz).array().abs() / m.frequency_hz.array())
+        .maxCoeff();
+  };
+  ConvergedModes ref;
+  refine(r, ref, [](ConvergedModes& c, FemModes&& m) { c.modes = std::move(m); });
   return ref;
 }
 
@@ -197,8 +199,9 @@ Eigen::MatrixXd mode_acceleration_history(const FemModes& m, const Eigen::Vector
                      " modes, but only " + std::to_string(total) + " were computed");
   const Eigen::Index P = m.static_at_points.rows();
   if (P == 0 || m.participation.size() != total)
-    throw InputError("fem_reference: mode acceleration needs the modes' static response and "
-                     "participations (solve_fem_modes)");
+    throw InputError(
+        "fem_reference: mode acceleration needs the modes' static response and "
+        "participations (solve_fem_modes)");
   Eigen::RowVectorXd u_static(3 * P);
   for (Eigen::Index i = 0; i < P; ++i) u_static.segment<3>(3 * i) = m.static_at_points.row(i);
   Eigen::MatrixXd u = u_static.replicate(times.size(), 1);
@@ -231,12 +234,9 @@ std::string ConvergedTransient::table_text() const {
   return s.str();
 }
 
-ConvergedTransient converged_transient(const mesh::Problem& problem,
-                                       const Eigen::MatrixX3d& points, const Eigen::VectorXd& times,
-                                       const std::vector<TransientStep>& steps, double tolerance,
-                                       bool require_converged) {
-  if (steps.empty()) throw InputError("fem_reference: convergence needs >= 1 step");
-  if (!(tolerance > 0)) throw InputError("fem_reference: convergence tolerance must be > 0");
+namespace {
+// The transient reference's checks beyond check_refinement (InputError).
+void check_transient_input(const mesh::Problem& problem, const Eigen::VectorXd& times) {
   if (times.size() == 0 || !times.allFinite() || times(0) < 0)
     throw InputError("fem_reference: transient times must be finite, >= 0 and at least one");
   for (Eigen::Index k = 1; k < times.size(); ++k)
@@ -245,50 +245,78 @@ ConvergedTransient converged_transient(const mesh::Problem& problem,
                        std::to_string(k) + ")");
   // What the mode-acceleration response assumes: body loads only, held sets at zero.
   if (!problem.tractions.empty() || !problem.point_loads.empty())
-    throw InputError("fem_reference: the transient reference takes body loads only (gravity, "
-                     "body force): the problem has surface tractions or point loads");
+    throw InputError(
+        "fem_reference: the transient reference takes body loads only (gravity, "
+        "body force): the problem has surface tractions or point loads");
   for (const auto& d : problem.dirichlet)
     if (d.field || !d.value.isZero())
-      throw InputError("fem_reference: the transient reference holds the Dirichlet set '" +
-                       d.set + "' at zero; it has a non-zero prescribed value");
-  ConvergedTransient ref;
-  for (const auto& st : steps) {
+      throw InputError("fem_reference: the transient reference holds the Dirichlet set '" + d.set +
+                       "' at zero; it has a non-zero prescribed value");
+}
+
+// One step of the transient study: its modes and their mode-acceleration history.
+struct TransientLevel {
+  FemModes modes;
+  Eigen::MatrixXd u;  // #times by 3P
+  double scale = 1;   // max |u|, or 1 when u = 0
+};
+}  // namespace
+
+ConvergedTransient converged_transient(const mesh::Problem& problem, const Eigen::MatrixX3d& points,
+                                       const Eigen::VectorXd& times,
+                                       const std::vector<TransientStep>& steps, double tolerance,
+                                       bool require_converged) {
+  check_refinement(steps.size(), tolerance);
+  check_transient_input(problem, times);
+  Refinement<TransientStep, TransientLevel, TransientConvergenceRow> r;
+  r.steps = steps;
+  r.tolerance = tolerance;
+  r.require_converged = require_converged;
+  r.what = "transient reference";
+  r.solve = [&](const TransientStep& st) {
     if (st.modes < 2)
-      throw InputError("fem_reference: a transient step needs >= 2 modes (its truncation "
-                       "estimate compares n with n/2); got " + std::to_string(st.modes));
+      throw InputError(
+          "fem_reference: a transient step needs >= 2 modes (its truncation "
+          "estimate compares n with n/2); got " +
+          std::to_string(st.modes));
     FemOptions o;
     o.degree = st.degree;
     o.refinements = st.refinements;
-    FemModes m = solve_fem_modes(problem, o, st.modes, points);
-    const Eigen::MatrixXd u = mode_acceleration_history(m, times);
+    TransientLevel level;
+    level.modes = solve_fem_modes(problem, o, st.modes, points);
+    level.u = mode_acceleration_history(level.modes, times);
+    const double max_u = level.u.cwiseAbs().maxCoeff();
+    level.scale = max_u > 0 ? max_u : 1.0;
+    return level;
+  };
+  r.row = [&](const TransientStep& st, const TransientLevel& level) {
+    const FemModes& m = level.modes;
     const Eigen::MatrixXd u_half = mode_acceleration_history(m, times, st.modes / 2);
-    const double max_u = u.cwiseAbs().maxCoeff(), scale = max_u > 0 ? max_u : 1.0;
     TransientConvergenceRow row;
     row.step = st;
     row.dofs = m.dofs;
     row.seconds = m.seconds;
     row.highest_hz = m.frequency_hz(m.frequency_hz.size() - 1);
-    row.truncation = (u - u_half).cwiseAbs().maxCoeff() / scale;
-    if (!ref.table.empty())
-      row.change = (u - ref.history.u_at_points).cwiseAbs().maxCoeff() / scale;
-    ref.final_change = row.change;
-    ref.final_truncation = row.truncation;
-    ref.history.time = times;
-    ref.history.u_at_points = u;
-    ref.history.dofs = m.dofs;
-    ref.history.degree = st.degree;
-    ref.history.refinements = st.refinements;
-    ref.history.seconds = m.seconds;
-    ref.modes = std::move(m);
-    ref.table.push_back(row);
-    if (row.change >= 0 && row.change < tolerance && row.truncation < tolerance) {
-      ref.converged = true;
-      break;
-    }
-  }
-  if (!ref.converged && require_converged)
-    throw SolverError("fem_reference: transient reference not converged to " +
-                      std::to_string(tolerance) + ":\n" + ref.table_text());
+    row.truncation = (level.u - u_half).cwiseAbs().maxCoeff() / level.scale;
+    return row;
+  };
+  // max |u_k - u_{k-1}| / max |u_k| over the histories
+  r.change = [](const TransientLevel& level, const TransientLevel& previous) {
+    return (level.u - previous.u).cwiseAbs().maxCoeff() / level.scale;
+  };
+  r.accept = [tolerance](const TransientConvergenceRow& row) { return row.truncation < tolerance; };
+  ConvergedTransient ref;
+  refine(r, ref, [&times](ConvergedTransient& c, TransientLevel&& level) {
+    const TransientConvergenceRow& row = c.table.back();
+    c.final_truncation = row.truncation;
+    c.history.time = times;
+    c.history.u_at_points = std::move(level.u);
+    c.history.dofs = level.modes.dofs;
+    c.history.degree = row.step.degree;
+    c.history.refinements = row.step.refinements;
+    c.history.seconds = level.modes.seconds;
+    c.modes = std::move(level.modes);
+  });
   return ref;
 }
 

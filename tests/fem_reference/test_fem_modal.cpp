@@ -1,11 +1,14 @@
-// The deal.II modal reference (solve_fem_modes, converged_modes): a bar's axial frequencies
-// against the 1D closed form at the rate of Rayleigh-Ritz with consistent mass, agreement of
-// ARPACK on deal.II's Q1 with Spectra on the Eigen Q1 element (two eigensolvers, two
-// assemblies) on a skewed mapped block, and bad input.
+// The deal.II modal reference (solve_fem_modes, converged_modes, converged_transient): a bar's
+// axial frequencies against the 1D closed form at the rate of Rayleigh-Ritz with consistent
+// mass, agreement of ARPACK on deal.II's Q1 with Spectra on the Eigen Q1 element (two
+// eigensolvers, two assemblies) on a skewed mapped block, its converged transient reference,
+// and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
@@ -192,6 +195,52 @@ TEST(FemModal, TransientBarUnderSuddenBodyForce) {
   // history's L2 error falls about 4x (measured 1.8e-3 -> 4.2e-4).
   EXPECT_LT(l2[1], 0.35 * l2[0]);
   EXPECT_LT(l2[1], 1e-3);
+}
+
+// The transient reference's refinement (converged_transient): the bar's tip history under a
+// sudden body force over one period, refined in h, p and modes until the histories of two steps
+// and the finest step's n and n/2 modes agree; the reference is the last step's history, which
+// stays within the spatial error of the 1D series. Bad steps and times are refused.
+TEST(FemModal, ConvergedTransientBarUnderSuddenBodyForce) {
+  mesh::Problem p = bar();
+  const double b = 1.0;
+  p.gravity = Eigen::Vector3d(b / kRho, 0, 0);
+  const double T1 = 4 * kL / std::sqrt(kE / kRho), u_static = b * kL * kL / (2 * kE);
+  Eigen::MatrixX3d tip(1, 3);
+  tip << kL, 0, 0;
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(101, 0.0, T1);
+  const std::vector<TransientStep> steps = {{1, 0, 8}, {2, 0, 24}, {2, 1, 48}, {3, 1, 96}};
+  const double tolerance = 1e-2;
+  const ConvergedTransient c = converged_transient(p, tip, t, steps, tolerance);
+  ASSERT_TRUE(c.converged) << c.table_text();
+  // Measured changes 3.2e-2 (Q2 r0 from Q1 r0) and 4.4e-3 (Q2 r1), truncation 4.1e-3 at Q2 r1:
+  // the loop stops at the third step, the first within the tolerance.
+  ASSERT_EQ(c.table.size(), 3u) << c.table_text();
+  const TransientConvergenceRow& last = c.table.back();
+  EXPECT_EQ(c.table.front().change, -1);  // nothing to compare the first step with
+  EXPECT_LT(last.change, tolerance);
+  EXPECT_LT(last.truncation, tolerance);
+  EXPECT_EQ(c.final_change, last.change);
+  EXPECT_EQ(c.final_truncation, last.truncation);
+  EXPECT_EQ(c.history.degree, last.step.degree);
+  EXPECT_EQ(c.modes.omega2.size(), last.step.modes);
+  // The reference is the finest step's modes' history, bit for bit.
+  EXPECT_EQ(c.history.u_at_points, mode_acceleration_history(c.modes, t));
+  double err = 0;
+  for (Eigen::Index k = 0; k < t.size(); ++k)
+    err = std::max(err, std::abs(c.history.u_at_points(k, 0) - bar_tip(b, t(k))));
+  // Measured 5.5e-3 u_static: the cosines of the axial modes above the 48th, left out (the
+  // series' terms k >= 4, 4 / beta_k^3 = 6e-3 u_static together); leaving out the third as well
+  // (8e-3) would exceed the bound.
+  EXPECT_LT(err, 1e-2 * u_static) << c.table_text();
+
+  EXPECT_THROW(converged_transient(p, tip, t, {}, tolerance), InputError);
+  EXPECT_THROW(converged_transient(p, tip, t, steps, 0.0), InputError);
+  EXPECT_THROW(converged_transient(p, tip, t, {{2, 0, 1}}, tolerance), InputError);  // n/2 = 0
+  EXPECT_THROW(converged_transient(p, tip, t.reverse(), steps, tolerance), InputError);
+  // Not converged within the steps: the table in a SolverError, or flagged.
+  EXPECT_THROW(converged_transient(p, tip, t, {steps.front()}, tolerance), SolverError);
+  EXPECT_FALSE(converged_transient(p, tip, t, {steps.front()}, tolerance, false).converged);
 }
 
 TEST(FemModal, ConvergedModesAndBadInput) {
