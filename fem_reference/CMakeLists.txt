@@ -4,7 +4,7 @@ include(MssfemDealII)
 
 add_library(mssfem_fem_reference
   src/elasticity.cpp
-  src/problem_input.cpp
+  src/problem_setup.cpp
   src/convergence.cpp
   src/modal.cpp
   src/shared_solve.cpp

@@ -1,7 +1,7 @@
 #pragma once
 // Internal to fem_reference: what the static solve (elasticity.cpp) and the modal analysis
-// (modal.cpp) share: MPI start-up, the Dirichlet DOFs of a mesh::Problem and the isotropic
-// element stiffness of step-8.
+// (modal.cpp) share: MPI start-up, the translation of errors and the isotropic element
+// stiffness of step-8.
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
@@ -9,17 +9,15 @@
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/vector.h>
-#include <deal.II/numerics/vector_tools.h>
 
 #include <algorithm>
 #include <exception>
-#include <map>
 #include <string>
 #include <vector>
 
 #include "mssfem/mesh/error.hpp"
 #include "postprocessing.hpp"
-#include "problem_input.hpp"
+#include "problem_setup.hpp"
 
 namespace mssfem::fem_reference::detail {
 
@@ -39,51 +37,6 @@ auto translating_errors(const std::string& failure, F&& f) {
   } catch (const std::exception& e) {
     throw SolverError(where() + failure + ": " + e.what());
   }
-}
-
-/// Dirichlet values by DOF, conditions in order (a later condition on the same DOF overrides):
-/// the faces of face sets (interpolated) and the nodes of every set (coarse vertices keep their
-/// index through refinement).
-inline std::map<types::global_dof_index, double> prescribed_values(
-    const mesh::Problem& p, const BoundaryIds& ids, const Mapping<dim>& mapping,
-    const DoFHandler<dim>& dof_handler) {
-  const FiniteElement<dim>& fe = dof_handler.get_fe();
-  const int n_nodes = p.mesh.num_nodes();
-  std::map<types::global_dof_index, double> prescribed;
-  for (const auto& d : p.dirichlet) {
-    const auto& set = p.sets.at(d.set);
-    std::vector<bool> mask_bits(dim);
-    for (unsigned c = 0; c < dim; ++c) mask_bits[c] = d.components[c];
-    const ComponentMask mask(mask_bits);
-    if (auto it = ids.id_of_set.find(d.set); it != ids.id_of_set.end()) {
-      std::map<types::global_dof_index, double> bv;
-      Vector<double> value(dim);
-      for (unsigned c = 0; c < dim; ++c) value[c] = d.value[c];
-      if (d.field)
-        VectorTools::interpolate_boundary_values(mapping, dof_handler, it->second,
-                                                 FieldFunction(d.field), bv, mask);
-      else
-        VectorTools::interpolate_boundary_values(
-            mapping, dof_handler, it->second, Functions::ConstantFunction<dim>(value), bv, mask);
-      for (const auto& [dof, v] : bv) prescribed[dof] = v;
-    }
-    std::vector<char> in_set(static_cast<size_t>(n_nodes), 0);
-    for (int n : set.nodes) in_set[static_cast<size_t>(n)] = 1;
-    for (const auto& cell : dof_handler.active_cell_iterators()) {
-      if (cell->is_artificial()) continue;
-      for (unsigned v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v) {
-        const unsigned vi = cell->vertex_index(v);
-        if (vi >= static_cast<unsigned>(n_nodes) || !in_set[vi]) continue;
-        const Eigen::Vector3d value =
-            d.field ? d.field(p.mesh.nodes.row(vi).transpose()) : d.value;
-        for (unsigned k = 0; k < fe.n_dofs_per_vertex(); ++k) {
-          const unsigned c = fe.system_to_component_index(v * fe.n_dofs_per_vertex() + k).first;
-          if (d.components[c]) prescribed[cell->vertex_dof_index(v, k)] = value[c];
-        }
-      }
-    }
-  }
-  return prescribed;
 }
 
 /// The isotropic element stiffness K_ij = int (lambda div N_i div N_j + 2 mu eps(N_i):eps(N_j))

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "mssfem/fem_reference/fem_reference.hpp"
-#include "problem_input.hpp"
+#include "problem_setup.hpp"
 
 namespace mssfem::fem_reference::detail {
 

@@ -6,20 +6,17 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
-#include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q.h>
-#include <deal.II/grid/grid_tools.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 #include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/lac/vector.h>
-#include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/data_postprocessor.h>
 
 #include <Eigen/LU>
@@ -39,7 +36,7 @@
 #include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "nested_iteration.hpp"
-#include "problem_input.hpp"
+#include "problem_setup.hpp"
 #include "shared_solve.hpp"
 
 namespace mssfem::fem_reference {
@@ -87,7 +84,6 @@ class FiniteStrainProblem {
   FiniteStrainSolution run(const Eigen::MatrixX3d& pts, const std::string& vtu_path);
 
  private:
-  void make_grid();
   void setup_system();
   void assemble_loads();
   /// rhs = s f_ext - f_int(u) condensed by `c`, and the tangent into `matrix` when with_matrix.
@@ -100,7 +96,6 @@ class FiniteStrainProblem {
               int max_iterations);
   std::string failure_message(double s, double increment, const PassInfo& last,
                               double last_rel) const;
-  void output_results(const std::string& vtu_path, const Vec& u_ghost) const;
 
   const Clock::time_point t_start;
   const mesh::Problem& p;
@@ -110,14 +105,14 @@ class FiniteStrainProblem {
   const bool talk;
   const materials::Lame lame;
   double size_scale = 1;  // bounding-box diagonal, m
-  parallel::distributed::Triangulation<dim> tria;
-  detail::BoundaryIds ids;
-  const MappingQ<dim> mapping;
-  const FESystem<dim> fe;
-  DoFHandler<dim> dof_handler;
-  IndexSet owned, relevant;
-  std::map<types::global_dof_index, double> prescribed;  // g (full load)
-  AffineConstraints<double> homogeneous;                 // hanging nodes + zero Dirichlet rows
+  // Q_p^3 on the (refined, transformed) brick mesh, DoFs support-point-wise; its `prescribed`
+  // are the Dirichlet values g at the full load.
+  const detail::ProblemSetup setup;
+  const DoFHandler<dim>& dof_handler;
+  const FESystem<dim>& fe;
+  const Mapping<dim>& mapping;
+  const IndexSet &owned, &relevant;
+  const AffineConstraints<double> homogeneous;  // hanging nodes + zero Dirichlet rows
   TrilinosWrappers::SparsityPattern sparsity;
   TrilinosWrappers::SparseMatrix matrix;
   Vec f_ext, rhs, f_int, u_owned;
@@ -133,49 +128,25 @@ FiniteStrainProblem::FiniteStrainProblem(const mesh::Problem& p_, const FemOptio
       comm(o.distributed ? MPI_COMM_WORLD : MPI_COMM_SELF),
       talk(o.verbose && Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0),
       lame(materials::lame(p.material.E, p.material.nu)),
-      tria(comm),
-      mapping(1),
-      fe(FE_Q<dim>(static_cast<unsigned>(o.degree)), dim),
-      dof_handler(tria) {
+      setup(p, o, comm, /*support_point_wise=*/true),
+      dof_handler(setup.dof_handler),
+      fe(setup.fe),
+      mapping(setup.mapping),
+      owned(setup.owned),
+      relevant(setup.relevant),
+      homogeneous(setup.constraints()) {
   sol.degree = o.degree;
   sol.refinements = o.refinements;
   sol.mpi_ranks = static_cast<int>(Utilities::MPI::n_mpi_processes(comm));
+  sol.cells = setup.cells();
+  sol.dofs = setup.dofs();
   const Eigen::Vector3d lo = p.mesh.nodes.colwise().minCoeff(),
                         hi = p.mesh.nodes.colwise().maxCoeff();
   size_scale = (hi - lo).norm();
 }
 
-void FiniteStrainProblem::make_grid() {
-  ids = detail::build_triangulation(p, tria);
-  if (o.refinements > 0) tria.refine_global(static_cast<unsigned>(o.refinements));
-  if (o.vertex_transform)
-    GridTools::transform(
-        [&](const Point<dim>& x) {
-          const Eigen::Vector3d y = o.vertex_transform(Eigen::Vector3d(x[0], x[1], x[2]));
-          return Point<dim>(y[0], y[1], y[2]);
-        },
-        tria);
-  sol.cells = static_cast<long long>(tria.n_global_active_cells());
-}
-
+// The tangent's sparsity and the vectors.
 void FiniteStrainProblem::setup_system() {
-  dof_handler.distribute_dofs(fe);
-  DoFRenumbering::support_point_wise(dof_handler);
-  sol.dofs = static_cast<long long>(dof_handler.n_dofs());
-  owned = dof_handler.locally_owned_dofs();
-  DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
-  prescribed = detail::prescribed_values(p, ids, mapping, dof_handler);
-  homogeneous.reinit(relevant);
-  DoFTools::make_hanging_node_constraints(dof_handler, homogeneous);
-  for (const auto& [dof, v] : prescribed)
-    if (relevant.is_element(dof)) homogeneous.add_line(dof);
-  homogeneous.close();
-  const double n_prescribed = Utilities::MPI::sum(
-      static_cast<double>(std::count_if(prescribed.begin(), prescribed.end(),
-                                        [&](const auto& e) { return owned.is_element(e.first); })),
-      comm);
-  if (n_prescribed < 1)
-    throw InputError(where() + "the Dirichlet conditions constrain no degree of freedom");
   sparsity.reinit(owned, owned, relevant, comm);
   DoFTools::make_sparsity_pattern(dof_handler, sparsity, homogeneous, false,
                                   Utilities::MPI::this_mpi_process(comm));
@@ -195,7 +166,7 @@ void FiniteStrainProblem::assemble_loads() {
                     update_values | update_JxW_values | update_quadrature_points);
   FEFaceValues<dim> fefv(mapping, fe, face_quad,
                          update_values | update_JxW_values | update_quadrature_points);
-  const detail::DeadLoads loads(p, o, ids);
+  const detail::DeadLoads loads(p, o, setup.ids);
   Vector<double> cell_rhs(fe.n_dofs_per_cell());
   std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
   for (const auto& cell : dof_handler.active_cell_iterators()) {
@@ -313,17 +284,13 @@ PassInfo FiniteStrainProblem::assemble(const Vec& u_in, const double s,
 
 AffineConstraints<double> FiniteStrainProblem::gap_constraints(const Vec& u_ghost, const double s,
                                                                double& max_gap) const {
-  AffineConstraints<double> c(relevant);
-  DoFTools::make_hanging_node_constraints(dof_handler, c);
   double gap = 0;
-  for (const auto& [dof, g] : prescribed) {
-    if (!relevant.is_element(dof)) continue;
-    const double d = s * g - u_ghost[dof];
-    c.add_line(dof);
-    c.set_inhomogeneity(dof, d);
-    if (owned.is_element(dof)) gap = std::max(gap, std::abs(d));
-  }
-  c.close();
+  AffineConstraints<double> c =
+      setup.constraints([&](const types::global_dof_index dof, const double g) {
+        const double d = s * g - u_ghost[dof];
+        if (owned.is_element(dof)) gap = std::max(gap, std::abs(d));
+        return d;
+      });
   max_gap = Utilities::MPI::max(gap, comm);
   return c;
 }
@@ -423,7 +390,6 @@ std::string FiniteStrainProblem::failure_message(const double s, const double in
 
 FiniteStrainSolution FiniteStrainProblem::run(const Eigen::MatrixX3d& pts,
                                               const std::string& vtu_path) {
-  make_grid();
   setup_system();
   assemble_loads();
   sol.setup_s = seconds_since(t_start);
@@ -436,7 +402,7 @@ FiniteStrainSolution FiniteStrainProblem::run(const Eigen::MatrixX3d& pts,
   // Nested iteration: the full load at once from the coarser level's field (Dirichlet values
   // imposed); on failure, the load stepping from u = 0.
   if (fs.initial_guess && detail::interpolate_cellwise(*fs.initial_guess, dof_handler, u_owned)) {
-    for (const auto& [dof, g] : prescribed)
+    for (const auto& [dof, g] : setup.prescribed)
       if (owned.is_element(dof)) u_owned[dof] = g;
     u_owned.compress(VectorOperation::insert);
     LoadStepReport rep;
@@ -501,40 +467,16 @@ FiniteStrainSolution FiniteStrainProblem::run(const Eigen::MatrixX3d& pts,
   u_ghost = u_owned;
   if (fs.keep_field)
     out.field = detail::cellwise_field(dof_handler, u_ghost, o.degree, o.refinements);
-  sol.u_at_points = detail::sample_displacements(p, static_cast<bool>(o.vertex_transform),
-                                                 dof_handler, mapping, u_ghost, pts);
-  if (pts.rows() > 0) sol.max_abs_u = sol.u_at_points.rowwise().norm().maxCoeff();
+  setup.sample(u_ghost, pts, sol);
   sol.evaluate_s = seconds_since(t_eval);
   if (!vtu_path.empty()) {
     const auto t_out = Clock::now();
-    output_results(vtu_path, u_ghost);
+    setup.write_vtu(u_ghost, DetFPostprocessor(), /*subdomain=*/false, vtu_path);  // u, det F
     sol.output_s = seconds_since(t_out);
   }
   sol.total_s = seconds_since(t_start);
   out.fem = std::move(sol);
   return out;
-}
-
-// Displacement and det F, written to vtu_path.tmp then renamed (no partial file is visible).
-void FiniteStrainProblem::output_results(const std::string& vtu_path, const Vec& u_ghost) const {
-  DataOut<dim> out;
-  out.attach_dof_handler(dof_handler);
-  std::vector<DataComponentInterpretation::DataComponentInterpretation> interp(
-      dim, DataComponentInterpretation::component_is_part_of_vector);
-  out.add_data_vector(u_ghost, std::vector<std::string>(dim, "displacement"),
-                      DataOut<dim>::type_dof_data, interp);
-  const DetFPostprocessor detF;
-  out.add_data_vector(u_ghost, detF);
-  out.build_patches(mapping, static_cast<unsigned>(o.degree));
-  const std::string tmp = vtu_path + ".tmp";
-  out.write_vtu_in_parallel(tmp, comm);
-  MPI_Barrier(comm);
-  const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
-  if (root && std::rename(tmp.c_str(), vtu_path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(where() + "cannot write '" + vtu_path + "'");
-  }
-  MPI_Barrier(comm);
 }
 
 }  // namespace

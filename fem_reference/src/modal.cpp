@@ -31,14 +31,15 @@
 #include "assembly_kernels.hpp"
 #include "mssfem/fem_reference/fem_reference.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "problem_setup.hpp"
 
 namespace mssfem::fem_reference {
 namespace {
 
 using namespace dealii;
-using detail::where;
-constexpr int dim = 3;
 using Clock = std::chrono::steady_clock;
+using detail::dim;
+using detail::where;
 
 // Values of DoF vectors at sample points: a point on a vertex of the triangulation (every
 // model node when the reference mesh refines the model's) reads the vertex DOFs; the others go
@@ -116,8 +117,10 @@ class CholmodInverse {
     lower.reserve(A.n_nonzero_elements() / 2 + A.m());
     for (unsigned i = 0; i < A.m(); ++i)
       for (auto it = A.begin(i); it != A.end(i); ++it)
-        if (it->column() <= i) lower.emplace_back(static_cast<int>(i), static_cast<int>(it->column()), it->value());
-    Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(A.m()), static_cast<Eigen::Index>(A.n()));
+        if (it->column() <= i)
+          lower.emplace_back(static_cast<int>(i), static_cast<int>(it->column()), it->value());
+    Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(A.m()),
+                                  static_cast<Eigen::Index>(A.n()));
     a.setFromTriplets(lower.begin(), lower.end());
     llt_.compute(a);
     if (llt_.info() != Eigen::Success)
@@ -138,11 +141,11 @@ class CholmodInverse {
 // K_ii / M_ii, so that they sit far above the spectrum (modes) and stay at ~0 (transient; set
 // to exactly 0 by `constraints`).
 struct MassStiffness {
-  parallel::distributed::Triangulation<dim> tria{MPI_COMM_SELF};
-  const MappingQ<dim> mapping{1};
-  FESystem<dim> fe;
-  DoFHandler<dim> dof_handler{tria};
-  AffineConstraints<double> constraints;
+  detail::ProblemSetup setup;  // on one rank, DoFs in deal.II's order
+  const Triangulation<dim>& tria;
+  const Mapping<dim>& mapping;
+  const DoFHandler<dim>& dof_handler;
+  AffineConstraints<double> constraints;  // hanging nodes + the Dirichlet DoFs held at 0
   SparsityPattern sp;
   SparseMatrix<double> K, M;
   Vector<double> f;  // int N (rho g + body force) dV, N
@@ -150,23 +153,14 @@ struct MassStiffness {
   long long n_free = 0;
 
   MassStiffness(const mesh::Problem& p, const FemOptions& o)
-      : fe(FE_Q<dim>(static_cast<unsigned>(o.degree)), dim) {
-    const detail::BoundaryIds ids = detail::build_triangulation(p, tria);
-    if (o.refinements > 0) tria.refine_global(static_cast<unsigned>(o.refinements));
-    if (o.vertex_transform)
-      GridTools::transform(
-          [&](const Point<dim>& x) {
-            const Eigen::Vector3d y = o.vertex_transform(Eigen::Vector3d(x[0], x[1], x[2]));
-            return Point<dim>(y[0], y[1], y[2]);
-          },
-          tria);
-    dof_handler.distribute_dofs(fe);
+      : setup(p, o, MPI_COMM_SELF, /*support_point_wise=*/false),
+        tria(setup.tria),
+        mapping(setup.mapping),
+        dof_handler(setup.dof_handler),
+        constraints(setup.constraints()) {
+    const FESystem<dim>& fe = setup.fe;
     n = dof_handler.n_dofs();
-    DoFTools::make_hanging_node_constraints(dof_handler, constraints);
-    const auto prescribed = detail::prescribed_values(p, ids, mapping, dof_handler);
-    for (const auto& entry : prescribed) constraints.add_line(entry.first);  // held at 0
-    constraints.close();
-    n_free = static_cast<long long>(n) - static_cast<long long>(prescribed.size());
+    n_free = static_cast<long long>(n) - static_cast<long long>(setup.prescribed.size());
 
     DynamicSparsityPattern dsp(n);
     DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
@@ -176,12 +170,12 @@ struct MassStiffness {
     f.reinit(n);
     const double nu = p.material.nu, E = p.material.E;
     const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
-    const Eigen::Vector3d gravity = p.gravity ? Eigen::Vector3d(p.material.rho * *p.gravity)
-                                              : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d gravity =
+        p.gravity ? Eigen::Vector3d(p.material.rho * *p.gravity) : Eigen::Vector3d::Zero();
     const QGauss<dim> quad(static_cast<unsigned>(o.degree + 1));
-    FEValues<dim> fev(mapping, fe, quad,
-                      update_values | update_gradients | update_JxW_values |
-                          update_quadrature_points);
+    FEValues<dim> fev(
+        mapping, fe, quad,
+        update_values | update_gradients | update_JxW_values | update_quadrature_points);
     const unsigned ndpc = fe.n_dofs_per_cell();
     FullMatrix<double> ck(ndpc, ndpc), cm(ndpc, ndpc);
     Vector<double> cf(ndpc);
@@ -208,7 +202,8 @@ struct MassStiffness {
     }
     double ratio = 0;
     for (unsigned i = 0; i < n; ++i)
-      if (!constraints.is_constrained(i)) ratio = std::max(ratio, K.diag_element(i) / M.diag_element(i));
+      if (!constraints.is_constrained(i))
+        ratio = std::max(ratio, K.diag_element(i) / M.diag_element(i));
     for (unsigned i = 0; i < n; ++i)
       if (constraints.is_constrained(i)) K.set(i, i, 1e8 * ratio * M.diag_element(i));
   }
@@ -265,8 +260,7 @@ FemModes run_modes(const mesh::Problem& p, const FemOptions& o, int n_modes,
     M.vmult(Mv, v);
     const double norm = std::sqrt(v * Mv);
     if (!(norm > 0) || !std::isfinite(lambdas[k].real()))
-      throw SolverError(where() + "ARPACK returned a zero or non-finite mode " +
-                        std::to_string(j));
+      throw SolverError(where() + "ARPACK returned a zero or non-finite mode " + std::to_string(j));
     v /= norm;
     if (v.linfty_norm() > 0) {
       unsigned imax = 0;
@@ -373,8 +367,9 @@ FemModes solve_fem_modes(const mesh::Problem& problem, const FemOptions& options
                          const Eigen::MatrixX3d& sample_points) {
   check_dynamics_input(problem, options, sample_points, "modal analysis");
   if (modes < 1) throw InputError(where() + "modes = " + std::to_string(modes) + " must be >= 1");
-  return detail::translating_errors("deal.II/ARPACK/CHOLMOD failure in the modal analysis",
-                                    [&] { return run_modes(problem, options, modes, sample_points); });
+  return detail::translating_errors("deal.II/ARPACK/CHOLMOD failure in the modal analysis", [&] {
+    return run_modes(problem, options, modes, sample_points);
+  });
 }
 
 FemTransient solve_fem_transient(const mesh::Problem& problem, const FemOptions& options,
@@ -389,8 +384,9 @@ FemTransient solve_fem_transient(const mesh::Problem& problem, const FemOptions&
                      " must be >= 0 and record_every = " + std::to_string(transient.record_every) +
                      " >= 1");
   if (!problem.tractions.empty() || !problem.point_loads.empty())
-    throw InputError(where() + "the transient reference takes body loads only (gravity, body "
-                               "force): the problem has surface tractions or point loads");
+    throw InputError(where() +
+                     "the transient reference takes body loads only (gravity, body "
+                     "force): the problem has surface tractions or point loads");
   for (const auto& d : problem.dirichlet)
     if (d.field || !d.value.isZero())
       throw InputError(where() + "the transient reference holds the Dirichlet set '" + d.set +

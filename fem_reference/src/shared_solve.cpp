@@ -29,7 +29,7 @@
 #include <vector>
 
 #include "mssfem/mesh/error.hpp"
-#include "problem_input.hpp"
+#include "problem_setup.hpp"
 
 namespace mssfem::fem_reference::detail {
 
