@@ -41,6 +41,27 @@ std::string table_text(const std::vector<ConvergenceRow>& table, bool converged,
   return s.str();
 }
 
+// The study of options.steps with options' tolerance and DOF budget (what the static,
+// finite-strain and modal references share); `what` names it in the error, `label` its steps in
+// the progress lines.
+template <class Level, class Row>
+Refinement<RefinementStep, Level, Row> budgeted_refinement(const mesh::Problem& problem,
+                                                           const ConvergenceOptions& options,
+                                                           std::string what, std::string label) {
+  check_refinement(options.steps.size(), options.tolerance);
+  Refinement<RefinementStep, Level, Row> r;
+  r.steps = options.steps;
+  r.tolerance = options.tolerance;
+  r.require_converged = options.require_converged;
+  r.estimated_dofs = [&problem](const RefinementStep& s) { return estimated_dofs(problem, s); };
+  r.max_dofs = options.max_dofs;
+  r.what = std::move(what);
+  r.label = std::move(label);
+  r.verbose = options.fem.verbose;
+  r.on_start = options.on_start;
+  return r;
+}
+
 // The converged_reference / converged_finite_strain study of `options`: Level is a
 // FemSolution or a FiniteStrainSolution (fem_of gives its FemSolution); change is
 // max_n |u_k - u_{k-1}| / max_n |u_k| over the sample points.
@@ -48,36 +69,25 @@ template <class Level, class FemOf>
 Refinement<RefinementStep, Level, ConvergenceRow> displacement_refinement(
     const mesh::Problem& problem, const Eigen::MatrixX3d& sample_points,
     const ConvergenceOptions& options, FemOf fem_of) {
-  check_refinement(options.steps.size(), options.tolerance);
+  auto r =
+      budgeted_refinement<Level, ConvergenceRow>(problem, options, "reference", "convergence step");
   if (sample_points.rows() == 0)
     throw InputError("fem_reference: convergence needs at least one sample point");
-  Refinement<RefinementStep, Level, ConvergenceRow> r;
-  r.steps = options.steps;
-  r.tolerance = options.tolerance;
-  r.require_converged = options.require_converged;
-  r.estimated_dofs = [&problem](const RefinementStep& s) { return estimated_dofs(problem, s); };
-  r.max_dofs = options.max_dofs;
-  r.what = "reference";
-  r.label = "convergence step";
-  r.verbose = options.fem.verbose;
   r.row = [fem_of](const RefinementStep& step, const Level& level) {
     const FemSolution& s = fem_of(level);
-    ConvergenceRow row;
-    row.degree = step.degree;
-    row.refinements = step.refinements;
-    row.dofs = s.dofs;
-    row.max_abs_u = s.max_abs_u;
-    row.iterations = s.iterations;
-    row.seconds = s.total_s;
-    row.solver = s.solver;
-    return row;
+    return ConvergenceRow{.degree = step.degree,
+                          .refinements = step.refinements,
+                          .dofs = s.dofs,
+                          .max_abs_u = s.max_abs_u,
+                          .iterations = s.iterations,
+                          .seconds = s.total_s,
+                          .solver = s.solver};
   };
   r.change = [fem_of](const Level& level, const Level& previous) {
     const FemSolution &s = fem_of(level), &prev = fem_of(previous);
     const double scale = s.max_abs_u > 0 ? s.max_abs_u : 1.0;
     return (s.u_at_points - prev.u_at_points).rowwise().norm().maxCoeff() / scale;
   };
-  r.on_start = options.on_start;
   r.on_level = options.on_level;
   return r;
 }
@@ -158,28 +168,17 @@ std::string ConvergedModes::table_text() const {
 ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
                                const Eigen::MatrixX3d& sample_points,
                                const ConvergenceOptions& options) {
-  check_refinement(options.steps.size(), options.tolerance);
-  Refinement<RefinementStep, FemModes, ModalConvergenceRow> r;
-  r.steps = options.steps;
-  r.tolerance = options.tolerance;
-  r.require_converged = options.require_converged;
-  r.estimated_dofs = [&problem](const RefinementStep& s) { return estimated_dofs(problem, s); };
-  r.max_dofs = options.max_dofs;
-  r.what = "modal reference";
-  r.label = "modal step";
-  r.verbose = options.fem.verbose;
-  r.on_start = options.on_start;
+  auto r = budgeted_refinement<FemModes, ModalConvergenceRow>(problem, options, "modal reference",
+                                                              "modal step");
   r.solve = [&](const RefinementStep& step) {
     return solve_fem_modes(problem, options_of(options, step), modes, sample_points);
   };
   r.row = [](const RefinementStep& step, const FemModes& m) {
-    ModalConvergenceRow row;
-    row.degree = step.degree;
-    row.refinements = step.refinements;
-    row.dofs = m.dofs;
-    row.frequency_hz = m.frequency_hz;
-    row.seconds = m.seconds;
-    return row;
+    return ModalConvergenceRow{.degree = step.degree,
+                               .refinements = step.refinements,
+                               .dofs = m.dofs,
+                               .frequency_hz = m.frequency_hz,
+                               .seconds = m.seconds};
   };
   // max_k |f_k - f_k(previous)| / f_k
   r.change = [](const FemModes& m, const FemModes& previous) {
@@ -292,13 +291,12 @@ ConvergedTransient converged_transient(const mesh::Problem& problem, const Eigen
   r.row = [&](const TransientStep& st, const TransientLevel& level) {
     const FemModes& m = level.modes;
     const Eigen::MatrixXd u_half = mode_acceleration_history(m, times, st.modes / 2);
-    TransientConvergenceRow row;
-    row.step = st;
-    row.dofs = m.dofs;
-    row.seconds = m.seconds;
-    row.highest_hz = m.frequency_hz(m.frequency_hz.size() - 1);
-    row.truncation = (level.u - u_half).cwiseAbs().maxCoeff() / level.scale;
-    return row;
+    return TransientConvergenceRow{
+        .step = st,
+        .dofs = m.dofs,
+        .truncation = (level.u - u_half).cwiseAbs().maxCoeff() / level.scale,
+        .highest_hz = m.frequency_hz(m.frequency_hz.size() - 1),
+        .seconds = m.seconds};
   };
   // max |u_k - u_{k-1}| / max |u_k| over the histories
   r.change = [](const TransientLevel& level, const TransientLevel& previous) {
