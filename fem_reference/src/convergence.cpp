@@ -26,19 +26,36 @@ long long estimated_dofs(const mesh::Problem& p, const RefinementStep& s) {
   return static_cast<long long>(3.0 * (1.3 * p.mesh.num_bricks() * k * k * k + p.mesh.num_nodes()));
 }
 
-std::string table_text(const std::vector<ConvergenceRow>& table, bool converged,
-                       double final_change) {
+// printf into a string (a table line).
+template <class... Args>
+std::string line_of(const char* format, Args... args) {
+  char line[200];
+  std::snprintf(line, sizeof line, format, args...);
+  return line;
+}
+
+// A convergence table: the header, line(row) for each row, and the verdict with the last
+// change (and what `more` adds to it).
+template <class Row, class Line>
+std::string table_text(const char* header, const std::vector<Row>& table, Line line, bool converged,
+                       double final_change, const std::string& more = "") {
   std::ostringstream s;
-  s << "  p  r        DOFs     change    max|u|        iters  seconds  solver\n";
-  for (const auto& r : table) {
-    char line[200];
-    std::snprintf(line, sizeof line, "  %d  %d  %10lld  %9.3e  %12.6e  %5d  %7.2f  %s\n", r.degree,
-                  r.refinements, r.dofs, r.change, r.max_abs_u, r.iterations, r.seconds,
-                  r.solver.c_str());
-    s << line;
-  }
-  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change << ")\n";
+  s << header;
+  for (const auto& r : table) s << line(r);
+  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change << more
+    << ")\n";
   return s.str();
+}
+
+std::string displacement_table_text(const std::vector<ConvergenceRow>& table, bool converged,
+                                    double final_change) {
+  return table_text(
+      "  p  r        DOFs     change    max|u|        iters  seconds  solver\n", table,
+      [](const ConvergenceRow& r) {
+        return line_of("  %d  %d  %10lld  %9.3e  %12.6e  %5d  %7.2f  %s\n", r.degree, r.refinements,
+                       r.dofs, r.change, r.max_abs_u, r.iterations, r.seconds, r.solver.c_str());
+      },
+      converged, final_change);
 }
 
 // The study of options.steps with options' tolerance and DOF budget (what the static,
@@ -102,10 +119,10 @@ FemOptions options_of(const ConvergenceOptions& options, const RefinementStep& s
 }  // namespace
 
 std::string ConvergedReference::table_text() const {
-  return fem_reference::table_text(table, converged, final_change);
+  return displacement_table_text(table, converged, final_change);
 }
 std::string ConvergedFiniteStrain::table_text() const {
-  return fem_reference::table_text(table, converged, final_change);
+  return displacement_table_text(table, converged, final_change);
 }
 
 ConvergedReference converged_reference(const mesh::Problem& problem,
@@ -151,18 +168,17 @@ ConvergedFiniteStrain converged_finite_strain(const mesh::Problem& problem,
 }
 
 std::string ConvergedModes::table_text() const {
-  std::ostringstream s;
-  s << "  p  r        DOFs     change  seconds  f_1 .. f_n (Hz)\n";
-  for (const auto& r : table) {
-    char line[200];
-    std::snprintf(line, sizeof line, "  %d  %d  %10lld  %9.3e  %7.2f ", r.degree, r.refinements,
-                  r.dofs, r.change, r.seconds);
-    s << line;
-    for (Eigen::Index k = 0; k < r.frequency_hz.size(); ++k) s << " " << r.frequency_hz[k];
-    s << "\n";
-  }
-  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change << ")\n";
-  return s.str();
+  return fem_reference::table_text(
+      "  p  r        DOFs     change  seconds  f_1 .. f_n (Hz)\n", table,
+      [](const ModalConvergenceRow& r) {
+        std::ostringstream s;
+        s << line_of("  %d  %d  %10lld  %9.3e  %7.2f ", r.degree, r.refinements, r.dofs, r.change,
+                     r.seconds);
+        for (Eigen::Index k = 0; k < r.frequency_hz.size(); ++k) s << " " << r.frequency_hz[k];
+        s << "\n";
+        return s.str();
+      },
+      converged, final_change);
 }
 
 ConvergedModes converged_modes(const mesh::Problem& problem, int modes,
@@ -219,18 +235,16 @@ Eigen::MatrixXd mode_acceleration_history(const FemModes& m, const Eigen::Vector
 }
 
 std::string ConvergedTransient::table_text() const {
-  std::ostringstream s;
-  s << "  p  r  modes  highest Hz        DOFs     change  truncation  seconds\n";
-  for (const auto& r : table) {
-    char line[200];
-    std::snprintf(line, sizeof line, "  %d  %d  %5d  %10.2f  %10lld  %9.3e  %10.3e  %7.2f\n",
-                  r.step.degree, r.step.refinements, r.step.modes, r.highest_hz, r.dofs, r.change,
-                  r.truncation, r.seconds);
-    s << line;
-  }
-  s << (converged ? "  converged" : "  NOT CONVERGED") << " (last change " << final_change
-    << ", truncation " << final_truncation << ")\n";
-  return s.str();
+  std::ostringstream truncation;
+  truncation << ", truncation " << final_truncation;
+  return fem_reference::table_text(
+      "  p  r  modes  highest Hz        DOFs     change  truncation  seconds\n", table,
+      [](const TransientConvergenceRow& r) {
+        return line_of("  %d  %d  %5d  %10.2f  %10lld  %9.3e  %10.3e  %7.2f\n", r.step.degree,
+                       r.step.refinements, r.step.modes, r.highest_hz, r.dofs, r.change,
+                       r.truncation, r.seconds);
+      },
+      converged, final_change, truncation.str());
 }
 
 namespace {
