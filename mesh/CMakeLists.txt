@@ -7,6 +7,7 @@ add_library(mssfem_mesh
   src/problem.cpp
   src/skin.cpp
   src/surface.cpp
+  src/trilinear.cpp
   src/off_check.cpp
   src/ply_check.cpp
   src/surface_io.cpp

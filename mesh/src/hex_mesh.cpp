@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 
 namespace mssfem::mesh {
 
@@ -44,56 +45,16 @@ std::vector<BrickFace> boundary_faces(const HexMesh& mesh) {
 
 namespace {
 
-constexpr double kGauss[2] = {0.5 - 0.5 / 1.7320508075688772, 0.5 + 0.5 / 1.7320508075688772};
+namespace tl = trilinear;
 
-Eigen::Vector3d corner_s(int a) { return Eigen::Vector3d(a & 1, (a >> 1) & 1, (a >> 2) & 1); }
+using FieldFn = tl::FieldFn;
 
-/// Trilinear shape functions N_a(s) and their derivatives dN_a/ds on the unit cube.
-void shape(const Eigen::Vector3d& s, Eigen::Matrix<double, 8, 1>& N, Eigen::Matrix<double, 8, 3>& dN) {
-  for (int a = 0; a < 8; ++a) {
-    const Eigen::Vector3d c = corner_s(a);
-    Eigen::Vector3d f;
-    for (int d = 0; d < 3; ++d) f(d) = c(d) > 0 ? s(d) : 1 - s(d);
-    N(a) = f.prod();
-    for (int d = 0; d < 3; ++d) {
-      const double sign = c(d) > 0 ? 1.0 : -1.0;
-      dN(a, d) = sign * f((d + 1) % 3) * f((d + 2) % 3);
-    }
-  }
-}
-
-/// dx/ds (columns d/ds_d) of the trilinear map of corners X at s.
-Eigen::Matrix3d jacobian(const Eigen::Matrix<double, 8, 3>& X, const Eigen::Vector3d& s) {
-  Eigen::Matrix<double, 8, 1> N;
-  Eigen::Matrix<double, 8, 3> dN;
-  shape(s, N, dN);
-  return X.transpose() * dN;
-}
-
-using FieldFn = std::function<Eigen::Vector3d(const Eigen::Vector3d&)>;
-
-/// 2x2 Gauss on the face: sum_q w_q |x_u x x_v| N_i(q) (times field(x_q) when given), one row
-/// per face corner in face_corners order.
-Eigen::Matrix<double, 4, 3> face_quadrature(const HexMesh& mesh, const BrickFace& f, const FieldFn* field) {
+/// The corners of a brick face in face_corners() order, one row each, metres.
+tl::FaceCorners face_nodes(const HexMesh& mesh, const BrickFace& f) {
   const auto c = face_corners(f.face);
-  Eigen::Matrix<double, 4, 3> X;
+  tl::FaceCorners X;
   for (int i = 0; i < 4; ++i) X.row(i) = mesh.nodes.row(mesh.bricks(f.brick, c[static_cast<size_t>(i)]));
-  Eigen::Matrix<double, 4, 3> w = Eigen::Matrix<double, 4, 3>::Zero();
-  for (double u : kGauss)
-    for (double v : kGauss) {
-      // x(u, v) = (1-u)(1-v) X0 + u(1-v) X1 + u v X2 + (1-u) v X3 (corners counter-clockwise)
-      const Eigen::Vector4d N((1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v);
-      const Eigen::Vector3d xu = (-(1 - v) * X.row(0) + (1 - v) * X.row(1) + v * X.row(2) - v * X.row(3)).transpose();
-      const Eigen::Vector3d xv = (-(1 - u) * X.row(0) - u * X.row(1) + u * X.row(2) + (1 - u) * X.row(3)).transpose();
-      Eigen::RowVector3d t = Eigen::RowVector3d::Ones();
-      if (field) t = (*field)((X.transpose() * N).eval()).transpose();
-      w += 0.25 * xu.cross(xv).norm() * N * t;
-    }
-  return w;
-}
-
-Eigen::Vector4d face_weights(const HexMesh& mesh, const BrickFace& f) {
-  return face_quadrature(mesh, f, nullptr).col(0);
+  return X;
 }
 
 }  // namespace
@@ -109,7 +70,8 @@ int first_non_box_brick(const HexMesh& mesh) {
     if (!L.allFinite() || !(L.minCoeff() > 0)) return b;
     const double tol = 1e-9 * L.maxCoeff();
     for (int a = 1; a < 7; ++a)
-      if ((X.row(a) - X.row(0) - corner_s(a).cwiseProduct(L).transpose()).norm() > tol) return b;
+      if ((X.row(a) - X.row(0) - tl::corner_s(a).cwiseProduct(L).transpose()).norm() > tol)
+        return b;
   }
   return -1;
 }
@@ -146,35 +108,15 @@ Eigen::Matrix<double, 8, 3> brick_nodes(const HexMesh& mesh, int b) {
 
 Eigen::Matrix<double, 8, 1> brick_load_weights(const HexMesh& mesh, int b) {
   if (is_box_mesh(mesh)) return Eigen::Matrix<double, 8, 1>::Constant(mesh.sizes.row(b).prod() / 8);
-  const Eigen::Matrix<double, 8, 3> X = brick_nodes(mesh, b);
-  Eigen::Matrix<double, 8, 1> w = Eigen::Matrix<double, 8, 1>::Zero(), N;
-  Eigen::Matrix<double, 8, 3> dN;
-  for (double u : kGauss)
-    for (double v : kGauss)
-      for (double t : kGauss) {
-        shape(Eigen::Vector3d(u, v, t), N, dN);
-        w += 0.125 * (X.transpose() * dN).determinant() * N;
-      }
-  return w;
+  return tl::load_weights(brick_nodes(mesh, b));
 }
 
 Eigen::Matrix<double, 8, 3> brick_field_loads(const HexMesh& mesh, int b, const FieldFn& field) {
-  const Eigen::Matrix<double, 8, 3> X = brick_nodes(mesh, b);
-  Eigen::Matrix<double, 8, 3> w = Eigen::Matrix<double, 8, 3>::Zero();
-  Eigen::Matrix<double, 8, 1> N;
-  Eigen::Matrix<double, 8, 3> dN;
-  for (double u : kGauss)
-    for (double v : kGauss)
-      for (double t : kGauss) {
-        shape(Eigen::Vector3d(u, v, t), N, dN);
-        const Eigen::Vector3d x = X.transpose() * N;
-        w += 0.125 * (X.transpose() * dN).determinant() * N * field(x).transpose();
-      }
-  return w;
+  return tl::field_loads(brick_nodes(mesh, b), field);
 }
 
 Eigen::Matrix<double, 4, 3> face_field_loads(const HexMesh& mesh, const BrickFace& f, const FieldFn& field) {
-  return face_quadrature(mesh, f, &field);
+  return tl::face_field_loads(face_nodes(mesh, f), field);
 }
 
 double brick_volume(const HexMesh& mesh, int b) {
@@ -187,12 +129,12 @@ double face_area(const HexMesh& mesh, const BrickFace& f) {
     const int a = f.axis();
     return mesh.sizes(f.brick, (a + 1) % 3) * mesh.sizes(f.brick, (a + 2) % 3);
   }
-  return face_weights(mesh, f).sum();
+  return tl::face_load_weights(face_nodes(mesh, f)).sum();
 }
 
 Eigen::Vector4d face_load_weights(const HexMesh& mesh, const BrickFace& f) {
   if (is_box_mesh(mesh)) return Eigen::Vector4d::Constant(face_area(mesh, f) / 4);
-  return face_weights(mesh, f);
+  return tl::face_load_weights(face_nodes(mesh, f));
 }
 
 Eigen::Vector3d face_centroid(const HexMesh& mesh, const BrickFace& f) {
@@ -205,8 +147,8 @@ std::string trilinear_defect(const Eigen::Matrix<double, 8, 3>& X) {
   double h = 0;
   for (int a = 1; a < 8; ++a) h = std::max(h, (X.row(a) - X.row(0)).norm());
   for (int q = 0; q < 9; ++q) {
-    const Eigen::Vector3d s = q < 8 ? corner_s(q) : Eigen::Vector3d::Constant(0.5);
-    const double det = jacobian(X, s).determinant();
+    const Eigen::Vector3d s = q < 8 ? tl::corner_s(q) : Eigen::Vector3d::Constant(0.5);
+    const double det = tl::jacobian(X, s).determinant();
     if (!(det > 1e-12 * h * h * h)) {
       std::ostringstream msg;
       msg << "has det J = " << det << " <= 0 at "
@@ -257,7 +199,7 @@ void validate(const HexMesh& mesh, bool every_node_used) {
     for (int a = 0; a < 8; ++a) {
       const int node = mesh.bricks(b, a);
       const Eigen::Vector3d expected = mesh.nodes.row(mesh.bricks(b, 0)).transpose() +
-                                       corner_s(a).cwiseProduct(mesh.sizes.row(b).transpose());
+                                       tl::corner_s(a).cwiseProduct(mesh.sizes.row(b).transpose());
       const double tol = 1e-9 * mesh.sizes.row(b).maxCoeff();
       if ((mesh.nodes.row(node).transpose() - expected).norm() > tol) {
         std::ostringstream msg;

@@ -5,18 +5,9 @@
 #include <sstream>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 
 namespace mssfem::mesh {
-
-Eigen::Vector3d block_point(const BlockCorners& X, const Eigen::Vector3d& s) {
-  Eigen::Vector3d x = Eigen::Vector3d::Zero();
-  for (int a = 0; a < 8; ++a) {
-    double N = 1;
-    for (int d = 0; d < 3; ++d) N *= ((a >> d) & 1) ? s(d) : 1 - s(d);
-    x += N * X.row(a).transpose();
-  }
-  return x;
-}
 
 HexMesh mapped_block(const BlockCorners& X, const std::array<int, 3>& n) {
   for (int d = 0; d < 3; ++d)
@@ -38,7 +29,8 @@ HexMesh mapped_block(const BlockCorners& X, const std::array<int, 3>& n) {
     throw InputError("mapped block: the corner points give a map that " + what);
   }
   return structured_grid(n, [&](int i, int j, int k) {
-    return block_point(X, Eigen::Vector3d(double(i) / n[0], double(j) / n[1], double(k) / n[2]));
+    return trilinear::point(X,
+                            Eigen::Vector3d(double(i) / n[0], double(j) / n[1], double(k) / n[2]));
   });
 }
 

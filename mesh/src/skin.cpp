@@ -17,6 +17,7 @@
 
 #include "mssfem/mesh/atomic_file.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 
 namespace mssfem::mesh {
 namespace {
@@ -109,14 +110,9 @@ Eigen::MatrixX3d skin_positions(const HexMesh& mesh, const SkinBinding& binding,
 #pragma omp parallel for schedule(static)
   for (Eigen::Index v = 0; v < nv; ++v) {
     const int b = binding.brick[static_cast<size_t>(v)];
-    const double s[3] = {binding.local(v, 0), binding.local(v, 1), binding.local(v, 2)};
-    Eigen::RowVector3d x = Eigen::RowVector3d::Zero();
-    for (int a = 0; a < 8; ++a) {
-      double w = 1.0;
-      for (int d = 0; d < 3; ++d) w *= ((a >> d) & 1) ? s[d] : 1.0 - s[d];
-      x += w * nodes.row(mesh.bricks(b, a));
-    }
-    out.row(v) = x;
+    trilinear::Corners X;
+    for (int a = 0; a < 8; ++a) X.row(a) = nodes.row(mesh.bricks(b, a));
+    out.row(v) = trilinear::point(X, binding.local.row(v).transpose()).transpose();
   }
   return out;
 }

@@ -18,7 +18,8 @@ using BrickCorners = Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor>;
 inline constexpr std::array<int, 8> kVtkHexCorner = {0, 1, 3, 2, 4, 5, 7, 6};
 
 /// A hexahedral brick mesh, shared nodes merged. Each brick is the trilinear image of the unit
-/// cube: x(s) = sum_a N_a(s) x_a, N_a the trilinear shape functions, s in [0,1]^3. A *box mesh*
+/// cube: x(s) = sum_a N_a(s) x_a, N_a the trilinear shape functions, s in [0,1]^3 (their
+/// formulas, Gauss rules and volumes: trilinear.hpp). A *box mesh*
 /// has every brick an axis-aligned box at rest (voxel grids); a general mesh (mapped blocks,
 /// distorted patches) has `sizes` empty. Models built on box bricks only (the Baudet brick,
 /// model.md section 3) refuse a general mesh with an error naming the first non-box brick.
@@ -67,30 +68,34 @@ void require_box_mesh(const HexMesh& mesh, const std::string& who);
 /// Rest corners of brick b, one row per corner a, metres.
 Eigen::Matrix<double, 8, 3> brick_nodes(const HexMesh& mesh, int b);
 
-/// Rest volume of brick b, cubic metres (2x2x2 Gauss: exact for the trilinear map).
+/// Rest volume of brick b, cubic metres: the box's product of sizes, or (a general brick) the
+/// sum of its load weights (trilinear::load_weights; exact for the trilinear map, equal to
+/// trilinear::volume up to round-off).
 double brick_volume(const HexMesh& mesh, int b);
 
-/// int_brick N_a dV for the 8 corners, cubic metres (2x2x2 Gauss; V / 8 each on a box): the
-/// Q1-consistent share of a uniform body force.
+/// int_brick N_a dV for the 8 corners, cubic metres (V / 8 each on a box, else
+/// trilinear::load_weights): the Q1-consistent share of a uniform body force.
 Eigen::Matrix<double, 8, 1> brick_load_weights(const HexMesh& mesh, int b);
 
-/// int_brick N_a b(x) dV for the 8 corners (one row each), N: 2x2x2 Gauss of a body-force field
-/// b (N/m^3) of the rest position.
+/// int_brick N_a b(x) dV for the 8 corners (one row each), N, of a body-force field b (N/m^3)
+/// of the rest position (trilinear::field_loads).
 Eigen::Matrix<double, 8, 3> brick_field_loads(
     const HexMesh& mesh, int b, const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& field);
 
-/// Rest area of a brick face, square metres (2x2 Gauss of |x_u x x_v|; exact when planar).
+/// Rest area of a brick face, square metres (the box's product of sizes, else the sum of
+/// trilinear::face_load_weights; exact when planar).
 double face_area(const HexMesh& mesh, const BrickFace& f);
 
-/// int_face N_a dA for the face's 4 corners in face_corners() order, square metres (2x2 Gauss;
-/// area / 4 each on a parallelogram): the Q1-consistent share of a uniform traction.
+/// int_face N_a dA for the face's 4 corners in face_corners() order, square metres (area / 4
+/// each on a box, else trilinear::face_load_weights): the Q1-consistent share of a uniform
+/// traction.
 Eigen::Vector4d face_load_weights(const HexMesh& mesh, const BrickFace& f);
 
 /// Rest centroid of a brick face, metres.
 Eigen::Vector3d face_centroid(const HexMesh& mesh, const BrickFace& f);
 
-/// int_face N_a t(x) dA for the face's 4 corners (face_corners order, one row each), N: 2x2
-/// Gauss of a traction field t (Pa) of the rest position.
+/// int_face N_a t(x) dA for the face's 4 corners (face_corners order, one row each), N, of a
+/// traction field t (Pa) of the rest position (trilinear::face_field_loads).
 Eigen::Matrix<double, 4, 3> face_field_loads(
     const HexMesh& mesh, const BrickFace& f,
     const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& field);

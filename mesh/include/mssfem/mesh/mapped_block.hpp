@@ -11,16 +11,15 @@
 
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 
 namespace mssfem::mesh {
 
 /// 8 corner points of a block, one row per corner a = sx + 2 sy + 4 sz, metres.
-using BlockCorners = Eigen::Matrix<double, 8, 3>;
+using BlockCorners = trilinear::Corners;
 
-/// The point x(s) = sum_a N_a(s) X_a of the block for s in [0,1]^3 (trilinear map).
-Eigen::Vector3d block_point(const BlockCorners& corners, const Eigen::Vector3d& s);
-
-/// The block subdivided into n[0] x n[1] x n[2] bricks: node (i, j, k) at x(i/n0, j/n1, k/n2),
+/// The block subdivided into n[0] x n[1] x n[2] bricks: node (i, j, k) at x(i/n0, j/n1, k/n2)
+/// (trilinear::point, the trilinear map of the block),
 /// node index i + (n0+1)(j + (n1+1) k), brick (i, j, k) index i + n0 (j + n1 k) with ijk set.
 /// Box sizes are assigned when every brick is an axis-aligned box (an axis-aligned block gives
 /// the same mesh as build_hex_mesh(box_grid(...))). Throws InputError if a count is < 1 or the

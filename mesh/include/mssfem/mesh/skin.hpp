@@ -29,7 +29,7 @@ struct SkinBinding {
 SkinBinding bind_skin(const HexMesh& mesh, const VoxelGrid& grid, const Eigen::MatrixX3d& vertices);
 
 /// Skin vertex positions (#V by 3) for brick-node positions `nodes` (#N by 3):
-/// sum_a N_a(s) x_a with N_a = prod_d (s_d if bit d of a else 1 - s_d), a = sx + 2 sy + 4 sz.
+/// x(s) = sum_a N_a(s) x_a of each vertex's brick at its local coordinates s (trilinear::point).
 Eigen::MatrixX3d skin_positions(const HexMesh& mesh, const SkinBinding& binding,
                                 const Eigen::MatrixX3d& nodes);
 
