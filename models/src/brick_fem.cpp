@@ -14,11 +14,12 @@
 #include <vector>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 
 namespace mssfem::models {
 namespace {
 
-constexpr double kGauss = 0.577350269189625764509148780502;  // 1/sqrt(3), 2-point Gauss-Legendre
+namespace tl = mesh::trilinear;
 
 using Grad8 = Eigen::Matrix<double, 8, 3>;  // row a: gradient of N_a (reference or physical)
 using Elasticity = Eigen::Matrix<double, 6, 6>;
@@ -51,9 +52,10 @@ void set_strain(Eigen::Matrix<double, 6, Cols>& B, int c, const Eigen::Vector3d&
   B(5, c + 2) = g(0);
 }
 
-/// Jacobian J(j, i) = dx_i/dxi_j = sum_a dN_a/dxi_j X_ai; throws unless det J > 0 and finite.
+/// Jacobian J(j, i) = dx_i/dxi_j = sum_a dN_a/dxi_j X_ai (trilinear::xi_jacobian); throws
+/// unless det J > 0 and finite.
 Eigen::Matrix3d jacobian(const Grad8& dN_dxi, const BrickNodes& X, const char* where, double& det) {
-  const Eigen::Matrix3d J = dN_dxi.transpose() * X;
+  const Eigen::Matrix3d J = tl::xi_jacobian(dN_dxi, X);
   det = J.determinant();
   if (!std::isfinite(det) || !(det > 0)) {
     std::ostringstream msg;
@@ -65,7 +67,8 @@ Eigen::Matrix3d jacobian(const Grad8& dN_dxi, const BrickNodes& X, const char* w
   return J;
 }
 
-/// Physical gradients and det J at the 8 Gauss points, g = gx + 2 gy + 4 gz, xi = (2 g - 1)/sqrt 3.
+/// Physical gradients and det J at the 8 points of the 2x2x2 rule on [-1,1]^3 (trilinear.hpp:
+/// g = gx + 2 gy + 4 gz, weight 1).
 struct GaussData {
   Grad8 dN_dx[8];
   double det[8];
@@ -78,8 +81,8 @@ GaussData gauss_data(const BrickNodes& X) {
                                        "Gauss point 6", "Gauss point 7"};
   GaussData d;
   for (int g = 0; g < 8; ++g) {
-    d.xi[g] = kGauss * Eigen::Vector3d((g & 1) ? 1 : -1, (g & 2) ? 1 : -1, (g & 4) ? 1 : -1);
-    const Grad8 dN_dxi = trilinear_reference_gradients(d.xi[g]);
+    d.xi[g] = tl::gauss_point_xi(g);
+    const Grad8& dN_dxi = tl::xi_gauss_gradients()[static_cast<size_t>(g)];
     const Eigen::Matrix3d J = jacobian(dN_dxi, X, names[g], d.det[g]);
     // dN/dxi_j = sum_i dN/dx_i J(j, i), so dN/dx = dN/dxi J^-T.
     d.dN_dx[g] = dN_dxi * J.inverse().transpose();
@@ -123,8 +126,8 @@ BrickMatrix brick_stiffness(const BrickNodes& X, double E, double nu, BrickFormu
   Eigen::Matrix3d J0_invT = Eigen::Matrix3d::Identity();
   double det0 = 1;
   if (f == BrickFormulation::q1i) {
-    const Eigen::Matrix3d J0 = jacobian(trilinear_reference_gradients(Eigen::Vector3d::Zero()), X,
-                                        "the element centre", det0);
+    const Eigen::Matrix3d J0 =
+        jacobian(tl::xi_gradients(Eigen::Vector3d::Zero()), X, "the element centre", det0);
     J0_invT = J0.inverse().transpose();
   }
 
@@ -371,18 +374,6 @@ std::unique_ptr<mss::ForceModel> make_brick_fem_model(const mesh::HexMesh& mesh,
                                                       BrickFormulation f) {
   mesh::validate(material);
   return std::make_unique<LinearBrickModel>(mesh, material, f);
-}
-
-Eigen::Matrix<double, 8, 3> trilinear_reference_gradients(const Eigen::Vector3d& xi) {
-  Eigen::Matrix<double, 8, 3> g;
-  for (int a = 0; a < 8; ++a) {
-    const double s0 = (a & 1) ? 1.0 : -1.0, s1 = (a & 2) ? 1.0 : -1.0, s2 = (a & 4) ? 1.0 : -1.0;
-    const double f0 = 1 + s0 * xi(0), f1 = 1 + s1 * xi(1), f2 = 1 + s2 * xi(2);
-    g(a, 0) = s0 * f1 * f2 / 8;
-    g(a, 1) = f0 * s1 * f2 / 8;
-    g(a, 2) = f0 * f1 * s2 / 8;
-  }
-  return g;
 }
 
 }  // namespace mssfem::models

@@ -12,13 +12,13 @@
 #include <string>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/registry.hpp"
 
 namespace mssfem::models {
 namespace {
 
-constexpr double kGauss = 0.577350269189625764509148780502;  // 1/sqrt(3), 2-point Gauss-Legendre
 constexpr const char* kWho = "HyperelasticBrickModel: ";
 
 using ElementMatrix = Eigen::Matrix<double, 24, 24, Eigen::RowMajor>;
@@ -54,18 +54,15 @@ HyperelasticBrickModel::HyperelasticBrickModel(const mesh::HexMesh& mesh,
   bricks_ = mesh.bricks;
   rest_ = mss::flatten(mesh.nodes);
 
-  // Reference gradients dN/dX = dN/dxi J^-T and weights det J at the 8 Gauss points
-  // q = qx + 2 qy + 4 qz, xi = (2 q - 1) / sqrt 3.
-  Eigen::Matrix<double, 8, 3> dN_dxi[8];
-  for (int q = 0; q < 8; ++q)
-    dN_dxi[q] = trilinear_reference_gradients(
-        kGauss * Eigen::Vector3d((q & 1) ? 1 : -1, (q & 2) ? 1 : -1, (q & 4) ? 1 : -1));
+  // Reference gradients dN/dX = dN/dxi J^-T and weights det J at the 8 points q of the 2x2x2
+  // rule on [-1,1]^3 (mesh/trilinear.hpp).
+  const auto& dN_dxi = mesh::trilinear::xi_gauss_gradients();
   grad_.resize(8 * un(B));
   weight_.resize(8 * un(B));
   for (int b = 0; b < B; ++b) {
     const Corners X = corners(rest_, b);
     for (int q = 0; q < 8; ++q) {
-      const Eigen::Matrix3d J = dN_dxi[q].transpose() * X;  // J(j, i) = dX_i/dxi_j
+      const Eigen::Matrix3d J = mesh::trilinear::xi_jacobian(dN_dxi[un(q)], X);  // dX_i/dxi_j
       const double det = J.determinant();
       if (!std::isfinite(det) || !(det > 0)) {
         std::ostringstream msg;
@@ -74,7 +71,7 @@ HyperelasticBrickModel::HyperelasticBrickModel(const mesh::HexMesh& mesh,
                "are not in the order a = sx + 2 sy + 4 sz)";
         throw InputError(msg.str());
       }
-      grad_[8 * un(b) + un(q)] = dN_dxi[q] * J.inverse().transpose();
+      grad_[8 * un(b) + un(q)] = dN_dxi[un(q)] * J.inverse().transpose();
       weight_[8 * un(b) + un(q)] = det;
     }
   }

@@ -10,6 +10,7 @@
 
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/geometry.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/mss/forces/springs_volume.hpp"
 
@@ -20,14 +21,6 @@ Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
   m << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
   return m;
-}
-
-/// gbar_a = (1/V0) int grad N_a dV of a box of sizes L: (s_x / 4 Lx, s_y / 4 Ly, s_z / 4 Lz).
-Eigen::Matrix<double, 8, 3> mean_gradients(const Eigen::Vector3d& L) {
-  Eigen::Matrix<double, 8, 3> g;
-  for (int a = 0; a < 8; ++a)
-    for (int i = 0; i < 3; ++i) g(a, i) = ((a >> i) & 1 ? 1.0 : -1.0) / (4 * L(i));
-  return g;
 }
 
 std::unique_ptr<mss::ForceModel> make_base(const mesh::HexMesh& mesh,
@@ -69,10 +62,8 @@ McMatrix spring_brick_rest_tangent(const Eigen::Vector3d& L, const mesh::Materia
 McMatrix mode_correction_stiffness(const Eigen::Vector3d& L, const mesh::Material& material,
                                    const ModeCorrectedOptions& options) {
   mesh::validate(material);
-  BrickNodes X;
-  for (int a = 0; a < 8; ++a)
-    for (int i = 0; i < 3; ++i) X(a, i) = ((a >> i) & 1) ? L(i) : 0.0;
-  const BrickMatrix Kq = brick_stiffness(X, material.E, material.nu, BrickFormulation::q1i);
+  const BrickMatrix Kq = brick_stiffness(mesh::trilinear::box_corners(L), material.E, material.nu,
+                                         BrickFormulation::q1i);
   const McMatrix Kc = Kq - spring_brick_rest_tangent(L, material, options);
   return Kc;
 }
@@ -144,7 +135,7 @@ bool mode_correction_forces(const McCorners& x, const Eigen::Vector3d& L, const 
     H.block<3, 3>(3 * a, 0) = cross_matrix(h.segment<3>(3 * a));
     Z.block<3, 3>(3 * a, 0) = cross_matrix(z.segment<3>(3 * a));
   }
-  const Eigen::Matrix<double, 8, 3> g = mean_gradients(L);
+  const Eigen::Matrix<double, 8, 3> g = mesh::trilinear::box_mean_gradients(L);
   Eigen::Matrix3d S = R.transpose() * F;
   S = 0.5 * (S + S.transpose()).eval();
   const Eigen::Matrix3d Ginv = (S.trace() * Eigen::Matrix3d::Identity() - S).inverse();

@@ -257,7 +257,7 @@ TEST(SpringsVolume, VolumeIsExactForTheTrilinearBrick) {
   for (int a = 0; a < 8; ++a) X0.row(a) << (a & 1) * 1.0, (a & 2) ? 1.2 : 0.0, (a & 4) ? 0.8 : 0.0;
   Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
   for (int i = 0; i < 9; ++i) F(i / 3, i % 3) += U(rng);
-  EXPECT_NEAR(brick_volume(X0 * F.transpose()), F.determinant() * 0.96, 1e-14);
+  EXPECT_NEAR(mesh::trilinear::volume(X0 * F.transpose()), F.determinant() * 0.96, 1e-14);
   for (int a = 0; a < 8; ++a)
     for (int i = 0; i < 3; ++i) X(a, i) = X0(a, i) + U(rng);
   const double p[3] = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)};
@@ -266,20 +266,10 @@ TEST(SpringsVolume, VolumeIsExactForTheTrilinearBrick) {
   for (int gx = 0; gx < 3; ++gx)
     for (int gy = 0; gy < 3; ++gy)
       for (int gz = 0; gz < 3; ++gz) {
-        const double s[3] = {p[gx], p[gy], p[gz]};
-        Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
-        for (int a = 0; a < 8; ++a)
-          for (int j = 0; j < 3; ++j) {
-            double d = 1;
-            for (int i = 0; i < 3; ++i) {
-              const bool on = (a >> i) & 1;
-              d *= i == j ? (on ? 1.0 : -1.0) : (on ? s[i] : 1 - s[i]);
-            }
-            J.col(j) += d * X.row(a).transpose();
-          }
-        V3 += w[gx] * w[gy] * w[gz] * J.determinant();
+        const Eigen::Vector3d s(p[gx], p[gy], p[gz]);
+        V3 += w[gx] * w[gy] * w[gz] * mesh::trilinear::jacobian(X, s).determinant();
       }
-  EXPECT_NEAR(brick_volume(X), V3, 1e-14);
+  EXPECT_NEAR(mesh::trilinear::volume(X), V3, 1e-14);
 }
 
 /// The brick 1 x 1.2 x 0.8 with every corner moved by up to +-10 % of its smallest size.

@@ -12,9 +12,13 @@
 #include <string>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "forces/tangent_pattern.hpp"
 
 namespace mssfem::mss {
+
+namespace tl = mesh::trilinear;
+
 namespace {
 
 // Bricks per scatter phase from which forces / tangent blocks are spread over the threads (a
@@ -103,74 +107,6 @@ std::array<LocalSpring, 28> local_springs() {
   return s;
 }
 
-/// dN_a/ds_j at the 8 Gauss points (g = gx + 2 gy + 4 gz) of the 2-point rule on [0, 1]^3,
-/// N_a(s) = prod_i (bit_i(a) ? s_i : 1 - s_i). Each point has weight 1/8.
-using ShapeGradients = Eigen::Matrix<double, 8, 3>;
-const std::array<ShapeGradients, 8>& gauss_gradients() {
-  static const std::array<ShapeGradients, 8> G = [] {
-    std::array<ShapeGradients, 8> out;
-    const double r = 0.5 / std::sqrt(3.0);
-    for (int g = 0; g < 8; ++g) {
-      double s[3];
-      for (int i = 0; i < 3; ++i) s[i] = 0.5 + (((g >> i) & 1) ? r : -r);
-      for (int a = 0; a < 8; ++a)
-        for (int j = 0; j < 3; ++j) {
-          double d = 1;
-          for (int i = 0; i < 3; ++i) {
-            const bool on = (a >> i) & 1;
-            d *= i == j ? (on ? 1.0 : -1.0) : (on ? s[i] : 1 - s[i]);
-          }
-          out[static_cast<size_t>(g)](a, j) = d;
-        }
-    }
-    return out;
-  }();
-  return G;
-}
-constexpr double kGaussWeight = 1.0 / 8;
-
-/// cof F = [f1 x f2, f2 x f0, f0 x f1] (columns), so that d det F / dF = cof F.
-Eigen::Matrix3d cofactor(const Eigen::Matrix3d& F) {
-  Eigen::Matrix3d C;
-  C.col(0) = F.col(1).cross(F.col(2));
-  C.col(1) = F.col(2).cross(F.col(0));
-  C.col(2) = F.col(0).cross(F.col(1));
-  return C;
-}
-
-/// V and dV/dx together (one pass over the Gauss points).
-double volume_and_gradient(const BrickPositions& x, BrickVector& g) {
-  Eigen::Matrix<double, 8, 3> G8 = Eigen::Matrix<double, 8, 3>::Zero();
-  double V = 0;
-  for (const ShapeGradients& G : gauss_gradients()) {
-    const Eigen::Matrix3d F = x.transpose() * G;  // F_ij = dx_i/ds_j
-    const Eigen::Matrix3d C = cofactor(F);
-    V += kGaussWeight * F.col(0).dot(C.col(0));  // det F = f0 . (f1 x f2)
-    G8 += kGaussWeight * G * C.transpose();      // row a: (cof F grad N_a)^T
-  }
-  for (int a = 0; a < 8; ++a) g.segment<3>(3 * a) = G8.row(a).transpose();
-  return V;
-}
-
-/// d2V/dx2 (Levi-Civita form, header).
-BrickMatrix volume_hessian(const BrickPositions& x) {
-  BrickMatrix H = BrickMatrix::Zero();
-  for (const ShapeGradients& G : gauss_gradients()) {
-    const Eigen::Matrix3d F = x.transpose() * G;
-    for (int a = 0; a < 8; ++a)
-      for (int b = a + 1; b < 8; ++b) {
-        const Eigen::Vector3d ga = G.row(a).transpose(), gb = G.row(b).transpose();
-        const Eigen::Vector3d w = kGaussWeight * F * ga.cross(gb);
-        // H_ab(i, k) = e_ikm w_m = -[w]_x(i, k); H_ba = H_ab^T; H_aa = 0 (N_a x N_a = 0).
-        Eigen::Matrix3d B;
-        B << 0, w(2), -w(1), -w(2), 0, w(0), w(1), -w(0), 0;
-        H.block<3, 3>(3 * a, 3 * b) += B;
-        H.block<3, 3>(3 * b, 3 * a) += B.transpose();
-      }
-  }
-  return H;
-}
-
 }  // namespace
 
 VolumeBrickStiffness springs_volume_stiffness(const Eigen::Vector3d& L, double E, double nu,
@@ -200,40 +136,21 @@ SpringSet springs_volume_springs(const mesh::HexMesh& mesh, double E, double nu,
   });
 }
 
-double brick_volume(const BrickPositions& x) {
-  double V = 0;
-  for (const ShapeGradients& G : gauss_gradients()) {
-    const Eigen::Matrix3d F = x.transpose() * G;
-    V += kGaussWeight * F.col(0).dot(F.col(1).cross(F.col(2)));  // det F
-  }
-  return V;
-}
-
-BrickVector brick_volume_gradient(const BrickPositions& x) {
-  BrickVector g;
-  volume_and_gradient(x, g);
-  return g;
-}
-
-BrickMatrix brick_volume_hessian(const BrickPositions& x) {
-  return volume_hessian(x);
-}
-
 double volume_energy(const BrickPositions& x, double V0, double kappa_v) {
-  const double dJ = brick_volume(x) / V0 - 1;
+  const double dJ = tl::volume(x) / V0 - 1;
   return 0.5 * kappa_v * V0 * dJ * dJ;
 }
 
 BrickVector volume_energy_gradient(const BrickPositions& x, double V0, double kappa_v) {
   BrickVector g;
-  const double J = volume_and_gradient(x, g) / V0;
+  const double J = tl::volume_and_gradient(x, g) / V0;
   return kappa_v * (J - 1) * g;
 }
 
 BrickMatrix volume_energy_hessian(const BrickPositions& x, double V0, double kappa_v) {
   BrickVector g;
-  const double J = volume_and_gradient(x, g) / V0;
-  return (kappa_v / V0) * (g * g.transpose()) + (kappa_v * (J - 1)) * volume_hessian(x);
+  const double J = tl::volume_and_gradient(x, g) / V0;
+  return (kappa_v / V0) * (g * g.transpose()) + (kappa_v * (J - 1)) * tl::volume_hessian(x);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -253,7 +170,7 @@ SpringsVolumeModel::SpringsVolumeModel(const mesh::HexMesh& mesh, const mesh::Ma
   // V0 from the rest corners (equal to the sizes' product to validate_bricks' 1e-9): the rest
   // state then has J = 1 exactly and carries no volume force.
   V0_.resize(num_bricks());
-  for (int b = 0; b < num_bricks(); ++b) V0_(b) = brick_volume(corners(rest_positions(), b));
+  for (int b = 0; b < num_bricks(); ++b) V0_(b) = tl::volume(corners(rest_positions(), b));
   schedule_ = std::make_unique<ScatterSchedule>(scatter::schedule_items(
       num_nodes(), num_bricks(), 8, [this](int e, int a) { return bricks_(e, a); }));
 }
@@ -274,7 +191,7 @@ BrickPositions SpringsVolumeModel::corners(const Eigen::VectorXd& x, int b) cons
 }
 
 double SpringsVolumeModel::checked_ratio(const Eigen::VectorXd& x, int b) const {
-  const double J = brick_volume(corners(x, b)) / V0_(b);
+  const double J = tl::volume(corners(x, b)) / V0_(b);
   if (!std::isfinite(J) || !(J > 0)) {
     std::ostringstream os;
     os << "springs-volume: brick " << b << " collapsed or inverted: volume ratio J = V / V0 = " << J
@@ -284,10 +201,18 @@ double SpringsVolumeModel::checked_ratio(const Eigen::VectorXd& x, int b) const 
   return J;
 }
 
+double SpringsVolumeModel::ratio_and_gradient(const Eigen::VectorXd& x, int b, BrickPositions& X,
+                                              BrickVector& dV) const {
+  X = corners(x, b);
+  const double J = tl::volume_and_gradient(X, dV) / V0_(b);
+  if (!std::isfinite(J) || !(J > 0)) checked_ratio(x, b);
+  return J;
+}
+
 Eigen::VectorXd SpringsVolumeModel::volume_ratios(const Eigen::VectorXd& x) const {
   check_size(x);
   Eigen::VectorXd J(num_bricks());
-  for (int b = 0; b < num_bricks(); ++b) J(b) = brick_volume(corners(x, b)) / V0_(b);
+  for (int b = 0; b < num_bricks(); ++b) J(b) = tl::volume(corners(x, b)) / V0_(b);
   return J;
 }
 
@@ -296,7 +221,7 @@ double SpringsVolumeModel::energy(const Eigen::VectorXd& x) const {
   const int B = num_bricks();
   Eigen::VectorXd J(B);
 #pragma omp parallel for schedule(static) if (B > 4 * kMinParallelBricks)
-  for (int b = 0; b < B; ++b) J(b) = brick_volume(corners(x, b)) / V0_(b);
+  for (int b = 0; b < B; ++b) J(b) = tl::volume(corners(x, b)) / V0_(b);
   // Summed in brick order (independent of the thread count); the first bad brick throws.
   double W = springs_->energy(x);
   for (int b = 0; b < B; ++b) {
@@ -312,10 +237,9 @@ Eigen::VectorXd SpringsVolumeModel::forces(const Eigen::VectorXd& x) const {
   scatter::for_each_scheduled(
       *schedule_,
       [&](int e) {
-        const BrickPositions X = corners(x, e);
+        BrickPositions X;
         BrickVector g;
-        const double J = volume_and_gradient(X, g) / V0_(e);
-        if (!std::isfinite(J) || !(J > 0)) checked_ratio(x, e);
+        const double J = ratio_and_gradient(x, e, X, g);
         g *= kappa_v_ * (J - 1);  // dW_v/dx
         for (int a = 0; a < 8; ++a) f.segment<3>(3 * bricks_(e, a)) -= g.segment<3>(3 * a);
       },
@@ -355,13 +279,12 @@ void SpringsVolumeModel::tangent_into(const Eigen::VectorXd& x, SparseMatrix& K)
   scatter::for_each_scheduled(
       *schedule_,
       [&](int e) {
-        const BrickPositions X = corners(x, e);
+        BrickPositions X;
         BrickVector g;
-        const double J = volume_and_gradient(X, g) / V0_(e);
-        if (!std::isfinite(J) || !(J > 0)) checked_ratio(x, e);
+        const double J = ratio_and_gradient(x, e, X, g);
         // d2W_v/dx2 = kappa_v / V0 g g^T + kappa_v (J - 1) d2V/dx2
         BrickMatrix H = (kappa_v_ / V0_(e)) * (g * g.transpose());
-        if (J != 1) H += (kappa_v_ * (J - 1)) * volume_hessian(X);
+        if (J != 1) H += (kappa_v_ * (J - 1)) * tl::volume_hessian(X);
         const int* pos = &block_pos_[64 * static_cast<size_t>(e)];
         for (int c = 0; c < 8; ++c) {
           const int col0 = 3 * bricks_(e, c);

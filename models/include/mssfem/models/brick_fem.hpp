@@ -11,7 +11,8 @@
 //  - q1_bbar: Hughes' B-bar / mean dilatation (Hughes, IJNME 15, 1980): the volumetric part of
 //             B uses the element-averaged shape-function gradients.
 //
-// Corner a = sx + 2 sy + 4 sz (reference coordinate xi = 2 sx - 1, ...), DOF 3 a + r. Voigt
+// Corner a = sx + 2 sy + 4 sz (reference coordinate xi = 2 sx - 1, ...; shape functions,
+// gradients and the 2x2x2 rule on [-1,1]^3 of mesh/trilinear.hpp), DOF 3 a + r. Voigt
 // order (xx, yy, zz, xy, yz, zx), engineering shear strains. Linear: no geometric stiffness, so
 // the models are small-strain only (rigid rotations produce spurious strain).
 #include <Eigen/Core>
@@ -20,18 +21,15 @@
 
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
 
 namespace mssfem::models {
 
 enum class BrickFormulation { q1, q1i, q1_bbar };
 
-using BrickNodes = Eigen::Matrix<double, 8, 3>;     ///< corner positions, one row per corner
+using BrickNodes = mesh::trilinear::Corners;        ///< corner positions, one row per corner
 using BrickMatrix = Eigen::Matrix<double, 24, 24>;  ///< element stiffness, DOF 3 a + r
-
-/// Reference gradients dN_a/dxi_j (row a) of the trilinear shape functions
-/// N_a = 1/8 (1 + xi xi_a)(1 + eta eta_a)(1 + zeta zeta_a), corner a = sx + 2 sy + 4 sz.
-Eigen::Matrix<double, 8, 3> trilinear_reference_gradients(const Eigen::Vector3d& xi);
 
 /// Element stiffness K_e = int B^T D B dV (q1i: condensed, K = Kuu - Kua Kaa^-1 Kau) of the
 /// brick with corners X, N/m. Not symmetrized: symmetric up to round-off. Throws InputError if

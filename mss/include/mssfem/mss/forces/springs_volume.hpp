@@ -21,6 +21,7 @@
 
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
 #include "mssfem/mss/forces/springs.hpp"
 
@@ -54,20 +55,14 @@ VolumeBrickStiffness springs_volume_stiffness(const Eigen::Vector3d& L, double E
 SpringSet springs_volume_springs(const mesh::HexMesh& mesh, double E, double nu,
                                  double tau_fraction = kSpringsVolumeTauFraction);
 
-/// The 8 corners of a brick, row a = corner a = sx + 2 sy + 4 sz (hex_mesh.hpp).
-using BrickPositions = Eigen::Matrix<double, 8, 3>;
+/// The 8 corners of a brick, row a = corner a = sx + 2 sy + 4 sz (mesh/trilinear.hpp), metres.
+using BrickPositions = mesh::trilinear::Corners;
 /// Flat corner-major vectors and matrices: entry 3 a + i is component i of corner a.
-using BrickVector = Eigen::Matrix<double, 24, 1>;
-using BrickMatrix = Eigen::Matrix<double, 24, 24>;
+using BrickVector = mesh::trilinear::CornerVector;
+using BrickMatrix = mesh::trilinear::CornerMatrix;
 
-/// Exact volume of the trilinear hexahedron: 2x2x2 Gauss quadrature of det(dx/ds) over the unit
-/// reference cube (det is at most quadratic in each reference coordinate, so the rule is exact).
-double brick_volume(const BrickPositions& x);
-/// dV/dx: sum over Gauss points of w cof(F) grad N_a (d det F / dF = cof F).
-BrickVector brick_volume_gradient(const BrickPositions& x);
-/// d2V/dx_a dx_b = sum over Gauss points of w (-[F (grad N_a x grad N_b)]_x) (Levi-Civita form
-/// d2 det F / dF_ij dF_kl = e_ikm e_jln F_mn).
-BrickMatrix brick_volume_hessian(const BrickPositions& x);
+// The exact trilinear volume V and its derivatives dV/dx, d2V/dx2 are mesh::trilinear::volume,
+// volume_and_gradient and volume_hessian.
 
 /// W_v = kappa_v V0 (J - 1)^2 / 2, J = V / V0 (J, Pa * m^3).
 double volume_energy(const BrickPositions& x, double V0, double kappa_v);
@@ -110,6 +105,9 @@ class SpringsVolumeModel final : public ForceModel {
   BrickPositions corners(const Eigen::VectorXd& x, int b) const;
   /// J of brick b at x; throws SolverError naming the brick if J <= 0 or not finite.
   double checked_ratio(const Eigen::VectorXd& x, int b) const;
+  /// J of brick b at x (as checked_ratio), its corners X and dV/dx into dV.
+  double ratio_and_gradient(const Eigen::VectorXd& x, int b, BrickPositions& X,
+                            BrickVector& dV) const;
   void check_size(const Eigen::VectorXd& x) const;
 
   std::unique_ptr<MassSpringModel> springs_;
