@@ -89,9 +89,12 @@ double winding_number(const TriangleSurface& s, const Eigen::Vector3d& p) {
   return omega / (4.0 * M_PI);
 }
 
-VoxelGrid voxelize(const TriangleSurface& s, const Eigen::Vector3d& h, SurfaceReport* report,
-                   VoxelizeStats* stats, const VoxelizeOptions& options) {
-  const auto t_start = std::chrono::steady_clock::now();
+namespace {
+
+/// The inputs voxelize refuses (InputError): no triangles, a brick size <= 0 or not finite, a
+/// tolerance < 0 or refine_beta <= 1, a triangle with a vertex index out of range.
+void check_voxelize_input(const TriangleSurface& s, const Eigen::Vector3d& h,
+                          const VoxelizeOptions& options) {
   if (s.triangles.rows() == 0) throw InputError("voxelize: the surface has no triangles");
   for (int d = 0; d < 3; ++d)
     if (!(h[d] > 0.0) || !std::isfinite(h[d])) {
@@ -113,10 +116,12 @@ VoxelGrid voxelize(const TriangleSurface& s, const Eigen::Vector3d& h, SurfaceRe
         throw InputError("voxelize: triangle " + std::to_string(t) + " uses vertex " +
                          std::to_string(s.triangles(t, e)) + " (the surface has " +
                          std::to_string(nv) + " vertices)");
-  const SurfaceReport r = analyse(s);
-  if (report) *report = r;
-  const Eigen::Vector3d lo = s.vertices.colwise().minCoeff();
-  const Eigen::Vector3d hi = s.vertices.colwise().maxCoeff();
+}
+
+/// The grid of bricks of size h centred on the bounding box [lo, hi], max(1, ceil(extent / h))
+/// cells per axis, every cell off. InputError for a flat box or more than 64 Mi cells.
+VoxelGrid grid_over(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                    const Eigen::Vector3d& h) {
   for (int d = 0; d < 3; ++d)
     if (!(hi[d] - lo[d] > 0.0))
       throw InputError(std::string("voxelize: the surface is flat (zero extent along ") + "xyz"[d] +
@@ -145,16 +150,25 @@ VoxelGrid voxelize(const TriangleSurface& s, const Eigen::Vector3d& h, SurfaceRe
     total *= g.n[static_cast<size_t>(d)];
   }
   g.on.assign(static_cast<size_t>(total), 0);
+  return g;
+}
 
-  // Fast path (docs/voxelizer.md): the tree of Barill et al. 2018 at every cell centre; a cell
-  // whose value is within `tolerance` of the threshold is re-evaluated by the tree at a larger
-  // acceptance ratio, and if still within `refine_tolerance`, by winding_number, the brute
-  // force's own function. Each cell is computed independently by a fixed traversal: the mask does
-  // not depend on the thread count.
-  const bool brute = options.method == VoxelizeOptions::Method::brute_force;
-  std::unique_ptr<FastWindingNumber> tree;
-  if (!brute)
-    tree = std::make_unique<FastWindingNumber>(s, options.beta, options.leaf_size, options.order);
+/// What classify_cells evaluated (VoxelizeStats' counters).
+struct CellCounts {
+  long long exact = 0, far = 0, near_half = 0, brute_cells = 0;
+};
+
+/// Sets g.on at every cell whose centre has |winding number| above the threshold, by the brute
+/// force (tree null) or the three stages of VoxelizeOptions (docs/voxelizer.md): the tree of
+/// Barill et al. 2018, the tree at refine_beta for the cells within `tolerance` of the threshold,
+/// and winding_number, the brute force's own function, for those still within
+/// `refine_tolerance`. Each cell is computed independently by a fixed traversal: the mask does
+/// not depend on the thread count. Progress on stderr (options.progress) is timed from t_start.
+CellCounts classify_cells(const TriangleSurface& s, VoxelGrid& g, const FastWindingNumber* tree,
+                          const VoxelizeOptions& options,
+                          std::chrono::steady_clock::time_point t_start) {
+  const Eigen::Vector3d h = g.h;
+  const long long total = static_cast<long long>(g.on.size());
   const long long nt = s.triangles.rows();
   const double threshold = 0.5 + 1e-6;  // |w| above it: on (|w|: inward-oriented surfaces too)
   constexpr long long kChunk = 256;
@@ -171,7 +185,7 @@ VoxelGrid voxelize(const TriangleSurface& s, const Eigen::Vector3d& h, SurfaceRe
                                                            (static_cast<double>(j) + 0.5) * h.y(),
                                                            (static_cast<double>(k) + 0.5) * h.z());
       double w;
-      if (brute) {
+      if (!tree) {
         w = winding_number(s, c);  // robust to holes (Jacobson et al. 2013)
         exact += nt;
       } else {
@@ -200,12 +214,31 @@ VoxelGrid voxelize(const TriangleSurface& s, const Eigen::Vector3d& h, SurfaceRe
       }
     }
   }
+  return CellCounts{exact, far, near_half, brute_cells};
+}
+
+}  // namespace
+
+VoxelGrid voxelize(const TriangleSurface& s, const Eigen::Vector3d& h, SurfaceReport* report,
+                   VoxelizeStats* stats, const VoxelizeOptions& options) {
+  const auto t_start = std::chrono::steady_clock::now();
+  check_voxelize_input(s, h, options);
+  const SurfaceReport r = analyse(s);
+  if (report) *report = r;
+  const Eigen::Vector3d lo = s.vertices.colwise().minCoeff();
+  const Eigen::Vector3d hi = s.vertices.colwise().maxCoeff();
+  VoxelGrid g = grid_over(lo, hi, h);
+  const bool brute = options.method == VoxelizeOptions::Method::brute_force;
+  std::unique_ptr<FastWindingNumber> tree;
+  if (!brute)
+    tree = std::make_unique<FastWindingNumber>(s, options.beta, options.leaf_size, options.order);
+  const CellCounts n = classify_cells(s, g, tree.get(), options, t_start);
   if (stats) {
-    stats->cells = total;
-    stats->near_half_cells = near_half;
-    stats->brute_force_cells = brute ? total : brute_cells;
-    stats->exact_evaluations = exact;
-    stats->far_evaluations = far;
+    stats->cells = static_cast<long long>(g.on.size());
+    stats->near_half_cells = n.near_half;
+    stats->brute_force_cells = brute ? stats->cells : n.brute_cells;
+    stats->exact_evaluations = n.exact;
+    stats->far_evaluations = n.far;
     stats->tree_nodes = tree ? tree->num_nodes() : 0;
     stats->threads = max_threads();
     stats->seconds =

@@ -60,6 +60,14 @@ class ReducedSystem {
     bool symmetric_pattern = true;
   };
   mutable std::shared_ptr<FFRowCache> ff_row_cache_;
+  /// extract_ff_rows_into's pattern of K (c.outer sized, zero) with each entry's position in K
+  /// (at most kMaxRowSlots nonzeros), and whether it is structurally symmetric.
+  void keep_row_slots(const SparseMatrix& K, FFRowCache& c) const;
+  /// The same without the positions (above kMaxRowSlots): row starts and symmetry only.
+  void count_row_entries(const SparseMatrix& K, FFRowCache& c) const;
+  /// A's columns and values from K by binary search in K's columns (the cache has no positions);
+  /// `same` and-ed with whether A's columns were already right.
+  bool search_row_values(const SparseMatrix& K, RowMajorMatrix& A, bool same) const;
 };
 
 /// (A + A^T) / 2, exactly symmetric. A structurally symmetric compressed A is averaged in
