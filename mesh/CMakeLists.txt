@@ -3,6 +3,7 @@ add_library(mssfem_mesh
   src/geometry.cpp
   src/hex_mesh.cpp
   src/mapped_block.cpp
+  src/material.cpp
   src/mesh_import.cpp
   src/problem.cpp
   src/skin.cpp

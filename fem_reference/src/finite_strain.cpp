@@ -132,7 +132,7 @@ FiniteStrainProblem::FiniteStrainProblem(const mesh::Problem& p_, const FemOptio
       fs(fs_),
       comm(o.distributed ? MPI_COMM_WORLD : MPI_COMM_SELF),
       talk(o.verbose && Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0),
-      lame(materials::lame(p.material.E, p.material.nu)),
+      lame(materials::lame(p.material)),
       tria(comm),
       mapping(1),
       fe(FE_Q<dim>(static_cast<unsigned>(o.degree)), dim),

@@ -174,8 +174,7 @@ struct MassStiffness {
     K.reinit(sp);
     M.reinit(sp);
     f.reinit(n);
-    const double nu = p.material.nu, E = p.material.E;
-    const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+    const double lambda = p.material.lambda(), mu = p.material.mu();
     const Eigen::Vector3d gravity = p.gravity ? Eigen::Vector3d(p.material.rho * *p.gravity)
                                               : Eigen::Vector3d::Zero();
     const QGauss<dim> quad(static_cast<unsigned>(o.degree + 1));

@@ -31,14 +31,7 @@ void check_input(const mesh::Problem& p, const FemOptions& o, const Eigen::Matri
   if (o.max_iterations < 1)
     throw InputError(where() + "max_iterations must be >= 1, got " +
                      std::to_string(o.max_iterations));
-  const auto& m = p.material;
-  if (!(m.E > 0) || !std::isfinite(m.E))
-    throw InputError(where() + "Young's modulus E = " + std::to_string(m.E) + " must be > 0");
-  if (!(m.nu > -1 && m.nu < 0.5))
-    throw InputError(where() + "Poisson's ratio nu = " + std::to_string(m.nu) +
-                     " must be in (-1, 0.5)");
-  if (!(m.rho >= 0) || !std::isfinite(m.rho))
-    throw InputError(where() + "density rho = " + std::to_string(m.rho) + " must be >= 0");
+  mesh::validate(p.material, where() + "material");
   const auto& mesh = p.mesh;
   if (mesh.num_bricks() == 0) throw InputError(where() + "the mesh has no bricks");
   for (int b = 0; b < mesh.num_bricks(); ++b)

@@ -28,12 +28,9 @@ HyperelasticLaw parse_law(const std::string& name) {
                    "' is not one of svk, neo-hookean, decoupled-neo-hookean");
 }
 
-Lame lame(double E, double nu) {
-  if (!(E > 0) || !std::isfinite(E))
-    throw InputError("Young's modulus E = " + std::to_string(E) + " must be finite and > 0");
-  if (!(nu > -1 && nu < 0.5))
-    throw InputError("Poisson's ratio nu = " + std::to_string(nu) + " must be in (-1, 0.5)");
-  return {E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))};
+Lame lame(const mesh::Material& m, const std::string& who) {
+  mesh::validate_elastic(m, who);
+  return {m.lambda(), m.mu()};
 }
 
 double strain_energy_density(HyperelasticLaw law, const Lame& c, const Matrix3& F) {
@@ -117,7 +114,7 @@ Tangent first_piola_tangent(HyperelasticLaw law, const Lame& c, const Matrix3& F
 }
 
 UniaxialState uniaxial_stress(HyperelasticLaw law, double E, double nu, double stretch) {
-  const Lame c = lame(E, nu);
+  const Lame c = lame(mesh::Material{E, nu});
   if (!(stretch > 0) || !std::isfinite(stretch))
     throw InputError("uniaxial stretch " + std::to_string(stretch) + " must be finite and > 0");
   UniaxialState s;

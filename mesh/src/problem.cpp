@@ -29,23 +29,6 @@ std::string vec_str(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-void validate(const Material& m) {
-  std::ostringstream msg;
-  if (!(m.E > 0.0) || !std::isfinite(m.E)) {
-    msg << "material: Young's modulus E = " << m.E << " Pa (must be > 0)";
-    throw InputError(msg.str());
-  }
-  if (!(m.nu > -1.0 && m.nu < 0.5)) {
-    msg << "material: Poisson's ratio nu = " << m.nu
-        << " (must satisfy -1 < nu < 0.5; 0.5 is incompressible and has no finite lambda)";
-    throw InputError(msg.str());
-  }
-  if (!(m.rho >= 0.0) || !std::isfinite(m.rho)) {
-    msg << "material: density rho = " << m.rho << " kg/m^3 (must be >= 0)";
-    throw InputError(msg.str());
-  }
-}
-
 BoundarySet faces_on_plane(const HexMesh& mesh, int axis, double value, double tol) {
   if (axis < 0 || axis > 2) throw InputError("plane axis " + std::to_string(axis) + " (must be 0, 1 or 2)");
   std::vector<BrickFace> faces;

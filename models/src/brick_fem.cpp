@@ -26,8 +26,8 @@ using Elasticity = Eigen::Matrix<double, 6, 6>;
 
 /// Isotropic Hooke matrix in Voigt notation with engineering shears: D = lambda m m^T + mu
 /// diag(2, 2, 2, 1, 1, 1), m = (1 1 1 0 0 0).
-Elasticity hooke(double E, double nu) {
-  const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+Elasticity hooke(const mesh::Material& material) {
+  const double lambda = material.lambda(), mu = material.mu();
   Elasticity D = Elasticity::Zero();
   D.topLeftCorner<3, 3>().setConstant(lambda);
   for (int i = 0; i < 3; ++i) {
@@ -90,23 +90,12 @@ GaussData gauss_data(const BrickNodes& X) {
   return d;
 }
 
-void check_elastic(double E, double nu) {
-  std::ostringstream msg;
-  if (!std::isfinite(E) || !(E > 0)) {
-    msg << "brick_stiffness: Young's modulus E = " << E << " Pa (must be > 0)";
-    throw InputError(msg.str());
-  }
-  if (!(nu > -1.0 && nu < 0.5)) {
-    msg << "brick_stiffness: Poisson's ratio nu = " << nu << " (must satisfy -1 < nu < 0.5)";
-    throw InputError(msg.str());
-  }
-}
-
 }  // namespace
 
 BrickMatrix brick_stiffness(const BrickNodes& X, double E, double nu, BrickFormulation f) {
-  check_elastic(E, nu);
-  const Elasticity D = hooke(E, nu);
+  const mesh::Material material{E, nu};
+  mesh::validate_elastic(material, "brick_stiffness");
+  const Elasticity D = hooke(material);
   const GaussData gp = gauss_data(X);  // weights 1 (2-point rule in each direction)
 
   // B-bar: mean gradients bbar_a = (1/V) int grad N_a dV (Hughes 1980, mean dilatation).
@@ -372,7 +361,6 @@ mss::SparseMatrix LinearBrickModel::energy_hessian(const Eigen::VectorXd& x) con
 std::unique_ptr<mss::ForceModel> make_brick_fem_model(const mesh::HexMesh& mesh,
                                                       const mesh::Material& material,
                                                       BrickFormulation f) {
-  mesh::validate(material);
   return std::make_unique<LinearBrickModel>(mesh, material, f);
 }
 

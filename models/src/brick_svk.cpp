@@ -37,11 +37,7 @@ HyperelasticBrickModel::HyperelasticBrickModel(const mesh::HexMesh& mesh,
                                                const mesh::Material& material,
                                                materials::HyperelasticLaw law)
     : law_(law) {
-  try {
-    lame_ = materials::lame(material.E, material.nu);
-  } catch (const InputError& e) {
-    throw InputError(kWho + std::string(e.what()));
-  }
+  lame_ = materials::lame(material, "HyperelasticBrickModel");
   const int N = mesh.num_nodes(), B = mesh.num_bricks();
   if (N == 0 || B == 0) throw InputError(kWho + std::string("the mesh has no nodes or no bricks"));
   if (!mesh.nodes.allFinite()) throw InputError(kWho + std::string("non-finite node coordinate"));

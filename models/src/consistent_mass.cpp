@@ -11,7 +11,8 @@
 namespace mssfem::models {
 
 mss::SparseMatrix q1_consistent_mass(const mesh::HexMesh& mesh, double rho) {
-  if (!(rho > 0) || !std::isfinite(rho))
+  mesh::validate_density(rho, "q1_consistent_mass");
+  if (!(rho > 0))  // a mass matrix needs mass
     throw InputError("q1_consistent_mass: density rho = " + std::to_string(rho) +
                      " must be > 0");
   // The 2x2x2 rule on [0,1]^3 is exact: N_a N_b det J is at most cubic in each coordinate.

@@ -25,7 +25,7 @@ Matrix3 sample_F() {
 TEST(Hyperelastic, PiolaIsTheEnergyGradient) {
   // Central differences, step h = 1e-6: truncation O(h^2 |W'''|) ~ 1e-12 E, round-off
   // ~ eps W / h ~ 1e-10 E; tolerance 1e-7 E.
-  const Lame c = lame(1000, 0.3);
+  const Lame c = lame({1000, 0.3});
   const Matrix3 F = sample_F();
   for (auto law : kLaws) {
     const Matrix3 P = first_piola(law, c, F);
@@ -42,7 +42,7 @@ TEST(Hyperelastic, PiolaIsTheEnergyGradient) {
 }
 
 TEST(Hyperelastic, TangentIsThePiolaDerivativeAndSymmetric) {
-  const Lame c = lame(1000, 0.3);
+  const Lame c = lame({1000, 0.3});
   const Matrix3 F = sample_F();
   for (auto law : kLaws) {
     const Tangent A = first_piola_tangent(law, c, F);
@@ -62,7 +62,7 @@ TEST(Hyperelastic, TangentIsThePiolaDerivativeAndSymmetric) {
 
 TEST(Hyperelastic, ObjectiveUnderRotation) {
   // W(QF) = W(F) and P(QF) = Q P(F) for a rotation Q (frame indifference), to round-off.
-  const Lame c = lame(1000, 0.3);
+  const Lame c = lame({1000, 0.3});
   const Matrix3 F = sample_F();
   const Matrix3 Q =
       Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -77,7 +77,7 @@ TEST(Hyperelastic, ObjectiveUnderRotation) {
 
 TEST(Hyperelastic, SmallStrainLimitIsLinearElasticity) {
   // At F = I both tangents are Hooke's C_iJkL = lambda d_iJ d_kL + mu (d_ik d_JL + d_iL d_Jk).
-  const Lame c = lame(1000, 0.3);
+  const Lame c = lame({1000, 0.3});
   auto d = [](int a, int b) { return a == b ? 1.0 : 0.0; };
   for (auto law : kLaws) {
     const Tangent A = first_piola_tangent(law, c, Matrix3::Identity());
@@ -100,7 +100,7 @@ TEST(Hyperelastic, UniaxialStatesAreStressFreeLaterally) {
       for (double s : {0.85, 1.0, 1.1, 1.2}) {
         const UniaxialState u = uniaxial_stress(law, 1000, nu, s);
         const Matrix3 F = Eigen::Vector3d(s, u.lateral_stretch, u.lateral_stretch).asDiagonal();
-        const Matrix3 P = first_piola(law, lame(1000, nu), F);
+        const Matrix3 P = first_piola(law, lame({1000, nu}), F);
         EXPECT_NEAR(P(1, 1), 0, 1e-10) << law_name(law) << " nu " << nu << " s " << s;
         EXPECT_NEAR(P(2, 2), 0, 1e-10);
         EXPECT_NEAR(P(0, 0), u.nominal_stress, 1e-10);
@@ -113,8 +113,8 @@ TEST(Hyperelastic, UniaxialStatesAreStressFreeLaterally) {
 }
 
 TEST(Hyperelastic, BadInputIsRefused) {
-  EXPECT_THROW(lame(-1, 0.3), InputError);
-  EXPECT_THROW(lame(1000, 0.5), InputError);
+  EXPECT_THROW(lame({-1, 0.3}), InputError);
+  EXPECT_THROW(lame({1000, 0.5}), InputError);
   EXPECT_THROW(parse_law("mooney"), InputError);
   EXPECT_EQ(parse_law("neo-hookean"), HyperelasticLaw::neo_hookean);
   EXPECT_EQ(parse_law("decoupled-neo-hookean"), HyperelasticLaw::decoupled_neo_hookean);

@@ -123,7 +123,7 @@ StructuralSpec cantilever_spec(const CommonOptions& o) {
   // Eq. (12) (nu = 0 Euler-Bernoulli): y(x) = q/(24 E I) (6 L^2 x^2 - 4 L x^3 + x^4), q = rho g A.
   const double q = rho * g * T * H, I = T * H * H * H / 12.0;
   const auto eq12 = [=](double x) { return q / (24 * E * I) * (6 * L * L * x * x - 4 * L * x * x * x + x * x * x * x); };
-  const double G = E / (2 * (1 + nu));
+  const double G = mesh::Material{E, nu}.mu();
   const double tip_eb = q * L * L * L * L / (8 * E * I);
   const double tip_timoshenko = tip_eb + q * L * L / (2 * (5.0 / 6.0) * G * T * H);
   auto curve = std::make_shared<CsvTable>(std::vector<std::string>{

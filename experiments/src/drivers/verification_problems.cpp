@@ -26,11 +26,6 @@ double dsin(double k, double phi, double x, int order) {
   }
 }
 
-// Lame constants of (E, nu).
-std::pair<double, double> lame(const mesh::Material& m) {
-  return {m.E * m.nu / ((1 + m.nu) * (1 - 2 * m.nu)), m.E / (2 * (1 + m.nu))};
-}
-
 // Every boundary face of the mesh as the set "boundary".
 void add_boundary_set(mesh::Problem& p) {
   p.sets["boundary"] = mesh::faces_where(p.mesh, [](const Eigen::Vector3d&) { return true; });
@@ -60,7 +55,7 @@ std::array<Eigen::Matrix3d, 3> ManufacturedSolution::hessians(const Eigen::Vecto
 }
 
 Eigen::Vector3d ManufacturedSolution::body_force(const Eigen::Vector3d& x) const {
-  const auto [lambda, mu] = lame(material);
+  const double lambda = material.lambda(), mu = material.mu();
   const std::array<Eigen::Matrix3d, 3> H = hessians(x);
   Eigen::Vector3d b;
   for (int i = 0; i < 3; ++i) {

@@ -9,8 +9,7 @@ namespace mssfem::mss {
 
 BrickModel make_brick_model(const mesh::HexMesh& mesh, const mesh::Material& material,
                             const ModelOptions& opt) {
-  validate_elastic(material.E, material.nu, "material");
-  validate_density(material.rho);
+  mesh::validate(material);
   BrickModel m;
   m.corners = mesh.bricks;
   m.offset.assign(1, 0);

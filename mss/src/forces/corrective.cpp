@@ -97,15 +97,16 @@ Eigen::Matrix3d corrective_coefficients_2d(double lx, double ly, double nu) {
 
 CorrectiveSet baudet_corrective(const mesh::HexMesh& mesh, double E, double nu,
                                 CorrectiveRule rule) {
-  validate_elastic(E, nu, "baudet_corrective");
+  const mesh::Material material{E, nu};
+  mesh::validate_elastic(material, "baudet_corrective");
   validate_bricks(mesh);
   CorrectiveSet s;
   s.dim = 3;
   s.rule = rule;
   s.corners = mesh.bricks;
   s.sizes = mesh.sizes;
-  s.lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
-  s.mu = E / (2 * (1 + nu));
+  s.lambda = material.lambda();
+  s.mu = material.mu();
   s.applied = Eigen::MatrixX3d::Zero(mesh.num_bricks(), 3);
   s.c.reserve(static_cast<size_t>(mesh.num_bricks()));
   for (int b = 0; b < mesh.num_bricks(); ++b)
@@ -114,7 +115,8 @@ CorrectiveSet baudet_corrective(const mesh::HexMesh& mesh, double E, double nu,
 }
 
 CorrectiveSet baudet_corrective_2d(const RectMesh& mesh, double E, double nu, CorrectiveRule rule) {
-  validate_elastic(E, nu, "baudet_corrective_2d");
+  const mesh::Material material{E, nu};
+  mesh::validate_elastic(material, "baudet_corrective_2d");
   CorrectiveSet s;
   s.dim = 2;
   s.rule = rule;
@@ -122,8 +124,8 @@ CorrectiveSet baudet_corrective_2d(const RectMesh& mesh, double E, double nu, Co
   s.corners.leftCols<4>() = mesh.cells;
   s.sizes = Eigen::MatrixX3d::Ones(mesh.num_cells(), 3);
   s.sizes.leftCols<2>() = mesh.sizes;
-  s.lambda = E * nu / (1 - nu * nu);  // plane stress
-  s.mu = E / (2 * (1 + nu));
+  s.lambda = material.plane_stress_lambda();
+  s.mu = material.mu();
   s.applied = Eigen::MatrixX3d::Zero(mesh.num_cells(), 3);
   for (int c = 0; c < mesh.num_cells(); ++c)
     s.c.push_back(corrective_coefficients_2d(mesh.sizes(c, 0), mesh.sizes(c, 1), nu));

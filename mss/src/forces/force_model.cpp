@@ -372,7 +372,7 @@ SparseMatrix MassSpringModel::energy_hessian(const Eigen::VectorXd& x) const {
 }
 
 Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho) {
-  validate_density(rho);
+  mesh::validate_density(rho);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(mesh.num_nodes());
   for (int b = 0; b < mesh.num_bricks(); ++b) {
     const double mb = rho * mesh::brick_volume(mesh, b) / 8;  // rho V0 / 8 per corner
@@ -384,8 +384,7 @@ Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho) {
 std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
                                             const mesh::Material& material,
                                             const ModelOptions& opt) {
-  validate_elastic(material.E, material.nu, "material");
-  validate_density(material.rho);
+  mesh::validate(material);
   if (opt.kind == ModelKind::vangelder)
     mesh::validate(mesh);  // tetrahedra of general trilinear bricks
   else
@@ -409,8 +408,7 @@ std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
 std::unique_ptr<MassSpringModel> make_baudet_model_2d(const RectMesh& mesh,
                                                       const mesh::Material& material,
                                                       CorrectiveRule rule) {
-  validate_elastic(material.E, material.nu, "material");
-  validate_density(material.rho);
+  mesh::validate(material);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(mesh.num_nodes());
   for (int c = 0; c < mesh.num_cells(); ++c)
     for (int a = 0; a < 4; ++a) m(mesh.cells(c, a)) += material.rho * mesh.sizes.row(c).prod() / 4;
@@ -425,7 +423,7 @@ std::unique_ptr<MassSpringModel> make_vangelder_model_2d(const Eigen::MatrixX2d&
                                                          const Eigen::MatrixX3i& triangles,
                                                          const mesh::Material& material) {
   SpringSet s = vangelder_springs_2d(nodes, triangles, material.E, material.nu);
-  validate_density(material.rho);
+  mesh::validate_density(material.rho);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(nodes.rows());
   for (Eigen::Index t = 0; t < triangles.rows(); ++t) {
     const Eigen::Vector2d e1 = nodes.row(triangles(t, 1)) - nodes.row(triangles(t, 0));

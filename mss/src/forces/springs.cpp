@@ -101,23 +101,6 @@ RectMesh rect_grid(double lx, double ly, int nx, int ny) {
   return m;
 }
 
-void validate_elastic(double E, double nu, const std::string& what) {
-  if (!std::isfinite(E) || !(E > 0)) {
-    throw InputError(what + ": Young's modulus E = " + std::to_string(E) + " Pa; must be > 0");
-  }
-  if (!std::isfinite(nu) || !(nu > -1.0) || !(nu < 0.5)) {
-    throw InputError(what + ": Poisson's ratio nu = " + std::to_string(nu) +
-                     "; must satisfy -1 < nu < 0.5 (nu = 0.5 is incompressible: no finite "
-                     "lambda)");
-  }
-}
-
-void validate_density(double rho) {
-  if (!std::isfinite(rho) || rho < 0) {
-    throw InputError("material: density rho = " + std::to_string(rho) + " kg/m^3; must be >= 0");
-  }
-}
-
 void validate_bricks(const mesh::HexMesh& mesh) {
   if (mesh.sizes.rows() == 0 && mesh.num_bricks() > 0)
     mesh::require_box_mesh(mesh, "a box-brick spring model");
@@ -238,7 +221,7 @@ std::array<BrickSpring, 16> baudet_brick_springs(const mesh::HexMesh& mesh, int 
 }
 
 SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu, NegativeStiffness policy) {
-  validate_elastic(E, nu, "baudet_springs");
+  mesh::validate_elastic({E, nu}, "baudet_springs");
   validate_bricks(mesh);
   SpringAccumulator acc;
   for (int b = 0; b < mesh.num_bricks(); ++b)
@@ -248,7 +231,7 @@ SpringSet baudet_springs(const mesh::HexMesh& mesh, double E, double nu, Negativ
 }
 
 SpringSet baudet_springs_2d(const RectMesh& mesh, double E, double nu, NegativeStiffness policy) {
-  validate_elastic(E, nu, "baudet_springs_2d");
+  mesh::validate_elastic({E, nu}, "baudet_springs_2d");
   SpringAccumulator acc;
   for (int c = 0; c < mesh.num_cells(); ++c) {
     const double l0 = mesh.sizes(c, 0), h0 = mesh.sizes(c, 1);
@@ -306,7 +289,7 @@ std::vector<std::array<int, 4>> brick_tetrahedra(int tets_per_brick, int parity)
 }
 
 SpringSet vangelder_springs_3d(const mesh::HexMesh& mesh, double E, double nu, int tets_per_brick) {
-  validate_elastic(E, nu, "vangelder_springs_3d");
+  mesh::validate_elastic({E, nu}, "vangelder_springs_3d");
   mesh::validate(mesh);  // general trilinear bricks: the tetrahedra's volumes come from the nodes
   (void)brick_tetrahedra(tets_per_brick, 0);  // validates tets_per_brick
   SpringAccumulator acc;
@@ -340,7 +323,8 @@ std::vector<BrickSpring> vangelder_brick_springs(const mesh::HexMesh& mesh, int 
 SpringSet vangelder_springs_2d(const Eigen::MatrixX2d& nodes, const Eigen::MatrixX3i& triangles,
                                double E, double nu) {
   // Eq. (1) stays finite for |nu| < 1; nu = 0.5 is a Table 1 point of the spring network (the
-  // continuum limit of section 1 does not apply to it), so (-1, 0.5] is accepted here.
+  // continuum limit of section 1 does not apply to it), so (-1, 0.5] is accepted here: the one
+  // model whose range is not mesh::validate_elastic's (which refuses nu = 0.5).
   if (!std::isfinite(E) || !(E > 0))
     throw InputError("vangelder_springs_2d: Young's modulus E = " + std::to_string(E) +
                      " Pa; must be > 0");

@@ -60,7 +60,8 @@ VolumeBrickStiffness brick_stiffness(const Eigen::Vector3d& L, double E, double 
           "stiffness; split the brick so that L_max / L_min <= sqrt(3)";
     throw InputError(os.str());
   }
-  const double mu = E / (2 * (1 + nu)), lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
+  const mesh::Material material{E, nu};
+  const double mu = material.mu(), lambda = material.lambda();
   const double V0 = L.prod();
   const Eigen::Vector3d u = L.cwiseAbs2().cwiseInverse();
   double t_lo = 0, t_hi = std::numeric_limits<double>::infinity();
@@ -111,14 +112,14 @@ std::array<LocalSpring, 28> local_springs() {
 
 VolumeBrickStiffness springs_volume_stiffness(const Eigen::Vector3d& L, double E, double nu,
                                               double tau_fraction) {
-  validate_elastic(E, nu, "springs_volume_stiffness");
+  mesh::validate_elastic({E, nu}, "springs_volume_stiffness");
   check_fraction(tau_fraction, "springs_volume_stiffness");
   return brick_stiffness(L, E, nu, tau_fraction, "springs_volume_stiffness: brick");
 }
 
 SpringSet springs_volume_springs(const mesh::HexMesh& mesh, double E, double nu,
                                  double tau_fraction) {
-  validate_elastic(E, nu, "springs_volume_springs");
+  mesh::validate_elastic({E, nu}, "springs_volume_springs");
   check_fraction(tau_fraction, "springs_volume_springs");
   validate_bricks(mesh);
   static const std::array<LocalSpring, 28> kLocal = local_springs();
@@ -158,15 +159,13 @@ BrickMatrix volume_energy_hessian(const BrickPositions& x, double V0, double kap
 SpringsVolumeModel::SpringsVolumeModel(const mesh::HexMesh& mesh, const mesh::Material& material,
                                        double tau_fraction)
     : bricks_(mesh.bricks) {
-  validate_elastic(material.E, material.nu, "material");
+  mesh::validate(material);
   validate_bricks(mesh);
-  Eigen::VectorXd m = lumped_masses(mesh, material.rho);  // validates rho
+  Eigen::VectorXd m = lumped_masses(mesh, material.rho);
   springs_ = std::make_unique<MassSpringModel>(
       mesh.nodes, springs_volume_springs(mesh, material.E, material.nu, tau_fraction),
       std::move(m));
-  const double mu = material.E / (2 * (1 + material.nu));
-  const double lambda = material.E * material.nu / ((1 + material.nu) * (1 - 2 * material.nu));
-  kappa_v_ = lambda - mu;
+  kappa_v_ = material.lambda() - material.mu();
   // V0 from the rest corners (equal to the sizes' product to validate_bricks' 1e-9): the rest
   // state then has J = 1 exactly and carries no volume force.
   V0_.resize(num_bricks());

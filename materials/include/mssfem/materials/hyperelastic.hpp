@@ -15,6 +15,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "mssfem/mesh/material.hpp"
+
 namespace mssfem::materials {
 
 enum class HyperelasticLaw { svk, neo_hookean, decoupled_neo_hookean };
@@ -28,8 +30,9 @@ struct Lame {
   double lambda = 0;  ///< Pa
   double mu = 0;      ///< Pa
 };
-/// Lame constants of (E, nu); InputError unless E > 0 is finite and nu in (-1, 0.5).
-Lame lame(double E, double nu);
+/// Lame constants of the material (mesh::Material::lambda, mu) after
+/// mesh::validate_elastic(m, who) (InputError naming who, the parameter and its limit).
+Lame lame(const mesh::Material& m, const std::string& who = "material");
 
 using Matrix3 = Eigen::Matrix3d;
 /// A(3 i + J, 3 k + L) = dP_iJ / dF_kL, Pa (major symmetric: A = A^T).

@@ -11,17 +11,9 @@
 #include <vector>
 
 #include "mssfem/mesh/hex_mesh.hpp"
+#include "mssfem/mesh/material.hpp"  // Material, validate(Material)
 
 namespace mssfem::mesh {
-
-/// Isotropic linear-elastic material. Admissible: E > 0, -1 < nu < 0.5, rho >= 0.
-struct Material {
-  double E = 1.0;    ///< Young's modulus, Pa
-  double nu = 0.3;   ///< Poisson's ratio, dimensionless
-  double rho = 0.0;  ///< density, kg/m^3
-};
-/// Throws InputError naming the parameter and its admissible range.
-void validate(const Material& m);
 
 /// A named boundary set: boundary faces (for tractions, and deal.II boundary ids) and the nodes
 /// they touch; a node-only set (faces empty) may carry Dirichlet conditions and point loads.

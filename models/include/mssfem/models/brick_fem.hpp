@@ -32,9 +32,10 @@ using BrickNodes = mesh::trilinear::Corners;        ///< corner positions, one r
 using BrickMatrix = Eigen::Matrix<double, 24, 24>;  ///< element stiffness, DOF 3 a + r
 
 /// Element stiffness K_e = int B^T D B dV (q1i: condensed, K = Kuu - Kua Kaa^-1 Kau) of the
-/// brick with corners X, N/m. Not symmetrized: symmetric up to round-off. Throws InputError if
-/// E <= 0, nu outside (-1, 0.5), or det J <= 0 or not finite at a Gauss point (or, q1i, at the
-/// centre): an inverted or degenerate brick.
+/// brick with corners X, N/m, D from mesh::Material{E, nu}. Not symmetrized: symmetric up to
+/// round-off. Throws InputError for E and nu outside mesh::validate_elastic's ranges, or det J
+/// <= 0 or not finite at a Gauss point (or, q1i, at the centre): an inverted or degenerate
+/// brick.
 BrickMatrix brick_stiffness(const BrickNodes& X, double E, double nu, BrickFormulation f);
 
 /// Linear FEM as a mss::ForceModel: the global stiffness K (symmetric, DOF 3 n + r) assembled
@@ -80,7 +81,7 @@ class LinearBrickModel final : public mss::ForceModel {
 /// Throws InputError for rho <= 0 or an inverted brick.
 mss::SparseMatrix q1_consistent_mass(const mesh::HexMesh& mesh, double rho);
 
-/// Validates the material (mesh::validate) and builds a LinearBrickModel.
+/// Builds a LinearBrickModel (InputError as its constructor: the material by mesh::validate).
 std::unique_ptr<mss::ForceModel> make_brick_fem_model(const mesh::HexMesh& mesh,
                                                       const mesh::Material& material,
                                                       BrickFormulation f);

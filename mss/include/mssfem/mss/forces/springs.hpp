@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mssfem/mesh/hex_mesh.hpp"
+#include "mssfem/mesh/material.hpp"
 
 namespace mssfem::mss {
 
@@ -32,11 +33,7 @@ struct RectMesh {
 /// A regular nx by ny grid of rectangles covering [0,lx] x [0,ly]; node i + (nx+1) j.
 RectMesh rect_grid(double lx, double ly, int nx, int ny);
 
-/// Throws InputError unless E > 0 and -1 < nu < 0.5 (model.md section 1), naming `what`.
-void validate_elastic(double E, double nu, const std::string& what = "material");
-
-/// Throws InputError unless the density rho (kg/m^3) is finite and >= 0.
-void validate_density(double rho);
+// E, nu and rho are checked by mesh::validate (mesh/material.hpp) before any model limit.
 /// Checks every brick: sizes > 0 and finite, corners at rest consistent with the sizes (not
 /// degenerate, not inverted). Throws InputError naming the brick.
 void validate_bricks(const mesh::HexMesh& mesh);
