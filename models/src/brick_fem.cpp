@@ -214,21 +214,26 @@ std::string brick_prefix(int b) {
 
 }  // namespace
 
-LinearBrickModel::LinearBrickModel(const mesh::HexMesh& mesh, const mesh::Material& material,
-                                   BrickFormulation f)
-    : formulation_(f) {
+BrickElementModel::BrickElementModel(const mesh::HexMesh& mesh, const mesh::Material& material,
+                                     const std::string& who) {
   mesh::validate(material);
   const int N = mesh.num_nodes(), B = mesh.num_bricks();
-  if (N == 0 || B == 0) throw InputError("LinearBrickModel: the mesh has no nodes or no bricks");
-  if (!mesh.nodes.allFinite()) throw InputError("LinearBrickModel: non-finite node coordinate");
+  if (N == 0 || B == 0) throw InputError(who + ": the mesh has no nodes or no bricks");
+  if (!mesh.nodes.allFinite()) throw InputError(who + ": non-finite node coordinate");
   for (int b = 0; b < B; ++b)
     for (int a = 0; a < 8; ++a)
       if (mesh.bricks(b, a) < 0 || mesh.bricks(b, a) >= N)
-        throw InputError(brick_prefix(b) + "corner " + std::to_string(a) + " is node " +
-                         std::to_string(mesh.bricks(b, a)) + ", outside [0, " + std::to_string(N) +
-                         ")");
+        throw InputError(who + ": brick " + std::to_string(b) + ": corner " + std::to_string(a) +
+                         " is node " + std::to_string(mesh.bricks(b, a)) + ", outside [0, " +
+                         std::to_string(N) + ")");
   rest_ = mss::flatten(mesh.nodes);
   masses_ = mss::lumped_masses(mesh, material.rho);
+}
+
+LinearBrickModel::LinearBrickModel(const mesh::HexMesh& mesh, const mesh::Material& material,
+                                   BrickFormulation f)
+    : BrickElementModel(mesh, material, "LinearBrickModel"), formulation_(f) {
+  const int N = mesh.num_nodes(), B = mesh.num_bricks();
 
   // Sparsity pattern by node blocks: node n's neighbours (nodes sharing a brick, sorted) give
   // column 3 n + c the rows 3 m + r, m in nbr(n), r = 0..2.
@@ -329,10 +334,6 @@ double LinearBrickModel::energy(const Eigen::VectorXd& x) const {
   return 0.5 * u.dot(K_ * u);
 }
 
-Eigen::VectorXd LinearBrickModel::forces(const Eigen::VectorXd& x) const {
-  return -(K_ * displacement(x));
-}
-
 mss::SparseMatrix LinearBrickModel::tangent(const Eigen::VectorXd& x) const {
   displacement(x);
   return K_;
@@ -352,10 +353,6 @@ void LinearBrickModel::tangent_into(const Eigen::VectorXd& x, mss::SparseMatrix&
 
 Eigen::VectorXd LinearBrickModel::energy_gradient(const Eigen::VectorXd& x) const {
   return K_ * displacement(x);
-}
-
-mss::SparseMatrix LinearBrickModel::energy_hessian(const Eigen::VectorXd& x) const {
-  return tangent(x);
 }
 
 std::unique_ptr<mss::ForceModel> make_brick_fem_model(const mesh::HexMesh& mesh,

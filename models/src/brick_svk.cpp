@@ -36,19 +36,11 @@ size_t un(int i) {
 HyperelasticBrickModel::HyperelasticBrickModel(const mesh::HexMesh& mesh,
                                                const mesh::Material& material,
                                                materials::HyperelasticLaw law)
-    : law_(law) {
-  lame_ = materials::lame(material, "HyperelasticBrickModel");
+    : BrickElementModel(mesh, material, "HyperelasticBrickModel"),
+      law_(law),
+      lame_(materials::lame(material)) {
   const int N = mesh.num_nodes(), B = mesh.num_bricks();
-  if (N == 0 || B == 0) throw InputError(kWho + std::string("the mesh has no nodes or no bricks"));
-  if (!mesh.nodes.allFinite()) throw InputError(kWho + std::string("non-finite node coordinate"));
-  for (int b = 0; b < B; ++b)
-    for (int a = 0; a < 8; ++a)
-      if (mesh.bricks(b, a) < 0 || mesh.bricks(b, a) >= N)
-        throw InputError(brick_prefix(b) + ": corner " + std::to_string(a) + " is node " +
-                         std::to_string(mesh.bricks(b, a)) + ", outside [0, " + std::to_string(N) +
-                         ")");
   bricks_ = mesh.bricks;
-  rest_ = mss::flatten(mesh.nodes);
 
   // Reference gradients dN/dX = dN/dxi J^-T and weights det J at the 8 points q of the 2x2x2
   // rule on [-1,1]^3 (mesh/trilinear.hpp).
@@ -71,8 +63,6 @@ HyperelasticBrickModel::HyperelasticBrickModel(const mesh::HexMesh& mesh,
       weight_[8 * un(b) + un(q)] = det;
     }
   }
-  masses_ = mss::lumped_masses(mesh, material.rho);  // checks rho
-
   // The node-block sparsity of LinearBrickModel: column 3 n + k holds the rows 3 m + r for the
   // nodes m sharing a brick with n (sorted; an unused node keeps its diagonal block).
   std::vector<std::vector<int>> nbr(un(N));
@@ -178,10 +168,6 @@ Eigen::VectorXd HyperelasticBrickModel::energy_gradient(const Eigen::VectorXd& x
   return g;
 }
 
-Eigen::VectorXd HyperelasticBrickModel::forces(const Eigen::VectorXd& x) const {
-  return -energy_gradient(x);
-}
-
 void HyperelasticBrickModel::assemble(const Eigen::VectorXd& x, double* values) const {
   ElementMatrix Ke;
   Eigen::Matrix<double, 9, 24, Eigen::RowMajor> T;
@@ -233,10 +219,6 @@ void HyperelasticBrickModel::tangent_into(const Eigen::VectorXd& x, mss::SparseM
     K = pattern_;
   }
   assemble(x, K.valuePtr());
-}
-
-mss::SparseMatrix HyperelasticBrickModel::energy_hessian(const Eigen::VectorXd& x) const {
-  return tangent(x);
 }
 
 std::unique_ptr<mss::ForceModel> make_hyperelastic_brick_model(const mesh::HexMesh& mesh,

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
+#include <string>
 
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
@@ -38,28 +39,45 @@ using BrickMatrix = Eigen::Matrix<double, 24, 24>;  ///< element stiffness, DOF 
 /// brick.
 BrickMatrix brick_stiffness(const BrickNodes& X, double E, double nu, BrickFormulation f);
 
+/// What the brick finite-element models share (LinearBrickModel, HyperelasticBrickModel): the
+/// rest positions, the lumped masses (mss::lumped_masses), forces = -energy_gradient, and a
+/// symmetric tangent equal to energy_hessian.
+class BrickElementModel : public mss::ForceModel {
+ public:
+  int num_nodes() const override { return static_cast<int>(masses_.size()); }
+  const Eigen::VectorXd& rest_positions() const override { return rest_; }
+  const Eigen::VectorXd& masses() const override { return masses_; }
+  Eigen::VectorXd forces(const Eigen::VectorXd& x) const override { return -energy_gradient(x); }
+  mss::SparseMatrix energy_hessian(const Eigen::VectorXd& x) const override { return tangent(x); }
+  bool symmetric_tangent() const override { return true; }
+
+ protected:
+  /// Checks the material (mesh::validate) and the mesh: nodes and bricks present, finite
+  /// coordinates, corner indices in range (InputError "<who>: ...", naming the brick); sets the
+  /// rest positions and the lumped masses. The bricks may be distorted.
+  BrickElementModel(const mesh::HexMesh& mesh, const mesh::Material& material,
+                    const std::string& who);
+
+  Eigen::VectorXd rest_;    ///< flat 3N rest positions, m
+  Eigen::VectorXd masses_;  ///< #N lumped masses, kg
+};
+
 /// Linear FEM as a mss::ForceModel: the global stiffness K (symmetric, DOF 3 n + r) assembled
 /// once. forces(x) = -K (x - X), energy(x) = 1/2 u^T K u, tangent = energy_hessian = K,
 /// energy_gradient = K u (u = x - X, X the rest positions). Masses: mss::lumped_masses.
 /// Bricks whose corners relative to corner 0 agree to 1e-12 of the brick size share one
 /// element matrix (one per shape on a lattice).
-class LinearBrickModel final : public mss::ForceModel {
+class LinearBrickModel final : public BrickElementModel {
  public:
   /// Throws InputError for bad material or a bad brick (the message names the brick index).
   /// The mesh's bricks may be distorted (mesh::validate is not required to pass); mesh.sizes
   /// is used only for the lumped masses.
   LinearBrickModel(const mesh::HexMesh& mesh, const mesh::Material& material, BrickFormulation f);
 
-  int num_nodes() const override { return static_cast<int>(masses_.size()); }
-  const Eigen::VectorXd& rest_positions() const override { return rest_; }
-  const Eigen::VectorXd& masses() const override { return masses_; }
   double energy(const Eigen::VectorXd& x) const override;
-  Eigen::VectorXd forces(const Eigen::VectorXd& x) const override;
   mss::SparseMatrix tangent(const Eigen::VectorXd& x) const override;
   void tangent_into(const Eigen::VectorXd& x, mss::SparseMatrix& K) const override;
   Eigen::VectorXd energy_gradient(const Eigen::VectorXd& x) const override;
-  mss::SparseMatrix energy_hessian(const Eigen::VectorXd& x) const override;
-  bool symmetric_tangent() const override { return true; }
 
   BrickFormulation formulation() const { return formulation_; }
   /// The assembled global stiffness K, N/m (column-major, exactly symmetric).
@@ -71,7 +89,6 @@ class LinearBrickModel final : public mss::ForceModel {
   Eigen::VectorXd displacement(const Eigen::VectorXd& x) const;  ///< x - X, size checked
 
   BrickFormulation formulation_;
-  Eigen::VectorXd rest_, masses_;
   mss::SparseMatrix K_;
   int element_evaluations_ = 0;
 };

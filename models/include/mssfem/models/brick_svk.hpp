@@ -21,32 +21,26 @@
 #include "mssfem/materials/hyperelastic.hpp"
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/models/brick_fem.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
 
 namespace mssfem::models {
 
-class HyperelasticBrickModel final : public mss::ForceModel {
+class HyperelasticBrickModel final : public BrickElementModel {
  public:
-  /// Throws InputError for a bad material (E, nu by materials::lame, rho), an empty mesh, a
-  /// bad corner index, or a brick with det J <= 0 or not finite at a Gauss point (inverted or
-  /// degenerate; the message names the brick). Bricks may be distorted; masses are
-  /// mss::lumped_masses.
+  /// Throws InputError for a bad material (mesh::validate), an empty mesh, a bad corner index,
+  /// or a brick with det J <= 0 or not finite at a Gauss point (inverted or degenerate; the
+  /// message names the brick). Bricks may be distorted; masses are mss::lumped_masses.
   HyperelasticBrickModel(const mesh::HexMesh& mesh, const mesh::Material& material,
                          materials::HyperelasticLaw law);
 
-  int num_nodes() const override { return static_cast<int>(masses_.size()); }
-  const Eigen::VectorXd& rest_positions() const override { return rest_; }
-  const Eigen::VectorXd& masses() const override { return masses_; }
   /// neo_hookean: +inf when det F <= 0 at a Gauss point.
   double energy(const Eigen::VectorXd& x) const override;
-  Eigen::VectorXd forces(const Eigen::VectorXd& x) const override;
   mss::SparseMatrix tangent(const Eigen::VectorXd& x) const override;
   void tangent_into(const Eigen::VectorXd& x, mss::SparseMatrix& K) const override;
   /// neo_hookean: SolverError "... brick b inverted: det F = ... at a Gauss point" when
   /// det F <= 0 (also tangent, forces, energy_hessian). SVK is defined for every F.
   Eigen::VectorXd energy_gradient(const Eigen::VectorXd& x) const override;
-  mss::SparseMatrix energy_hessian(const Eigen::VectorXd& x) const override;
-  bool symmetric_tangent() const override { return true; }
 
   materials::HyperelasticLaw law() const { return law_; }
   const materials::Lame& lame() const { return lame_; }
@@ -64,7 +58,6 @@ class HyperelasticBrickModel final : public mss::ForceModel {
 
   materials::HyperelasticLaw law_;
   materials::Lame lame_;
-  Eigen::VectorXd rest_, masses_;
   mesh::BrickCorners bricks_;
   std::vector<Grad8> grad_;     ///< 8 b + q: reference gradients dN_a/dX
   std::vector<double> weight_;  ///< 8 b + q: det J (unit Gauss weights)
