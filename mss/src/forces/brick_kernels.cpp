@@ -32,12 +32,13 @@ BrickModel make_brick_model(const mesh::HexMesh& mesh, const mesh::Material& mat
       m.springs.push_back(s);
     m.offset.push_back(static_cast<int>(m.springs.size()));
   }
-  if (opt.rule != CorrectiveRule::none) {
-    m.corrective = baudet_corrective(mesh, material.E, material.nu, opt.rule);
-    if (opt.rule == CorrectiveRule::applied && opt.applied_face_forces.size() > 0)
-      set_applied_face_forces(*m.corrective, opt.applied_face_forces);
-  }
+  m.corrective = corrective_elements(mesh, material, opt);
   return m;
+}
+
+BrickModel make_brick_model(const mesh::Problem& problem, const mesh::HexMesh& bricks,
+                            const ModelOptions& opt) {
+  return make_brick_model(bricks, problem.material, with_problem_loads(problem, bricks, opt));
 }
 
 ElementPositions brick_positions(const BrickModel& m, int b, const Eigen::VectorXd& x) {

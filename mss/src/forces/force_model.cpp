@@ -395,14 +395,35 @@ std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
         mesh.nodes, vangelder_springs_3d(mesh, material.E, material.nu, opt.tets_per_brick),
         std::move(m));
   }
-  std::optional<CorrectiveSet> cs;
-  if (opt.rule != CorrectiveRule::none)
-    cs = baudet_corrective(mesh, material.E, material.nu, opt.rule);
-  if (opt.rule == CorrectiveRule::applied && opt.applied_face_forces.size() > 0)
-    set_applied_face_forces(*cs, opt.applied_face_forces);
   return std::make_unique<MassSpringModel>(
       mesh.nodes, baudet_springs(mesh, material.E, material.nu, opt.negative_stiffness),
-      std::move(m), std::move(cs));
+      std::move(m), corrective_elements(mesh, material, opt));
+}
+
+std::optional<CorrectiveSet> corrective_elements(const mesh::HexMesh& mesh,
+                                                 const mesh::Material& material,
+                                                 const ModelOptions& opt) {
+  if (opt.kind != ModelKind::baudet || opt.rule == CorrectiveRule::none) return std::nullopt;
+  CorrectiveSet cs = baudet_corrective(mesh, material.E, material.nu, opt.rule);
+  if (opt.rule == CorrectiveRule::applied && opt.applied_face_forces.size() > 0)
+    set_applied_face_forces(cs, opt.applied_face_forces);
+  return cs;
+}
+
+ModelOptions with_problem_loads(const mesh::Problem& problem, const mesh::HexMesh& bricks,
+                                ModelOptions opt) {
+  if (opt.kind != ModelKind::baudet || opt.rule != CorrectiveRule::applied ||
+      opt.applied_face_forces.size() > 0)
+    return opt;
+  // make_model's own checks first, so that its errors come before any of the loads'.
+  mesh::validate(problem.material);
+  validate_bricks(bricks);
+  opt.applied_face_forces = applied_face_forces(bricks, mesh::consistent_nodal_loads(problem));
+  return opt;
+}
+
+std::unique_ptr<MassSpringModel> make_model(const mesh::Problem& problem, const ModelOptions& opt) {
+  return make_model(problem.mesh, problem.material, with_problem_loads(problem, problem.mesh, opt));
 }
 
 std::unique_ptr<MassSpringModel> make_baudet_model_2d(const RectMesh& mesh,

@@ -329,15 +329,9 @@ StaticResult solve_linear_response(const ForceModel& model, const Eigen::VectorX
 StaticResult solve_static(const mesh::Problem& problem, const ModelOptions& mopt,
                           const StaticOptions& opt) {
   mesh::validate(problem);
+  auto model = make_model(problem, mopt);  // rule `applied`: the problem's F_i
   // consistent_nodal_loads cannot throw on a validated problem: make_model's errors are unchanged.
   const Eigen::MatrixX3d loads = mesh::consistent_nodal_loads(problem);
-  ModelOptions m = mopt;
-  if (mopt.kind == ModelKind::baudet && mopt.rule == CorrectiveRule::applied) {
-    // model.md section 4, variant `applied`: F_i of each brick is the external load on its +i
-    // face corners (exact for the single-brick tensile test, the paper's convention).
-    m.applied_face_forces = applied_face_forces(problem.mesh, loads);
-  }
-  auto model = make_model(problem.mesh, problem.material, m);
   return solve_static(*model, flatten(loads), mesh::dirichlet_dofs(problem), opt);
 }
 

@@ -40,6 +40,11 @@ struct BrickModel {
 /// (nodes of no brick allowed). Throws InputError as make_model does.
 BrickModel make_brick_model(const mesh::HexMesh& mesh, const mesh::Material& material,
                             const ModelOptions& opt = {});
+/// The per-brick form of make_model(problem, opt) on `bricks`, a subset of the problem's bricks
+/// over all of its nodes: make_brick_model(bricks, problem.material, with_problem_loads(problem,
+/// bricks, opt)), so that rule `applied` carries the problem's F_i.
+BrickModel make_brick_model(const mesh::Problem& problem, const mesh::HexMesh& bricks,
+                            const ModelOptions& opt = {});
 
 /// Corner positions of brick b from a flat 3N vector (column a = corner a), metres.
 ElementPositions brick_positions(const BrickModel& m, int b, const Eigen::VectorXd& x);

@@ -142,9 +142,17 @@ struct ModelOptions {
   int tets_per_brick = 6;                             ///< Van Gelder 3D only: 5 or 6
   NegativeStiffness negative_stiffness = NegativeStiffness::reject;
   /// Baudet rule `applied` only: F_i per brick (#bricks by 3, N, before the solver's load scale;
-  /// model.md section 4), e.g. applied_face_forces(mesh, loads). Empty: zero.
+  /// model.md section 4). Empty: the problem's (the factories from a mesh::Problem: see
+  /// with_problem_loads), or zero (the factories from a mesh and a material).
   Eigen::MatrixX3d applied_face_forces = Eigen::MatrixX3d();
 };
+
+/// The Baudet model's corrective elements of opt (none for rule `none` or Van Gelder):
+/// baudet_corrective, with rule `applied`'s F_i set from opt.applied_face_forces when given
+/// (InputError unless one row per brick).
+std::optional<CorrectiveSet> corrective_elements(const mesh::HexMesh& mesh,
+                                                 const mesh::Material& material,
+                                                 const ModelOptions& opt);
 
 /// Lumped masses rho V0 / 8 per brick corner, summed (model.md section 4).
 Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho);
@@ -153,6 +161,17 @@ Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho);
 /// applied_face_forces (rule `applied`) without one row per brick.
 std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
                                             const mesh::Material& material,
+                                            const ModelOptions& opt = {});
+/// opt, and for the Baudet rule `applied` without applied_face_forces the problem's: F_i =
+/// applied_face_forces(bricks, consistent_nodal_loads(problem)), the external load on each
+/// brick's +i face corners (model.md section 4, variant `applied`). `bricks` is the problem's
+/// mesh or a subset of its bricks over all of its nodes. The material and the bricks are checked
+/// first (InputError as make_model).
+ModelOptions with_problem_loads(const mesh::Problem& problem, const mesh::HexMesh& bricks,
+                                ModelOptions opt);
+/// The model of a problem: make_model(problem.mesh, problem.material, with_problem_loads(...)).
+/// Every builder from a mesh::Problem (the registry, solve_static(Problem)) uses it.
+std::unique_ptr<MassSpringModel> make_model(const mesh::Problem& problem,
                                             const ModelOptions& opt = {});
 /// 2D Baudet model on rectangles (z = 0, planar).
 std::unique_ptr<MassSpringModel> make_baudet_model_2d(const RectMesh& mesh,

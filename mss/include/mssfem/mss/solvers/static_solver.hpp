@@ -148,8 +148,9 @@ StaticResult solve_static(ForceModel& model, const Eigen::VectorXd& f_ext,
 StaticResult solve_linear_response(const ForceModel& model, const Eigen::VectorXd& f_ext,
                                    const std::map<int, double>& dirichlet);
 
-/// Builds the model of the problem (mesh, material, consistent nodal loads, Dirichlet sets) and
-/// solves it. Throws InputError for invalid input (before any solve).
+/// Builds the model of the problem (make_model(problem, model): the Baudet rule `applied` carries
+/// the problem's F_i) and solves it under its consistent nodal loads and Dirichlet sets. Throws
+/// InputError for invalid input (before any solve).
 StaticResult solve_static(const mesh::Problem& problem, const ModelOptions& model = {},
                           const StaticOptions& opt = {});
 
