@@ -75,15 +75,7 @@ std::map<std::string, BoundarySet> block_faces(const HexMesh& mesh) {
       faces["s" + std::to_string(d + 1) + "=" + std::to_string(side)].push_back(f);
   }
   std::map<std::string, BoundarySet> out;
-  for (auto& [name, fs] : faces) {
-    BoundarySet s;
-    s.faces = fs;
-    for (const BrickFace& f : fs)
-      for (int c : face_corners(f.face)) s.nodes.push_back(mesh.bricks(f.brick, c));
-    std::sort(s.nodes.begin(), s.nodes.end());
-    s.nodes.erase(std::unique(s.nodes.begin(), s.nodes.end()), s.nodes.end());
-    out[name] = std::move(s);
-  }
+  for (auto& [name, fs] : faces) out[name] = face_set(mesh, std::move(fs));
   return out;
 }
 

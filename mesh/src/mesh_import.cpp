@@ -127,17 +127,7 @@ ImportedMesh finish(const Cells& c, const std::string& path) {
     }
     if (!c.quad_sets[q].empty()) faces[c.quad_sets[q]].push_back(it->second);
   }
-  for (auto& [name, fs] : faces) {
-    std::sort(fs.begin(), fs.end());
-    fs.erase(std::unique(fs.begin(), fs.end()), fs.end());
-    BoundarySet s;
-    s.faces = fs;
-    for (const BrickFace& f : fs)
-      for (int corner : face_corners(f.face)) s.nodes.push_back(m.bricks(f.brick, corner));
-    std::sort(s.nodes.begin(), s.nodes.end());
-    s.nodes.erase(std::unique(s.nodes.begin(), s.nodes.end()), s.nodes.end());
-    out.sets[name] = std::move(s);
-  }
+  for (auto& [name, fs] : faces) out.sets[name] = face_set(m, std::move(fs));
   return out;
 }
 

@@ -2,24 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <sstream>
 
 #include "mssfem/mesh/error.hpp"
 
 namespace mssfem::mesh {
 namespace {
-
-BoundarySet from_faces(const HexMesh& mesh, std::vector<BrickFace> faces) {
-  BoundarySet s;
-  std::sort(faces.begin(), faces.end());
-  std::set<int> nodes;
-  for (const auto& f : faces)
-    for (int c : face_corners(f.face)) nodes.insert(mesh.bricks(f.brick, c));
-  s.faces = std::move(faces);
-  s.nodes.assign(nodes.begin(), nodes.end());
-  return s;
-}
 
 std::string vec_str(const Eigen::Vector3d& v) {
   std::ostringstream o;
@@ -28,6 +16,18 @@ std::string vec_str(const Eigen::Vector3d& v) {
 }
 
 }  // namespace
+
+BoundarySet face_set(const HexMesh& mesh, std::vector<BrickFace> faces) {
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  BoundarySet s;
+  for (const BrickFace& f : faces)
+    for (int c : face_corners(f.face)) s.nodes.push_back(mesh.bricks(f.brick, c));
+  std::sort(s.nodes.begin(), s.nodes.end());
+  s.nodes.erase(std::unique(s.nodes.begin(), s.nodes.end()), s.nodes.end());
+  s.faces = std::move(faces);
+  return s;
+}
 
 BoundarySet faces_on_plane(const HexMesh& mesh, int axis, double value, double tol) {
   if (axis < 0 || axis > 2) throw InputError("plane axis " + std::to_string(axis) + " (must be 0, 1 or 2)");
@@ -49,7 +49,7 @@ BoundarySet faces_on_plane(const HexMesh& mesh, int axis, double value, double t
     for (int c : face_corners(f.face)) on = on && std::abs(X(c, axis) - value) <= tol * h;
     if (on) faces.push_back(f);
   }
-  return from_faces(mesh, std::move(faces));
+  return face_set(mesh, std::move(faces));
 }
 
 BoundarySet faces_where(const HexMesh& mesh,
@@ -57,7 +57,7 @@ BoundarySet faces_where(const HexMesh& mesh,
   std::vector<BrickFace> faces;
   for (const auto& f : boundary_faces(mesh))
     if (pred(face_centroid(mesh, f))) faces.push_back(f);
-  return from_faces(mesh, std::move(faces));
+  return face_set(mesh, std::move(faces));
 }
 
 BoundarySet nodes_where(const HexMesh& mesh,

@@ -18,6 +18,7 @@
 #include "mssfem/mesh/atomic_file.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/trilinear.hpp"
+#include "vtk_write.hpp"
 
 namespace mssfem::mesh {
 namespace {
@@ -122,41 +123,21 @@ void write_vtp(const std::string& path, const TriangleSurface& surface, const Fi
   const Eigen::MatrixX3d& x = positions ? *positions : surface.vertices;
   if (x.rows() != surface.vertices.rows())
     throw InputError("write_vtp '" + path + "': positions do not match the surface");
-  vtkNew<vtkPoints> pts;
-  pts->SetDataTypeToDouble();
-  pts->SetNumberOfPoints(x.rows());
-  for (Eigen::Index i = 0; i < x.rows(); ++i) pts->SetPoint(i, x(i, 0), x(i, 1), x(i, 2));
   vtkNew<vtkCellArray> tris;
   for (Eigen::Index t = 0; t < surface.triangles.rows(); ++t) {
     const vtkIdType ids[3] = {surface.triangles(t, 0), surface.triangles(t, 1), surface.triangles(t, 2)};
     tris->InsertNextCell(3, ids);
   }
   vtkNew<vtkPolyData> poly;
-  poly->SetPoints(pts);
+  poly->SetPoints(detail::to_vtk_points(x));
   poly->SetPolys(tris);
   for (const auto& [name, m] : point_fields) {
     if (m.rows() != x.rows())
       throw InputError("write_vtp '" + path + "': point field '" + name + "' has " +
                        std::to_string(m.rows()) + " rows for " + std::to_string(x.rows()) + " vertices");
-    vtkNew<vtkDoubleArray> a;
-    a->SetName(name.c_str());
-    a->SetNumberOfComponents(static_cast<int>(m.cols()));
-    a->SetNumberOfTuples(m.rows());
-    for (Eigen::Index i = 0; i < m.rows(); ++i)
-      for (Eigen::Index c = 0; c < m.cols(); ++c) a->SetComponent(i, static_cast<int>(c), m(i, c));
-    poly->GetPointData()->AddArray(a);
+    poly->GetPointData()->AddArray(detail::to_vtk(name, m));
   }
-  write_atomically_to_path(path, [&](const std::string& tmp) {
-    vtkNew<vtkXMLPolyDataWriter> w;
-    w->SetFileName(tmp.c_str());
-    w->SetInputData(poly);
-    w->SetDataModeToAppended();
-    w->EncodeAppendedDataOff();
-    // Write() returns 1 even when the stream failed (a full disk): the error code tells.
-    if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError)
-      throw std::runtime_error("VTK failed to write '" + path + "': " +
-                               vtkErrorCode::GetStringFromErrorCode(w->GetErrorCode()));
-  });
+  detail::write_vtk_xml<vtkXMLPolyDataWriter>(path, poly.GetPointer());
 }
 
 }  // namespace mssfem::mesh

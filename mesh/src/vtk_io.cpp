@@ -16,19 +16,10 @@
 
 #include "mssfem/mesh/atomic_file.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "vtk_write.hpp"
 
 namespace mssfem::mesh {
 namespace {
-
-vtkNew<vtkDoubleArray> to_vtk(const std::string& name, const Eigen::MatrixXd& m) {
-  vtkNew<vtkDoubleArray> a;
-  a->SetName(name.c_str());
-  a->SetNumberOfComponents(static_cast<int>(m.cols()));
-  a->SetNumberOfTuples(m.rows());
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index c = 0; c < m.cols(); ++c) a->SetComponent(i, static_cast<int>(c), m(i, c));
-  return a;
-}
 
 Fields from_vtk(vtkDataSetAttributes* data) {
   Fields f;
@@ -49,12 +40,8 @@ void write_vtu(const std::string& path, const HexMesh& mesh, const Fields& point
                const Fields& cell_fields, const Eigen::MatrixX3d* positions) {
   const Eigen::MatrixX3d& x = positions ? *positions : mesh.nodes;
   if (x.rows() != mesh.nodes.rows()) throw InputError("write_vtu '" + path + "': positions do not match the mesh");
-  vtkNew<vtkPoints> pts;
-  pts->SetDataTypeToDouble();
-  pts->SetNumberOfPoints(x.rows());
-  for (Eigen::Index i = 0; i < x.rows(); ++i) pts->SetPoint(i, x(i, 0), x(i, 1), x(i, 2));
   vtkNew<vtkUnstructuredGrid> grid;
-  grid->SetPoints(pts);
+  grid->SetPoints(detail::to_vtk_points(x));
   grid->Allocate(mesh.num_bricks());
   for (int b = 0; b < mesh.num_bricks(); ++b) {
     vtkIdType ids[8];
@@ -65,25 +52,15 @@ void write_vtu(const std::string& path, const HexMesh& mesh, const Fields& point
     if (m.rows() != mesh.num_nodes())
       throw InputError("write_vtu '" + path + "': point field '" + name + "' has " +
                        std::to_string(m.rows()) + " rows for " + std::to_string(mesh.num_nodes()) + " nodes");
-    grid->GetPointData()->AddArray(to_vtk(name, m));
+    grid->GetPointData()->AddArray(detail::to_vtk(name, m));
   }
   for (const auto& [name, m] : cell_fields) {
     if (m.rows() != mesh.num_bricks())
       throw InputError("write_vtu '" + path + "': cell field '" + name + "' has " +
                        std::to_string(m.rows()) + " rows for " + std::to_string(mesh.num_bricks()) + " bricks");
-    grid->GetCellData()->AddArray(to_vtk(name, m));
+    grid->GetCellData()->AddArray(detail::to_vtk(name, m));
   }
-  write_atomically_to_path(path, [&](const std::string& tmp) {
-    vtkNew<vtkXMLUnstructuredGridWriter> w;
-    w->SetFileName(tmp.c_str());
-    w->SetInputData(grid);
-    w->SetDataModeToAppended();
-    w->EncodeAppendedDataOff();
-    // Write() returns 1 even when the stream failed (a full disk): the error code tells.
-    if (w->Write() != 1 || w->GetErrorCode() != vtkErrorCode::NoError)
-      throw std::runtime_error("VTK failed to write '" + path + "': " +
-                               vtkErrorCode::GetStringFromErrorCode(w->GetErrorCode()));
-  });
+  detail::write_vtk_xml<vtkXMLUnstructuredGridWriter>(path, grid.GetPointer());
 }
 
 VtuData read_vtu(const std::string& path) {

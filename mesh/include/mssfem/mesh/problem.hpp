@@ -22,6 +22,8 @@ struct BoundarySet {
   std::vector<int> nodes;        ///< node indices, sorted, unique
 };
 
+/// The set of the given faces: faces sorted (duplicates removed) and the nodes they touch.
+BoundarySet face_set(const HexMesh& mesh, std::vector<BrickFace> faces);
 /// Boundary faces whose centroid lies on the plane x[axis] = value (within tol * brick size).
 BoundarySet faces_on_plane(const HexMesh& mesh, int axis, double value, double tol = 1e-9);
 /// Boundary faces whose rest centroid satisfies the predicate.
