@@ -16,23 +16,23 @@ Eigen::Matrix3d cofactor(const Eigen::Matrix3d& F) {
   return C;
 }
 
+/// grad(point(q)) at the 8 points q of a 2x2x2 rule.
+std::array<Gradients, 8> at_gauss_points(Gradients (*grad)(const Eigen::Vector3d&),
+                                         Eigen::Vector3d (*point)(int)) {
+  std::array<Gradients, 8> out;
+  for (int q = 0; q < 8; ++q) out[static_cast<size_t>(q)] = grad(point(q));
+  return out;
+}
+
 }  // namespace
 
 const std::array<Gradients, 8>& gauss_gradients() {
-  static const std::array<Gradients, 8> G = [] {
-    std::array<Gradients, 8> out;
-    for (int q = 0; q < 8; ++q) out[static_cast<size_t>(q)] = gradients(gauss_point_s(q));
-    return out;
-  }();
+  static const std::array<Gradients, 8> G = at_gauss_points(gradients, gauss_point_s);
   return G;
 }
 
 const std::array<Gradients, 8>& xi_gauss_gradients() {
-  static const std::array<Gradients, 8> G = [] {
-    std::array<Gradients, 8> out;
-    for (int q = 0; q < 8; ++q) out[static_cast<size_t>(q)] = xi_gradients(gauss_point_xi(q));
-    return out;
-  }();
+  static const std::array<Gradients, 8> G = at_gauss_points(xi_gradients, gauss_point_xi);
   return G;
 }
 

@@ -42,6 +42,19 @@ struct Distorted {
   double volume() const { return A.determinant() * (1 + 0.75 * beta); }
 };
 
+/// int over [0,1]^3 of f(s) by the 3-point Gauss-Legendre rule per axis (exact to degree 5 per
+/// coordinate: an independent check of the 2-point rule on integrands of degree <= 3).
+template <class F>
+double gauss3(const F& f) {
+  const double p[3] = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)};
+  const double w[3] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
+  double sum = 0;
+  for (int i = 0; i < 27; ++i)
+    sum += w[i % 3] * w[(i / 3) % 3] * w[i / 9] *
+           f(Eigen::Vector3d(p[i % 3], p[(i / 3) % 3], p[i / 9]));
+  return sum;
+}
+
 Distorted distorted() {
   Distorted d;
   d.A << 1.2, 0.1, -0.2, 0.05, 0.9, 0.15, -0.1, 0.2, 1.1;
@@ -171,16 +184,31 @@ TEST(Trilinear, VolumeOfADistortedBrickIsExact) {
   EXPECT_NEAR(euler, 3 * V, 1e-13 * V);
   // The Hessian is the derivative of the gradient (exact: the gradient is quadratic in x).
   const CornerMatrix H = volume_hessian(X);
+  const auto moved_gradient = [&X](int k, double dx) {
+    Corners Y = X;
+    Y(k / 3, k % 3) += dx;
+    CornerVector gk;
+    volume_and_gradient(Y, gk);
+    return gk;
+  };
   const double h = 1e-5;
-  for (int k = 0; k < 24; ++k) {
-    Corners Xp = X, Xm = X;
-    Xp(k / 3, k % 3) += h;
-    Xm(k / 3, k % 3) -= h;
-    CornerVector gp, gm;
-    volume_and_gradient(Xp, gp);
-    volume_and_gradient(Xm, gm);
-    EXPECT_LT((H.col(k) - (gp - gm) / (2 * h)).cwiseAbs().maxCoeff(), 1e-9) << "column " << k;
-  }
+  for (int k = 0; k < 24; ++k)
+    EXPECT_LT(
+        (H.col(k) - (moved_gradient(k, h) - moved_gradient(k, -h)) / (2 * h)).cwiseAbs().maxCoeff(),
+        1e-9)
+        << "column " << k;
+  // A brick with random corners (no face planar): the 2-point rule of det J equals the 3-point
+  // rule's (both exact), and an affine image of a box has V = det F V0.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-0.2, 0.2);
+  Corners Xr = box_corners(Eigen::Vector3d(1, 1.2, 0.8));
+  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+  for (int i = 0; i < 9; ++i) F(i / 3, i % 3) += U(rng);
+  EXPECT_NEAR(volume(Xr * F.transpose()), F.determinant() * 0.96, 1e-14);
+  for (int i = 0; i < 24; ++i) Xr(i / 3, i % 3) += U(rng);
+  EXPECT_NEAR(volume(Xr),
+              gauss3([&](const Eigen::Vector3d& s) { return jacobian(Xr, s).determinant(); }),
+              1e-14);
   // A box: the product of its sizes, mean gradients xi_i(a) / (4 L_i).
   const Eigen::Vector3d L(0.7, 1.3, 0.4);
   EXPECT_NEAR(volume(box_corners(L)), L.prod(), kRound);
@@ -203,15 +231,7 @@ TEST(Trilinear, LoadWeightsIntegrateTheShapeFunctions) {
   // Gauss value is exact for the (degree <= 3 per coordinate) integrand x_0(s) det J(s).
   const Eigen::Matrix<double, 8, 3> fx =
       field_loads(X, [](const Eigen::Vector3d& x) { return Eigen::Vector3d(x(0), 0, 0); });
-  const double p[3] = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)};
-  const double w[3] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
-  double moment = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d s(p[i], p[j], p[k]);
-        moment += w[i] * w[j] * w[k] * d.map(s)(0) * d.det(s);
-      }
+  const double moment = gauss3([&](const Eigen::Vector3d& s) { return d.map(s)(0) * d.det(s); });
   EXPECT_NEAR(fx.col(0).sum(), moment, 1e-13);
   // A planar parallelogram face: a quarter of its area on each corner.
   FaceCorners F;

@@ -1,6 +1,7 @@
 // The springs-volume brick (docs/models_springs_volume.md): closed-form stiffnesses, exact
-// small-strain isotropy, exact trilinear volume and its derivatives, the sqrt(3) aspect limit,
-// uniaxial stress of a block, energy conservation of velocity Verlet, determinism.
+// small-strain isotropy, the volume energy's derivatives (the trilinear volume itself:
+// tests/mesh/test_trilinear.cpp), the sqrt(3) aspect limit, uniaxial stress of a block, energy
+// conservation of velocity Verlet, determinism.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -246,30 +247,6 @@ TEST(SpringsVolume, MinimalTauMemberHasMechanismsDefaultHasNone) {
   EXPECT_EQ(zero_modes(rest_spectrum(Eigen::Vector3d(1, 1, 0.667), 0.3, 1)), 6);
   EXPECT_EQ(zero_modes(rest_spectrum(Eigen::Vector3d(1, 1, std::sqrt(1.5)), 0.3, 3, 0.0)), 7);
   EXPECT_EQ(zero_modes(rest_spectrum(Eigen::Vector3d(1, 1, std::sqrt(1.5)), 0.3, 3)), 6);
-}
-
-TEST(SpringsVolume, VolumeIsExactForTheTrilinearBrick) {
-  // Affine map x = F X: V = det F V0. Distorted brick: the 2-point rule equals a 3-point
-  // Gauss-Legendre rule (exact to degree 5) of det(dx/ds): both exact, round-off 1e-14.
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> U(-0.2, 0.2);
-  BrickPositions X0, X;
-  for (int a = 0; a < 8; ++a) X0.row(a) << (a & 1) * 1.0, (a & 2) ? 1.2 : 0.0, (a & 4) ? 0.8 : 0.0;
-  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < 9; ++i) F(i / 3, i % 3) += U(rng);
-  EXPECT_NEAR(mesh::trilinear::volume(X0 * F.transpose()), F.determinant() * 0.96, 1e-14);
-  for (int a = 0; a < 8; ++a)
-    for (int i = 0; i < 3; ++i) X(a, i) = X0(a, i) + U(rng);
-  const double p[3] = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)};
-  const double w[3] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
-  double V3 = 0;
-  for (int gx = 0; gx < 3; ++gx)
-    for (int gy = 0; gy < 3; ++gy)
-      for (int gz = 0; gz < 3; ++gz) {
-        const Eigen::Vector3d s(p[gx], p[gy], p[gz]);
-        V3 += w[gx] * w[gy] * w[gz] * mesh::trilinear::jacobian(X, s).determinant();
-      }
-  EXPECT_NEAR(mesh::trilinear::volume(X), V3, 1e-14);
 }
 
 /// The brick 1 x 1.2 x 0.8 with every corner moved by up to +-10 % of its smallest size.
