@@ -73,3 +73,27 @@ TEST(Registry, BaudetEntryReadsTheCorrectiveRule) {
   // Newton tolerance (1e-10 of the load).
   EXPECT_GT((u_def - u_trace).cwiseAbs().maxCoeff(), 1e-6 * u_def.cwiseAbs().maxCoeff());
 }
+
+TEST(Registry, BaudetAppliedRuleCarriesTheProblemsLoadsInEveryUse) {
+  // make, brick_model and solve of the entry build the same model as mss::make_model(problem):
+  // rule `applied` with F_i from the problem's loads (model.md section 4), not zero.
+  models::Registry r;
+  r.add(models::baudet());
+  const mesh::Problem p = mss::testing::cantilever(4, 1, 1, 0.5);
+  models::ModelSettings s;
+  s.rule = mss::CorrectiveRule::applied;
+  mss::ModelOptions mo;
+  mo.rule = mss::CorrectiveRule::applied;
+  const auto built = r.build("baudet", p, s);
+  const Eigen::VectorXd x = built->rest_positions();
+  const Eigen::VectorXd f = built->forces(x);
+  EXPECT_EQ(f, mss::make_model(p, mo)->forces(x));
+  EXPECT_GT(f.cwiseAbs().maxCoeff(), 0.0);  // the loaded bricks' corrective forces act at rest
+  const mss::BrickModel bm = r.at("baudet").brick_model(p, p.mesh, s);
+  ASSERT_TRUE(bm.corrective.has_value());
+  EXPECT_GT(bm.corrective->applied.cwiseAbs().maxCoeff(), 0.0);
+  const models::StaticRun run = r.solve("baudet", p, s, 2);
+  mss::StaticOptions so;
+  so.load_steps = 2;
+  EXPECT_EQ(run.u, mss::solve_static(p, mo, so).displacements);  // same calls, same bits
+}

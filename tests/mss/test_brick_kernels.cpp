@@ -8,6 +8,7 @@
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mss/forces/brick_kernels.hpp"
+#include "mssfem/mss/solvers/static_solver.hpp"
 
 namespace mssfem::mss {
 namespace {
@@ -118,6 +119,47 @@ TEST(BrickKernels, RefusesWhatTheSerialModelRefuses) {
   bad = f.material;
   bad.nu = -0.45;  // below eq. (10)'s limit for these bricks
   EXPECT_THROW(make_brick_model(f.mesh, bad, o), InputError);
+}
+
+TEST(BrickKernels, AppliedRuleCarriesTheProblemsLoadsInEveryFactory) {
+  // model.md section 4, variant `applied`: F_i of each brick is the external load on its +i face
+  // corners. Every factory from a problem sets them from the problem's consistent loads, the
+  // per-brick form on a subset of the bricks too; a caller's F_i are kept.
+  mesh::Problem p = testing::cantilever(3, 2, 2, 0.5);
+  p.gravity = Eigen::Vector3d(0, -9.81, 0);  // loads on every brick, not only the tip
+  ModelOptions o;
+  o.rule = CorrectiveRule::applied;
+  const Eigen::MatrixX3d F = applied_face_forces(p.mesh, mesh::consistent_nodal_loads(p));
+  ASSERT_GT(F.col(1).cwiseAbs().minCoeff(), 0.0);  // gravity loads every brick's +y corners
+  ASSERT_GT(F.col(2).cwiseAbs().maxCoeff(), 0.0);  // the tip traction some +z corners
+  EXPECT_EQ(with_problem_loads(p, p.mesh, o).applied_face_forces, F);
+  const auto serial = make_model(p, o);
+  ASSERT_TRUE(serial->corrective());
+  EXPECT_EQ(serial->corrective()->applied, F);
+  const BrickModel whole = make_brick_model(p, p.mesh, o);
+  EXPECT_EQ(whole.corrective->applied, F);
+  // A subset of the bricks over all the nodes: the subset's own rows of F.
+  mesh::HexMesh half = p.mesh;
+  half.bricks = p.mesh.bricks.topRows(6);
+  half.sizes = p.mesh.sizes.topRows(6);
+  half.ijk = p.mesh.ijk.topRows(6);
+  EXPECT_EQ(make_brick_model(p, half, o).corrective->applied, F.topRows(6));
+  // solve_static(Problem) solves that model under the same loads, to the last bit.
+  const StaticResult direct = solve_static(
+      *make_model(p, o), flatten(mesh::consistent_nodal_loads(p)), mesh::dirichlet_dofs(p));
+  EXPECT_EQ(solve_static(p, o).displacements, direct.displacements);
+  // Given F_i win; the other rules and Van Gelder carry none.
+  ModelOptions given = o;
+  given.applied_face_forces.setConstant(p.mesh.num_bricks(), 3, 1.5);
+  EXPECT_EQ(make_model(p, given)->corrective()->applied, given.applied_face_forces);
+  for (ModelOptions other : all_models()) {
+    if (other.rule == CorrectiveRule::applied && other.kind == ModelKind::baudet) continue;
+    EXPECT_EQ(with_problem_loads(p, p.mesh, other).applied_face_forces.size(), 0) << label(other);
+  }
+  // The material is checked before the loads are read (make_model's errors first).
+  mesh::Problem bad = p;
+  bad.material.nu = 0.5;
+  EXPECT_THROW(make_model(bad, o), InputError);
 }
 
 }  // namespace
