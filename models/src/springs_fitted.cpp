@@ -9,6 +9,7 @@
 #include <string>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/registry.hpp"
 #include "mssfem/mss/forces/springs.hpp"
@@ -158,9 +159,7 @@ std::unique_ptr<mss::ForceModel> make_springs_fitted_model(const mesh::HexMesh& 
     for (int d = 0; d < 3; ++d) key[static_cast<size_t>(d)] = std::llround(L(d) / scale * 1e12);
     auto it = fits.find(key);
     if (it == fits.end()) {
-      Eigen::Matrix<double, 8, 3> X;
-      for (int a = 0; a < 8; ++a)
-        X.row(a) = Eigen::RowVector3d((a & 1) * L(0), ((a >> 1) & 1) * L(1), ((a >> 2) & 1) * L(2));
+      const BrickNodes X = mesh::trilinear::box_corners(L);
       it = fits.emplace(key, fit_brick_springs(
                                  X, brick_stiffness(X, material.E, material.nu, BrickFormulation::q1i), strain_weight))
                .first;

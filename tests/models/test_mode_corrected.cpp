@@ -10,6 +10,7 @@
 
 #include "../mss/mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/mode_corrected.hpp"
 #include "mssfem/models/registry.hpp"
@@ -22,10 +23,7 @@ using namespace mssfem::models;
 namespace {
 
 McCorners box(const Eigen::Vector3d& L) {
-  McCorners X;
-  for (int a = 0; a < 8; ++a)
-    for (int i = 0; i < 3; ++i) X(a, i) = ((a >> i) & 1) ? L(i) : 0.0;
-  return X;
+  return mssfem::mesh::trilinear::box_corners(L);
 }
 
 /// Columns 0-5: rigid translations and infinitesimal rotations about the centroid; 6-11:

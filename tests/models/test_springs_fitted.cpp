@@ -4,6 +4,7 @@
 #include <Eigen/QR>
 #include <random>
 
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/springs_fitted.hpp"
 
@@ -13,9 +14,7 @@ using namespace mssfem::models;
 namespace {
 
 BrickNodes box(double a, double b, double c) {
-  BrickNodes X;
-  for (int k = 0; k < 8; ++k) X.row(k) << (k & 1) * a, ((k >> 1) & 1) * b, ((k >> 2) & 1) * c;
-  return X;
+  return mssfem::mesh::trilinear::box_corners(Eigen::Vector3d(a, b, c));
 }
 
 // The fitted springs' homogeneous stiffness C (Voigt 6x6, engineering shear), from

@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 
 namespace mssfem::mss {
 namespace {
@@ -125,7 +126,7 @@ void validate_bricks(const mesh::HexMesh& mesh) {
     const Eigen::Vector3d x0 = mesh.nodes.row(mesh.bricks(b, 0)).transpose();
     const double tol = 1e-9 * L.maxCoeff();
     for (int a = 1; a < 8; ++a) {
-      const Eigen::Vector3d s((a & 1) ? 1 : 0, (a & 2) ? 1 : 0, (a & 4) ? 1 : 0);
+      const Eigen::Vector3d s = mesh::trilinear::corner_s(a);
       const Eigen::Vector3d d = mesh.nodes.row(mesh.bricks(b, a)).transpose() - x0;
       if (!d.allFinite() || (d - s.cwiseProduct(L)).cwiseAbs().maxCoeff() > tol) {
         throw InputError("mesh: brick " + std::to_string(b) + " is inverted or distorted: corner " +
