@@ -395,9 +395,10 @@ std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
         mesh.nodes, vangelder_springs_3d(mesh, material.E, material.nu, opt.tets_per_brick),
         std::move(m));
   }
+  std::optional<CorrectiveSet> cs = corrective_elements(mesh, material, opt);
   return std::make_unique<MassSpringModel>(
       mesh.nodes, baudet_springs(mesh, material.E, material.nu, opt.negative_stiffness),
-      std::move(m), corrective_elements(mesh, material, opt));
+      std::move(m), std::move(cs));
 }
 
 std::optional<CorrectiveSet> corrective_elements(const mesh::HexMesh& mesh,
