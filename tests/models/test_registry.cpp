@@ -58,17 +58,31 @@ TEST(Registry, FactoryOnlyEntryIsSolvedLikeTheModel) {
   EXPECT_EQ(run.info.at("load_steps"), 1);
 }
 
-TEST(Registry, BaudetEntryReadsTheCorrectiveRule) {
+namespace {
+
+/// The settings of the Baudet entry with a corrective rule, and the mss options they mean.
+struct BaudetRule {
+  models::ModelSettings settings;
+  mss::ModelOptions options;
+  explicit BaudetRule(mss::CorrectiveRule rule) { settings.rule = options.rule = rule; }
+};
+
+models::Registry baudet_only() {
   models::Registry r;
   r.add(models::baudet());
+  return r;
+}
+
+}  // namespace
+
+TEST(Registry, BaudetEntryReadsTheCorrectiveRule) {
+  const models::Registry r = baudet_only();
   const mesh::Problem p = mss::testing::cantilever(4, 1, 1, 0.5);
-  models::ModelSettings trace;
-  trace.rule = mss::CorrectiveRule::trace;
+  const BaudetRule trace(mss::CorrectiveRule::trace);
   const Eigen::MatrixX3d u_def = r.solve("baudet", p, {}, 1).u;
-  const Eigen::MatrixX3d u_trace = r.solve("baudet", p, trace, 1).u;
-  mss::ModelOptions mo;
-  mo.rule = mss::CorrectiveRule::trace;
-  EXPECT_EQ((u_trace - mss::solve_static(p, mo).displacements).cwiseAbs().maxCoeff(), 0.0);
+  const Eigen::MatrixX3d u_trace = r.solve("baudet", p, trace.settings, 1).u;
+  EXPECT_EQ((u_trace - mss::solve_static(p, trace.options).displacements).cwiseAbs().maxCoeff(),
+            0.0);
   // The two rules are different models: on this cantilever they differ by far more than the
   // Newton tolerance (1e-10 of the load).
   EXPECT_GT((u_def - u_trace).cwiseAbs().maxCoeff(), 1e-6 * u_def.cwiseAbs().maxCoeff());
@@ -77,23 +91,19 @@ TEST(Registry, BaudetEntryReadsTheCorrectiveRule) {
 TEST(Registry, BaudetAppliedRuleCarriesTheProblemsLoadsInEveryUse) {
   // make, brick_model and solve of the entry build the same model as mss::make_model(problem):
   // rule `applied` with F_i from the problem's loads (model.md section 4), not zero.
-  models::Registry r;
-  r.add(models::baudet());
+  const models::Registry r = baudet_only();
   const mesh::Problem p = mss::testing::cantilever(4, 1, 1, 0.5);
-  models::ModelSettings s;
-  s.rule = mss::CorrectiveRule::applied;
-  mss::ModelOptions mo;
-  mo.rule = mss::CorrectiveRule::applied;
-  const auto built = r.build("baudet", p, s);
+  const BaudetRule applied(mss::CorrectiveRule::applied);
+  const auto built = r.build("baudet", p, applied.settings);
   const Eigen::VectorXd x = built->rest_positions();
   const Eigen::VectorXd f = built->forces(x);
-  EXPECT_EQ(f, mss::make_model(p, mo)->forces(x));
+  EXPECT_EQ(f, mss::make_model(p, applied.options)->forces(x));
   EXPECT_GT(f.cwiseAbs().maxCoeff(), 0.0);  // the loaded bricks' corrective forces act at rest
-  const mss::BrickModel bm = r.at("baudet").brick_model(p, p.mesh, s);
+  const mss::BrickModel bm = r.at("baudet").brick_model(p, p.mesh, applied.settings);
   ASSERT_TRUE(bm.corrective.has_value());
   EXPECT_GT(bm.corrective->applied.cwiseAbs().maxCoeff(), 0.0);
-  const models::StaticRun run = r.solve("baudet", p, s, 2);
+  const models::StaticRun run = r.solve("baudet", p, applied.settings, 2);
   mss::StaticOptions so;
   so.load_steps = 2;
-  EXPECT_EQ(run.u, mss::solve_static(p, mo, so).displacements);  // same calls, same bits
+  EXPECT_EQ(run.u, mss::solve_static(p, applied.options, so).displacements);  // same bits
 }
