@@ -3,10 +3,12 @@ add_library(mssfem_mesh
   src/geometry.cpp
   src/hex_mesh.cpp
   src/mapped_block.cpp
+  src/material.cpp
   src/mesh_import.cpp
   src/problem.cpp
   src/skin.cpp
   src/surface.cpp
+  src/trilinear.cpp
   src/off_check.cpp
   src/ply_check.cpp
   src/surface_io.cpp

@@ -114,8 +114,8 @@ ElasticityProblem::ElasticityProblem(const mesh::Problem& p_, const FemOptions& 
       comm(o.distributed ? MPI_COMM_WORLD : MPI_COMM_SELF),
       talk(o.verbose && Utilities::MPI::this_mpi_process(comm) == 0 &&
            Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0),
-      lambda(p.material.E * p.material.nu / ((1 + p.material.nu) * (1 - 2 * p.material.nu))),
-      mu(p.material.E / (2 * (1 + p.material.nu))),
+      lambda(p.material.lambda()),
+      mu(p.material.mu()),
       setup(p, o, comm, /*support_point_wise=*/true),
       constraints(setup.constraints([](auto, const double g) { return g; })) {
   sol.degree = o.degree;

@@ -127,7 +127,7 @@ FiniteStrainProblem::FiniteStrainProblem(const mesh::Problem& p_, const FemOptio
       fs(fs_),
       comm(o.distributed ? MPI_COMM_WORLD : MPI_COMM_SELF),
       talk(o.verbose && Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0),
-      lame(materials::lame(p.material.E, p.material.nu)),
+      lame(materials::lame(p.material)),
       setup(p, o, comm, /*support_point_wise=*/true),
       dof_handler(setup.dof_handler),
       fe(setup.fe),

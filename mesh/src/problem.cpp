@@ -2,24 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <sstream>
 
 #include "mssfem/mesh/error.hpp"
 
 namespace mssfem::mesh {
 namespace {
-
-BoundarySet from_faces(const HexMesh& mesh, std::vector<BrickFace> faces) {
-  BoundarySet s;
-  std::sort(faces.begin(), faces.end());
-  std::set<int> nodes;
-  for (const auto& f : faces)
-    for (int c : face_corners(f.face)) nodes.insert(mesh.bricks(f.brick, c));
-  s.faces = std::move(faces);
-  s.nodes.assign(nodes.begin(), nodes.end());
-  return s;
-}
 
 std::string vec_str(const Eigen::Vector3d& v) {
   std::ostringstream o;
@@ -29,21 +17,16 @@ std::string vec_str(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-void validate(const Material& m) {
-  std::ostringstream msg;
-  if (!(m.E > 0.0) || !std::isfinite(m.E)) {
-    msg << "material: Young's modulus E = " << m.E << " Pa (must be > 0)";
-    throw InputError(msg.str());
-  }
-  if (!(m.nu > -1.0 && m.nu < 0.5)) {
-    msg << "material: Poisson's ratio nu = " << m.nu
-        << " (must satisfy -1 < nu < 0.5; 0.5 is incompressible and has no finite lambda)";
-    throw InputError(msg.str());
-  }
-  if (!(m.rho >= 0.0) || !std::isfinite(m.rho)) {
-    msg << "material: density rho = " << m.rho << " kg/m^3 (must be >= 0)";
-    throw InputError(msg.str());
-  }
+BoundarySet face_set(const HexMesh& mesh, std::vector<BrickFace> faces) {
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  BoundarySet s;
+  for (const BrickFace& f : faces)
+    for (int c : face_corners(f.face)) s.nodes.push_back(mesh.bricks(f.brick, c));
+  std::sort(s.nodes.begin(), s.nodes.end());
+  s.nodes.erase(std::unique(s.nodes.begin(), s.nodes.end()), s.nodes.end());
+  s.faces = std::move(faces);
+  return s;
 }
 
 BoundarySet faces_on_plane(const HexMesh& mesh, int axis, double value, double tol) {
@@ -66,7 +49,7 @@ BoundarySet faces_on_plane(const HexMesh& mesh, int axis, double value, double t
     for (int c : face_corners(f.face)) on = on && std::abs(X(c, axis) - value) <= tol * h;
     if (on) faces.push_back(f);
   }
-  return from_faces(mesh, std::move(faces));
+  return face_set(mesh, std::move(faces));
 }
 
 BoundarySet faces_where(const HexMesh& mesh,
@@ -74,7 +57,7 @@ BoundarySet faces_where(const HexMesh& mesh,
   std::vector<BrickFace> faces;
   for (const auto& f : boundary_faces(mesh))
     if (pred(face_centroid(mesh, f))) faces.push_back(f);
-  return from_faces(mesh, std::move(faces));
+  return face_set(mesh, std::move(faces));
 }
 
 BoundarySet nodes_where(const HexMesh& mesh,

@@ -14,19 +14,20 @@
 #include <vector>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 
 namespace mssfem::models {
 namespace {
 
-constexpr double kGauss = 0.577350269189625764509148780502;  // 1/sqrt(3), 2-point Gauss-Legendre
+namespace tl = mesh::trilinear;
 
 using Grad8 = Eigen::Matrix<double, 8, 3>;  // row a: gradient of N_a (reference or physical)
 using Elasticity = Eigen::Matrix<double, 6, 6>;
 
 /// Isotropic Hooke matrix in Voigt notation with engineering shears: D = lambda m m^T + mu
 /// diag(2, 2, 2, 1, 1, 1), m = (1 1 1 0 0 0).
-Elasticity hooke(double E, double nu) {
-  const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+Elasticity hooke(const mesh::Material& material) {
+  const double lambda = material.lambda(), mu = material.mu();
   Elasticity D = Elasticity::Zero();
   D.topLeftCorner<3, 3>().setConstant(lambda);
   for (int i = 0; i < 3; ++i) {
@@ -51,9 +52,10 @@ void set_strain(Eigen::Matrix<double, 6, Cols>& B, int c, const Eigen::Vector3d&
   B(5, c + 2) = g(0);
 }
 
-/// Jacobian J(j, i) = dx_i/dxi_j = sum_a dN_a/dxi_j X_ai; throws unless det J > 0 and finite.
+/// Jacobian J(j, i) = dx_i/dxi_j = sum_a dN_a/dxi_j X_ai (trilinear::xi_jacobian); throws
+/// unless det J > 0 and finite.
 Eigen::Matrix3d jacobian(const Grad8& dN_dxi, const BrickNodes& X, const char* where, double& det) {
-  const Eigen::Matrix3d J = dN_dxi.transpose() * X;
+  const Eigen::Matrix3d J = tl::xi_jacobian(dN_dxi, X);
   det = J.determinant();
   if (!std::isfinite(det) || !(det > 0)) {
     std::ostringstream msg;
@@ -65,7 +67,8 @@ Eigen::Matrix3d jacobian(const Grad8& dN_dxi, const BrickNodes& X, const char* w
   return J;
 }
 
-/// Physical gradients and det J at the 8 Gauss points, g = gx + 2 gy + 4 gz, xi = (2 g - 1)/sqrt 3.
+/// Physical gradients and det J at the 8 points of the 2x2x2 rule on [-1,1]^3 (trilinear.hpp:
+/// g = gx + 2 gy + 4 gz, weight 1).
 struct GaussData {
   Grad8 dN_dx[8];
   double det[8];
@@ -78,8 +81,8 @@ GaussData gauss_data(const BrickNodes& X) {
                                        "Gauss point 6", "Gauss point 7"};
   GaussData d;
   for (int g = 0; g < 8; ++g) {
-    d.xi[g] = kGauss * Eigen::Vector3d((g & 1) ? 1 : -1, (g & 2) ? 1 : -1, (g & 4) ? 1 : -1);
-    const Grad8 dN_dxi = trilinear_reference_gradients(d.xi[g]);
+    d.xi[g] = tl::gauss_point_xi(g);
+    const Grad8& dN_dxi = tl::xi_gauss_gradients()[static_cast<size_t>(g)];
     const Eigen::Matrix3d J = jacobian(dN_dxi, X, names[g], d.det[g]);
     // dN/dxi_j = sum_i dN/dx_i J(j, i), so dN/dx = dN/dxi J^-T.
     d.dN_dx[g] = dN_dxi * J.inverse().transpose();
@@ -87,23 +90,12 @@ GaussData gauss_data(const BrickNodes& X) {
   return d;
 }
 
-void check_elastic(double E, double nu) {
-  std::ostringstream msg;
-  if (!std::isfinite(E) || !(E > 0)) {
-    msg << "brick_stiffness: Young's modulus E = " << E << " Pa (must be > 0)";
-    throw InputError(msg.str());
-  }
-  if (!(nu > -1.0 && nu < 0.5)) {
-    msg << "brick_stiffness: Poisson's ratio nu = " << nu << " (must satisfy -1 < nu < 0.5)";
-    throw InputError(msg.str());
-  }
-}
-
 }  // namespace
 
 BrickMatrix brick_stiffness(const BrickNodes& X, double E, double nu, BrickFormulation f) {
-  check_elastic(E, nu);
-  const Elasticity D = hooke(E, nu);
+  const mesh::Material material{E, nu};
+  mesh::validate_elastic(material, "brick_stiffness");
+  const Elasticity D = hooke(material);
   const GaussData gp = gauss_data(X);  // weights 1 (2-point rule in each direction)
 
   // B-bar: mean gradients bbar_a = (1/V) int grad N_a dV (Hughes 1980, mean dilatation).
@@ -123,8 +115,8 @@ BrickMatrix brick_stiffness(const BrickNodes& X, double E, double nu, BrickFormu
   Eigen::Matrix3d J0_invT = Eigen::Matrix3d::Identity();
   double det0 = 1;
   if (f == BrickFormulation::q1i) {
-    const Eigen::Matrix3d J0 = jacobian(trilinear_reference_gradients(Eigen::Vector3d::Zero()), X,
-                                        "the element centre", det0);
+    const Eigen::Matrix3d J0 =
+        jacobian(tl::xi_gradients(Eigen::Vector3d::Zero()), X, "the element centre", det0);
     J0_invT = J0.inverse().transpose();
   }
 
@@ -222,21 +214,26 @@ std::string brick_prefix(int b) {
 
 }  // namespace
 
-LinearBrickModel::LinearBrickModel(const mesh::HexMesh& mesh, const mesh::Material& material,
-                                   BrickFormulation f)
-    : formulation_(f) {
+BrickElementModel::BrickElementModel(const mesh::HexMesh& mesh, const mesh::Material& material,
+                                     const std::string& who) {
   mesh::validate(material);
   const int N = mesh.num_nodes(), B = mesh.num_bricks();
-  if (N == 0 || B == 0) throw InputError("LinearBrickModel: the mesh has no nodes or no bricks");
-  if (!mesh.nodes.allFinite()) throw InputError("LinearBrickModel: non-finite node coordinate");
+  if (N == 0 || B == 0) throw InputError(who + ": the mesh has no nodes or no bricks");
+  if (!mesh.nodes.allFinite()) throw InputError(who + ": non-finite node coordinate");
   for (int b = 0; b < B; ++b)
     for (int a = 0; a < 8; ++a)
       if (mesh.bricks(b, a) < 0 || mesh.bricks(b, a) >= N)
-        throw InputError(brick_prefix(b) + "corner " + std::to_string(a) + " is node " +
-                         std::to_string(mesh.bricks(b, a)) + ", outside [0, " + std::to_string(N) +
-                         ")");
+        throw InputError(who + ": brick " + std::to_string(b) + ": corner " + std::to_string(a) +
+                         " is node " + std::to_string(mesh.bricks(b, a)) + ", outside [0, " +
+                         std::to_string(N) + ")");
   rest_ = mss::flatten(mesh.nodes);
   masses_ = mss::lumped_masses(mesh, material.rho);
+}
+
+LinearBrickModel::LinearBrickModel(const mesh::HexMesh& mesh, const mesh::Material& material,
+                                   BrickFormulation f)
+    : BrickElementModel(mesh, material, "LinearBrickModel"), formulation_(f) {
+  const int N = mesh.num_nodes(), B = mesh.num_bricks();
 
   // Sparsity pattern by node blocks: node n's neighbours (nodes sharing a brick, sorted) give
   // column 3 n + c the rows 3 m + r, m in nbr(n), r = 0..2.
@@ -337,10 +334,6 @@ double LinearBrickModel::energy(const Eigen::VectorXd& x) const {
   return 0.5 * u.dot(K_ * u);
 }
 
-Eigen::VectorXd LinearBrickModel::forces(const Eigen::VectorXd& x) const {
-  return -(K_ * displacement(x));
-}
-
 mss::SparseMatrix LinearBrickModel::tangent(const Eigen::VectorXd& x) const {
   displacement(x);
   return K_;
@@ -362,27 +355,10 @@ Eigen::VectorXd LinearBrickModel::energy_gradient(const Eigen::VectorXd& x) cons
   return K_ * displacement(x);
 }
 
-mss::SparseMatrix LinearBrickModel::energy_hessian(const Eigen::VectorXd& x) const {
-  return tangent(x);
-}
-
 std::unique_ptr<mss::ForceModel> make_brick_fem_model(const mesh::HexMesh& mesh,
                                                       const mesh::Material& material,
                                                       BrickFormulation f) {
-  mesh::validate(material);
   return std::make_unique<LinearBrickModel>(mesh, material, f);
-}
-
-Eigen::Matrix<double, 8, 3> trilinear_reference_gradients(const Eigen::Vector3d& xi) {
-  Eigen::Matrix<double, 8, 3> g;
-  for (int a = 0; a < 8; ++a) {
-    const double s0 = (a & 1) ? 1.0 : -1.0, s1 = (a & 2) ? 1.0 : -1.0, s2 = (a & 4) ? 1.0 : -1.0;
-    const double f0 = 1 + s0 * xi(0), f1 = 1 + s1 * xi(1), f2 = 1 + s2 * xi(2);
-    g(a, 0) = s0 * f1 * f2 / 8;
-    g(a, 1) = f0 * s1 * f2 / 8;
-    g(a, 2) = f0 * f1 * s2 / 8;
-  }
-  return g;
 }
 
 }  // namespace mssfem::models

@@ -12,13 +12,13 @@
 #include <string>
 
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/models/brick_fem.hpp"
 #include "mssfem/models/registry.hpp"
 
 namespace mssfem::models {
 namespace {
 
-constexpr double kGauss = 0.577350269189625764509148780502;  // 1/sqrt(3), 2-point Gauss-Legendre
 constexpr const char* kWho = "HyperelasticBrickModel: ";
 
 using ElementMatrix = Eigen::Matrix<double, 24, 24, Eigen::RowMajor>;
@@ -36,36 +36,21 @@ size_t un(int i) {
 HyperelasticBrickModel::HyperelasticBrickModel(const mesh::HexMesh& mesh,
                                                const mesh::Material& material,
                                                materials::HyperelasticLaw law)
-    : law_(law) {
-  try {
-    lame_ = materials::lame(material.E, material.nu);
-  } catch (const InputError& e) {
-    throw InputError(kWho + std::string(e.what()));
-  }
+    : BrickElementModel(mesh, material, "HyperelasticBrickModel"),
+      law_(law),
+      lame_(materials::lame(material)) {
   const int N = mesh.num_nodes(), B = mesh.num_bricks();
-  if (N == 0 || B == 0) throw InputError(kWho + std::string("the mesh has no nodes or no bricks"));
-  if (!mesh.nodes.allFinite()) throw InputError(kWho + std::string("non-finite node coordinate"));
-  for (int b = 0; b < B; ++b)
-    for (int a = 0; a < 8; ++a)
-      if (mesh.bricks(b, a) < 0 || mesh.bricks(b, a) >= N)
-        throw InputError(brick_prefix(b) + ": corner " + std::to_string(a) + " is node " +
-                         std::to_string(mesh.bricks(b, a)) + ", outside [0, " + std::to_string(N) +
-                         ")");
   bricks_ = mesh.bricks;
-  rest_ = mss::flatten(mesh.nodes);
 
-  // Reference gradients dN/dX = dN/dxi J^-T and weights det J at the 8 Gauss points
-  // q = qx + 2 qy + 4 qz, xi = (2 q - 1) / sqrt 3.
-  Eigen::Matrix<double, 8, 3> dN_dxi[8];
-  for (int q = 0; q < 8; ++q)
-    dN_dxi[q] = trilinear_reference_gradients(
-        kGauss * Eigen::Vector3d((q & 1) ? 1 : -1, (q & 2) ? 1 : -1, (q & 4) ? 1 : -1));
+  // Reference gradients dN/dX = dN/dxi J^-T and weights det J at the 8 points q of the 2x2x2
+  // rule on [-1,1]^3 (mesh/trilinear.hpp).
+  const auto& dN_dxi = mesh::trilinear::xi_gauss_gradients();
   grad_.resize(8 * un(B));
   weight_.resize(8 * un(B));
   for (int b = 0; b < B; ++b) {
     const Corners X = corners(rest_, b);
     for (int q = 0; q < 8; ++q) {
-      const Eigen::Matrix3d J = dN_dxi[q].transpose() * X;  // J(j, i) = dX_i/dxi_j
+      const Eigen::Matrix3d J = mesh::trilinear::xi_jacobian(dN_dxi[un(q)], X);  // dX_i/dxi_j
       const double det = J.determinant();
       if (!std::isfinite(det) || !(det > 0)) {
         std::ostringstream msg;
@@ -74,12 +59,10 @@ HyperelasticBrickModel::HyperelasticBrickModel(const mesh::HexMesh& mesh,
                "are not in the order a = sx + 2 sy + 4 sz)";
         throw InputError(msg.str());
       }
-      grad_[8 * un(b) + un(q)] = dN_dxi[q] * J.inverse().transpose();
+      grad_[8 * un(b) + un(q)] = dN_dxi[un(q)] * J.inverse().transpose();
       weight_[8 * un(b) + un(q)] = det;
     }
   }
-  masses_ = mss::lumped_masses(mesh, material.rho);  // checks rho
-
   // The node-block sparsity of LinearBrickModel: column 3 n + k holds the rows 3 m + r for the
   // nodes m sharing a brick with n (sorted; an unused node keeps its diagonal block).
   std::vector<std::vector<int>> nbr(un(N));
@@ -185,10 +168,6 @@ Eigen::VectorXd HyperelasticBrickModel::energy_gradient(const Eigen::VectorXd& x
   return g;
 }
 
-Eigen::VectorXd HyperelasticBrickModel::forces(const Eigen::VectorXd& x) const {
-  return -energy_gradient(x);
-}
-
 void HyperelasticBrickModel::assemble(const Eigen::VectorXd& x, double* values) const {
   ElementMatrix Ke;
   Eigen::Matrix<double, 9, 24, Eigen::RowMajor> T;
@@ -240,10 +219,6 @@ void HyperelasticBrickModel::tangent_into(const Eigen::VectorXd& x, mss::SparseM
     K = pattern_;
   }
   assemble(x, K.valuePtr());
-}
-
-mss::SparseMatrix HyperelasticBrickModel::energy_hessian(const Eigen::VectorXd& x) const {
-  return tangent(x);
 }
 
 std::unique_ptr<mss::ForceModel> make_hyperelastic_brick_model(const mesh::HexMesh& mesh,

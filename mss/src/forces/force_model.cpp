@@ -372,7 +372,7 @@ SparseMatrix MassSpringModel::energy_hessian(const Eigen::VectorXd& x) const {
 }
 
 Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho) {
-  validate_density(rho);
+  mesh::validate_density(rho);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(mesh.num_nodes());
   for (int b = 0; b < mesh.num_bricks(); ++b) {
     const double mb = rho * mesh::brick_volume(mesh, b) / 8;  // rho V0 / 8 per corner
@@ -384,8 +384,7 @@ Eigen::VectorXd lumped_masses(const mesh::HexMesh& mesh, double rho) {
 std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
                                             const mesh::Material& material,
                                             const ModelOptions& opt) {
-  validate_elastic(material.E, material.nu, "material");
-  validate_density(material.rho);
+  mesh::validate(material);
   if (opt.kind == ModelKind::vangelder)
     mesh::validate(mesh);  // tetrahedra of general trilinear bricks
   else
@@ -396,21 +395,42 @@ std::unique_ptr<MassSpringModel> make_model(const mesh::HexMesh& mesh,
         mesh.nodes, vangelder_springs_3d(mesh, material.E, material.nu, opt.tets_per_brick),
         std::move(m));
   }
-  std::optional<CorrectiveSet> cs;
-  if (opt.rule != CorrectiveRule::none)
-    cs = baudet_corrective(mesh, material.E, material.nu, opt.rule);
-  if (opt.rule == CorrectiveRule::applied && opt.applied_face_forces.size() > 0)
-    set_applied_face_forces(*cs, opt.applied_face_forces);
+  std::optional<CorrectiveSet> cs = corrective_elements(mesh, material, opt);
   return std::make_unique<MassSpringModel>(
       mesh.nodes, baudet_springs(mesh, material.E, material.nu, opt.negative_stiffness),
       std::move(m), std::move(cs));
 }
 
+std::optional<CorrectiveSet> corrective_elements(const mesh::HexMesh& mesh,
+                                                 const mesh::Material& material,
+                                                 const ModelOptions& opt) {
+  if (opt.kind != ModelKind::baudet || opt.rule == CorrectiveRule::none) return std::nullopt;
+  CorrectiveSet cs = baudet_corrective(mesh, material.E, material.nu, opt.rule);
+  if (opt.rule == CorrectiveRule::applied && opt.applied_face_forces.size() > 0)
+    set_applied_face_forces(cs, opt.applied_face_forces);
+  return cs;
+}
+
+ModelOptions with_problem_loads(const mesh::Problem& problem, const mesh::HexMesh& bricks,
+                                ModelOptions opt) {
+  if (opt.kind != ModelKind::baudet || opt.rule != CorrectiveRule::applied ||
+      opt.applied_face_forces.size() > 0)
+    return opt;
+  // make_model's own checks first, so that its errors come before any of the loads'.
+  mesh::validate(problem.material);
+  validate_bricks(bricks);
+  opt.applied_face_forces = applied_face_forces(bricks, mesh::consistent_nodal_loads(problem));
+  return opt;
+}
+
+std::unique_ptr<MassSpringModel> make_model(const mesh::Problem& problem, const ModelOptions& opt) {
+  return make_model(problem.mesh, problem.material, with_problem_loads(problem, problem.mesh, opt));
+}
+
 std::unique_ptr<MassSpringModel> make_baudet_model_2d(const RectMesh& mesh,
                                                       const mesh::Material& material,
                                                       CorrectiveRule rule) {
-  validate_elastic(material.E, material.nu, "material");
-  validate_density(material.rho);
+  mesh::validate(material);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(mesh.num_nodes());
   for (int c = 0; c < mesh.num_cells(); ++c)
     for (int a = 0; a < 4; ++a) m(mesh.cells(c, a)) += material.rho * mesh.sizes.row(c).prod() / 4;
@@ -425,7 +445,7 @@ std::unique_ptr<MassSpringModel> make_vangelder_model_2d(const Eigen::MatrixX2d&
                                                          const Eigen::MatrixX3i& triangles,
                                                          const mesh::Material& material) {
   SpringSet s = vangelder_springs_2d(nodes, triangles, material.E, material.nu);
-  validate_density(material.rho);
+  mesh::validate_density(material.rho);
   Eigen::VectorXd m = Eigen::VectorXd::Zero(nodes.rows());
   for (Eigen::Index t = 0; t < triangles.rows(); ++t) {
     const Eigen::Vector2d e1 = nodes.row(triangles(t, 1)) - nodes.row(triangles(t, 0));

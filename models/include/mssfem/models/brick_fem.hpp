@@ -11,56 +11,73 @@
 //  - q1_bbar: Hughes' B-bar / mean dilatation (Hughes, IJNME 15, 1980): the volumetric part of
 //             B uses the element-averaged shape-function gradients.
 //
-// Corner a = sx + 2 sy + 4 sz (reference coordinate xi = 2 sx - 1, ...), DOF 3 a + r. Voigt
+// Corner a = sx + 2 sy + 4 sz (reference coordinate xi = 2 sx - 1, ...; shape functions,
+// gradients and the 2x2x2 rule on [-1,1]^3 of mesh/trilinear.hpp), DOF 3 a + r. Voigt
 // order (xx, yy, zz, xy, yz, zx), engineering shear strains. Linear: no geometric stiffness, so
 // the models are small-strain only (rigid rotations produce spurious strain).
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
+#include <string>
 
 #include "mssfem/mesh/hex_mesh.hpp"
 #include "mssfem/mesh/problem.hpp"
+#include "mssfem/mesh/trilinear.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
 
 namespace mssfem::models {
 
 enum class BrickFormulation { q1, q1i, q1_bbar };
 
-using BrickNodes = Eigen::Matrix<double, 8, 3>;     ///< corner positions, one row per corner
+using BrickNodes = mesh::trilinear::Corners;        ///< corner positions, one row per corner
 using BrickMatrix = Eigen::Matrix<double, 24, 24>;  ///< element stiffness, DOF 3 a + r
 
-/// Reference gradients dN_a/dxi_j (row a) of the trilinear shape functions
-/// N_a = 1/8 (1 + xi xi_a)(1 + eta eta_a)(1 + zeta zeta_a), corner a = sx + 2 sy + 4 sz.
-Eigen::Matrix<double, 8, 3> trilinear_reference_gradients(const Eigen::Vector3d& xi);
-
 /// Element stiffness K_e = int B^T D B dV (q1i: condensed, K = Kuu - Kua Kaa^-1 Kau) of the
-/// brick with corners X, N/m. Not symmetrized: symmetric up to round-off. Throws InputError if
-/// E <= 0, nu outside (-1, 0.5), or det J <= 0 or not finite at a Gauss point (or, q1i, at the
-/// centre): an inverted or degenerate brick.
+/// brick with corners X, N/m, D from mesh::Material{E, nu}. Not symmetrized: symmetric up to
+/// round-off. Throws InputError for E and nu outside mesh::validate_elastic's ranges, or det J
+/// <= 0 or not finite at a Gauss point (or, q1i, at the centre): an inverted or degenerate
+/// brick.
 BrickMatrix brick_stiffness(const BrickNodes& X, double E, double nu, BrickFormulation f);
+
+/// What the brick finite-element models share (LinearBrickModel, HyperelasticBrickModel): the
+/// rest positions, the lumped masses (mss::lumped_masses), forces = -energy_gradient, and a
+/// symmetric tangent equal to energy_hessian.
+class BrickElementModel : public mss::ForceModel {
+ public:
+  int num_nodes() const override { return static_cast<int>(masses_.size()); }
+  const Eigen::VectorXd& rest_positions() const override { return rest_; }
+  const Eigen::VectorXd& masses() const override { return masses_; }
+  Eigen::VectorXd forces(const Eigen::VectorXd& x) const override { return -energy_gradient(x); }
+  mss::SparseMatrix energy_hessian(const Eigen::VectorXd& x) const override { return tangent(x); }
+  bool symmetric_tangent() const override { return true; }
+
+ protected:
+  /// Checks the material (mesh::validate) and the mesh: nodes and bricks present, finite
+  /// coordinates, corner indices in range (InputError "<who>: ...", naming the brick); sets the
+  /// rest positions and the lumped masses. The bricks may be distorted.
+  BrickElementModel(const mesh::HexMesh& mesh, const mesh::Material& material,
+                    const std::string& who);
+
+  Eigen::VectorXd rest_;    ///< flat 3N rest positions, m
+  Eigen::VectorXd masses_;  ///< #N lumped masses, kg
+};
 
 /// Linear FEM as a mss::ForceModel: the global stiffness K (symmetric, DOF 3 n + r) assembled
 /// once. forces(x) = -K (x - X), energy(x) = 1/2 u^T K u, tangent = energy_hessian = K,
 /// energy_gradient = K u (u = x - X, X the rest positions). Masses: mss::lumped_masses.
 /// Bricks whose corners relative to corner 0 agree to 1e-12 of the brick size share one
 /// element matrix (one per shape on a lattice).
-class LinearBrickModel final : public mss::ForceModel {
+class LinearBrickModel final : public BrickElementModel {
  public:
   /// Throws InputError for bad material or a bad brick (the message names the brick index).
   /// The mesh's bricks may be distorted (mesh::validate is not required to pass); mesh.sizes
   /// is used only for the lumped masses.
   LinearBrickModel(const mesh::HexMesh& mesh, const mesh::Material& material, BrickFormulation f);
 
-  int num_nodes() const override { return static_cast<int>(masses_.size()); }
-  const Eigen::VectorXd& rest_positions() const override { return rest_; }
-  const Eigen::VectorXd& masses() const override { return masses_; }
   double energy(const Eigen::VectorXd& x) const override;
-  Eigen::VectorXd forces(const Eigen::VectorXd& x) const override;
   mss::SparseMatrix tangent(const Eigen::VectorXd& x) const override;
   void tangent_into(const Eigen::VectorXd& x, mss::SparseMatrix& K) const override;
   Eigen::VectorXd energy_gradient(const Eigen::VectorXd& x) const override;
-  mss::SparseMatrix energy_hessian(const Eigen::VectorXd& x) const override;
-  bool symmetric_tangent() const override { return true; }
 
   BrickFormulation formulation() const { return formulation_; }
   /// The assembled global stiffness K, N/m (column-major, exactly symmetric).
@@ -72,7 +89,6 @@ class LinearBrickModel final : public mss::ForceModel {
   Eigen::VectorXd displacement(const Eigen::VectorXd& x) const;  ///< x - X, size checked
 
   BrickFormulation formulation_;
-  Eigen::VectorXd rest_, masses_;
   mss::SparseMatrix K_;
   int element_evaluations_ = 0;
 };
@@ -82,7 +98,7 @@ class LinearBrickModel final : public mss::ForceModel {
 /// Throws InputError for rho <= 0 or an inverted brick.
 mss::SparseMatrix q1_consistent_mass(const mesh::HexMesh& mesh, double rho);
 
-/// Validates the material (mesh::validate) and builds a LinearBrickModel.
+/// Builds a LinearBrickModel (InputError as its constructor: the material by mesh::validate).
 std::unique_ptr<mss::ForceModel> make_brick_fem_model(const mesh::HexMesh& mesh,
                                                       const mesh::Material& material,
                                                       BrickFormulation f);
