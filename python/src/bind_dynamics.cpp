@@ -64,7 +64,7 @@ py::dict simulate(const std::string& name, const mesh::Problem& p, const std::st
   opt.steps = steps;
   opt.alpha = alpha;
   opt.beta = beta;
-  opt.linear = mss::parse_linear_solver(linear);
+  opt.linear = mss::kLinearSolvers.parse(linear);
   const auto model = registry::model_registry().build(name, p, settings(corrective, mc_base));
   const Eigen::VectorXd f_ext = mss::flatten(mesh::consistent_nodal_loads(p));
   const Eigen::VectorXd X = model->rest_positions();

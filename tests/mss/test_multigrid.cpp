@@ -123,7 +123,7 @@ TEST(Multigrid, CycleDoesNotDependOnTheThreadCount) {
 TEST(Multigrid, StaticSolveMatchesTheDirectSolver) {
   const mesh::Problem p = cantilever(32, 8, 8, 40.0);  // tip deflection ~2 % of the length
   StaticOptions mg;
-  mg.linear = parse_linear_solver("multigrid");
+  mg.linear = kLinearSolvers.parse("multigrid");
   ASSERT_EQ(mg.linear, LinearSolver::multigrid);
   mg.gmres_forcing_start = 1e-2;
   const StaticResult a = solve_static(p, {}, mg);

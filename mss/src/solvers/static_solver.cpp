@@ -17,19 +17,6 @@
 
 namespace mssfem::mss {
 
-LinearSolver parse_linear_solver(const std::string& name) {
-  if (name == "automatic" || name == "auto") return LinearSolver::automatic;
-  if (name == "cholmod") return LinearSolver::cholmod;
-  if (name == "umfpack") return LinearSolver::umfpack;
-  if (name == "iterative") return LinearSolver::iterative;
-  if (name == "symmetrized") return LinearSolver::symmetrized;
-  if (name == "external") return LinearSolver::external;
-  if (name == "multigrid") return LinearSolver::multigrid;
-  throw InputError("linear solver '" + name +
-                   "' is unknown; expected automatic, cholmod, umfpack, iterative, symmetrized, "
-                   "external or multigrid");
-}
-
 namespace static_phases {
 
 StaticSolve::StaticSolve(ForceModel& model_in, const Eigen::VectorXd& f_ext_in,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "mssfem/mesh/choices.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
 
@@ -35,8 +36,20 @@ enum class LinearSolver {
   /// brick meshes whose nodes lie on a rectilinear lattice (InputError otherwise).
   multigrid
 };
+inline constexpr Choice<LinearSolver> kLinearSolverChoices[] = {
+    {LinearSolver::automatic, "automatic",
+     "CHOLMOD (symmetric) or UMFPACK; large unsymmetric: multigrid or symmetrized"},
+    {LinearSolver::automatic, "auto", "automatic"},
+    {LinearSolver::cholmod, "cholmod", "CHOLMOD supernodal Cholesky"},
+    {LinearSolver::umfpack, "umfpack", "UMFPACK LU"},
+    {LinearSolver::iterative, "iterative", "CG or BiCGSTAB with incomplete factors"},
+    {LinearSolver::symmetrized, "symmetrized",
+     "GMRES preconditioned by a Cholesky factor of the symmetric part"},
+    {LinearSolver::external, "external", "the caller's solver (StaticOptions::external)"},
+    {LinearSolver::multigrid, "multigrid", "GMRES with a lattice-multigrid V-cycle"}};
+/// The sparse solvers of the static and implicit dynamic Newton iterations.
+inline constexpr Choices<LinearSolver> kLinearSolvers{"linear solver", kLinearSolverChoices};
 class ExternalLinearSolver;
-LinearSolver parse_linear_solver(const std::string& name);
 
 /// What to do with a singular reduced rest tangent (zero-energy modes, model.md section 5).
 enum class SingularPolicy {
@@ -48,9 +61,9 @@ enum class SingularPolicy {
 /// stationary iteration reduces the residual about 5x per cycle at every resolution tested
 /// (tests/mss/test_multigrid.cpp).
 struct MultigridOptions {
-  int smoother_degree = 3;       ///< Chebyshev degree of each pre- and post-smoothing, >= 1
-  double smoother_range = 15;    ///< lambda_max / lambda_min of the smoothed interval, > 1
-  int eigen_iterations = 10;     ///< Lanczos steps for lambda_max of D^-1 A, >= 1
+  int smoother_degree = 3;     ///< Chebyshev degree of each pre- and post-smoothing, >= 1
+  double smoother_range = 15;  ///< lambda_max / lambda_min of the smoothed interval, > 1
+  int eigen_iterations = 10;   ///< Lanczos steps for lambda_max of D^-1 A, >= 1
   /// A level is factored (the coarsest) when it has at most max(coarse_max_dofs,
   /// coarse_sqrt_factor sqrt(fine DOFs)) DOFs. A 3D lattice factor of n DOFs costs O(n^2), so
   /// the second term keeps it O(fine DOFs), as a V-cycle is, while the coarsest level, which
@@ -60,7 +73,7 @@ struct MultigridOptions {
   /// 7,644-DOF level instead of a 1,029-DOF one and needs 60 (the others are unchanged).
   int coarse_max_dofs = 2000;     ///< >= 1
   double coarse_sqrt_factor = 5;  ///< >= 0
-  bool hourglass_branch = true;  ///< the finest level's second (hourglass envelope) space
+  bool hourglass_branch = true;   ///< the finest level's second (hourglass envelope) space
   /// An unsymmetric tangent's V-cycle is built from the tangent itself (Galerkin levels of the
   /// unsymmetric matrix, UMFPACK at the coarsest), not from its symmetric part. The
   /// `deformation` rule's unsymmetric part acts on smooth fields, which only the coarse levels
