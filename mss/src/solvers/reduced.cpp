@@ -193,6 +193,84 @@ RowMajorMatrix ReducedSystem::extract_ff_rows(const SparseMatrix& K) const {
   return A;
 }
 
+std::shared_ptr<ReducedSystem::FFRowCache> ReducedSystem::ff_row_pattern(
+    const SparseMatrix& K, unsigned long long fingerprint) const {
+  const int nf = num_free();
+  const int* ko = K.outerIndexPtr();
+  const int* ki = K.innerIndexPtr();
+  const long long nnz = K.nonZeros();
+  auto c = std::make_shared<FFRowCache>();
+  c->nnz = nnz;
+  c->fingerprint = fingerprint;
+  c->outer.assign(static_cast<size_t>(nf) + 1, 0);
+  if (nnz <= kMaxRowSlots) {
+    // K[free, free] transposed by counting (free columns in order, so each row's columns
+    // come out sorted), keeping each entry's position in K; then structural symmetry: row i
+    // must have the pattern of column i.
+    for (int j = 0; j < nf; ++j) {
+      const int col = free_[static_cast<size_t>(j)];
+      for (int k = ko[col]; k < ko[col + 1]; ++k) {
+        const int i = map_[static_cast<size_t>(ki[k])];
+        if (i >= 0) ++c->outer[static_cast<size_t>(i) + 1];
+      }
+    }
+    for (int i = 0; i < nf; ++i)
+      c->outer[static_cast<size_t>(i) + 1] += c->outer[static_cast<size_t>(i)];
+    c->cols.resize(static_cast<size_t>(c->outer.back()));
+    c->src.resize(static_cast<size_t>(c->outer.back()));
+    std::vector<int> next(c->outer.begin(), c->outer.end() - 1);
+    for (int j = 0; j < nf; ++j) {
+      const int col = free_[static_cast<size_t>(j)];
+      for (int k = ko[col]; k < ko[col + 1]; ++k) {
+        const int i = map_[static_cast<size_t>(ki[k])];
+        if (i < 0) continue;
+        const size_t t = static_cast<size_t>(next[static_cast<size_t>(i)]++);
+        c->cols[t] = j;
+        c->src[t] = k;
+      }
+    }
+    bool sym = true;
+#pragma omp parallel for schedule(static) reduction(&& : sym)
+    for (int i = 0; i < nf; ++i) {
+      const int col = free_[static_cast<size_t>(i)];
+      int t = c->outer[static_cast<size_t>(i)];
+      const int end = c->outer[static_cast<size_t>(i) + 1];
+      for (int k = ko[col]; k < ko[col + 1] && sym; ++k) {
+        const int r = map_[static_cast<size_t>(ki[k])];
+        if (r < 0) continue;
+        sym = t < end && c->cols[static_cast<size_t>(t++)] == r;
+      }
+      sym = sym && t == end;
+    }
+    c->symmetric_pattern = sym;
+  } else {
+    // Row i of K[free, free] has the pattern of column i (structural symmetry); its value at
+    // column j sits in column j of K, row i (found by binary search on each extraction).
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < nf; ++i) {
+      const int col = free_[static_cast<size_t>(i)];
+      int cnt = 0;
+      for (int k = ko[col]; k < ko[col + 1]; ++k) cnt += map_[static_cast<size_t>(ki[k])] >= 0;
+      c->outer[static_cast<size_t>(i) + 1] = cnt;
+    }
+    for (int i = 0; i < nf; ++i)
+      c->outer[static_cast<size_t>(i) + 1] += c->outer[static_cast<size_t>(i)];
+    bool sym = true;
+#pragma omp parallel for schedule(dynamic, 1024) reduction(&& : sym)
+    for (int i = 0; i < nf; ++i) {
+      const int row = free_[static_cast<size_t>(i)];
+      for (int k = ko[row]; k < ko[row + 1]; ++k) {
+        const int j = ki[k];
+        if (map_[static_cast<size_t>(j)] < 0) continue;
+        const int* f = std::lower_bound(ki + ko[j], ki + ko[j + 1], row);
+        if (f == ki + ko[j + 1] || *f != row) sym = false;
+      }
+    }
+    c->symmetric_pattern = sym;
+  }
+  return c;
+}
+
 bool ReducedSystem::extract_ff_rows_into(const SparseMatrix& K, RowMajorMatrix& A) const {
   const int nf = num_free();
   const auto fallback = [&] {
@@ -205,78 +283,8 @@ bool ReducedSystem::extract_ff_rows_into(const SparseMatrix& K, RowMajorMatrix& 
   const int* ki = K.innerIndexPtr();
   const long long nnz = K.nonZeros();
   const unsigned long long h = pattern_fingerprint(K);
-  if (!ff_row_cache_ || ff_row_cache_->nnz != nnz || ff_row_cache_->fingerprint != h) {
-    auto c = std::make_shared<FFRowCache>();
-    c->nnz = nnz;
-    c->fingerprint = h;
-    c->outer.assign(static_cast<size_t>(nf) + 1, 0);
-    if (nnz <= kMaxRowSlots) {
-      // K[free, free] transposed by counting (free columns in order, so each row's columns
-      // come out sorted), keeping each entry's position in K; then structural symmetry: row i
-      // must have the pattern of column i.
-      for (int j = 0; j < nf; ++j) {
-        const int col = free_[static_cast<size_t>(j)];
-        for (int k = ko[col]; k < ko[col + 1]; ++k) {
-          const int i = map_[static_cast<size_t>(ki[k])];
-          if (i >= 0) ++c->outer[static_cast<size_t>(i) + 1];
-        }
-      }
-      for (int i = 0; i < nf; ++i)
-        c->outer[static_cast<size_t>(i) + 1] += c->outer[static_cast<size_t>(i)];
-      c->cols.resize(static_cast<size_t>(c->outer.back()));
-      c->src.resize(static_cast<size_t>(c->outer.back()));
-      std::vector<int> next(c->outer.begin(), c->outer.end() - 1);
-      for (int j = 0; j < nf; ++j) {
-        const int col = free_[static_cast<size_t>(j)];
-        for (int k = ko[col]; k < ko[col + 1]; ++k) {
-          const int i = map_[static_cast<size_t>(ki[k])];
-          if (i < 0) continue;
-          const size_t t = static_cast<size_t>(next[static_cast<size_t>(i)]++);
-          c->cols[t] = j;
-          c->src[t] = k;
-        }
-      }
-      bool sym = true;
-#pragma omp parallel for schedule(static) reduction(&& : sym)
-      for (int i = 0; i < nf; ++i) {
-        const int col = free_[static_cast<size_t>(i)];
-        int t = c->outer[static_cast<size_t>(i)];
-        const int end = c->outer[static_cast<size_t>(i) + 1];
-        for (int k = ko[col]; k < ko[col + 1] && sym; ++k) {
-          const int r = map_[static_cast<size_t>(ki[k])];
-          if (r < 0) continue;
-          sym = t < end && c->cols[static_cast<size_t>(t++)] == r;
-        }
-        sym = sym && t == end;
-      }
-      c->symmetric_pattern = sym;
-    } else {
-      // Row i of K[free, free] has the pattern of column i (structural symmetry); its value at
-      // column j sits in column j of K, row i (found by binary search on each extraction).
-#pragma omp parallel for schedule(static)
-      for (int i = 0; i < nf; ++i) {
-        const int col = free_[static_cast<size_t>(i)];
-        int cnt = 0;
-        for (int k = ko[col]; k < ko[col + 1]; ++k) cnt += map_[static_cast<size_t>(ki[k])] >= 0;
-        c->outer[static_cast<size_t>(i) + 1] = cnt;
-      }
-      for (int i = 0; i < nf; ++i)
-        c->outer[static_cast<size_t>(i) + 1] += c->outer[static_cast<size_t>(i)];
-      bool sym = true;
-#pragma omp parallel for schedule(dynamic, 1024) reduction(&& : sym)
-      for (int i = 0; i < nf; ++i) {
-        const int row = free_[static_cast<size_t>(i)];
-        for (int k = ko[row]; k < ko[row + 1]; ++k) {
-          const int j = ki[k];
-          if (map_[static_cast<size_t>(j)] < 0) continue;
-          const int* f = std::lower_bound(ki + ko[j], ki + ko[j + 1], row);
-          if (f == ki + ko[j + 1] || *f != row) sym = false;
-        }
-      }
-      c->symmetric_pattern = sym;
-    }
-    ff_row_cache_ = std::move(c);
-  }
+  if (!ff_row_cache_ || ff_row_cache_->nnz != nnz || ff_row_cache_->fingerprint != h)
+    ff_row_cache_ = ff_row_pattern(K, h);
   const FFRowCache& c = *ff_row_cache_;
   if (!c.symmetric_pattern) return fallback();
   const bool kept = A.rows() == nf && A.cols() == nf && A.isCompressed() &&

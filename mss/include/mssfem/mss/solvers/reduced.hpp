@@ -60,6 +60,9 @@ class ReducedSystem {
     bool symmetric_pattern = true;
   };
   mutable std::shared_ptr<FFRowCache> ff_row_cache_;
+  /// The row pattern of K[free, free] (compressed K of size n) for extract_ff_rows_into.
+  std::shared_ptr<FFRowCache> ff_row_pattern(const SparseMatrix& K,
+                                             unsigned long long fingerprint) const;
 };
 
 /// (A + A^T) / 2, exactly symmetric. A structurally symmetric compressed A is averaged in
