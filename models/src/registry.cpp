@@ -158,14 +158,11 @@ TransientRun transient_of_force_model(const mss::ForceModel& model, const mesh::
           (st.x->segment<3>(3 * q.nodes[i]) - X.segment<3>(3 * q.nodes[i])).transpose();
     return true;
   };
-  std::map<int, double> dirichlet;
-  for (int d : fixed) dirichlet[d] = 0.0;
-  const mss::DynamicsResult res = mss::simulate(
-      lin, mss::flatten(mesh::consistent_nodal_loads(problem)), dirichlet, o);
-  r.info = {{"integrator", q.integrator == mss::Integrator::newmark          ? "newmark"
-                           : q.integrator == mss::Integrator::velocity_verlet ? "velocity_verlet"
-                           : q.integrator == mss::Integrator::implicit_euler  ? "implicit_euler"
-                                                                              : "symplectic_euler"},
+  mss::DynamicsProblem held;  // the Dirichlet DOFs held at rest, the body loads from t = 0
+  held.prescribed.dofs = fixed;
+  held.load.constant = mss::flatten(mesh::consistent_nodal_loads(problem));
+  const mss::DynamicsResult res = mss::simulate(lin, held, o);
+  r.info = {{"integrator", mss::kIntegrators.name(q.integrator)},
             {"dt", dt},
             {"stable_dt", res.stable_dt},
             {"steps", res.steps},

@@ -59,14 +59,15 @@ py::dict simulate(const std::string& name, const mesh::Problem& p, const std::st
   if (every < 1)
     throw InputError("simulate: record_every = " + std::to_string(every) + " must be >= 1");
   mss::DynamicsOptions opt;
-  opt.integrator = mss::parse_integrator(integrator);
+  opt.integrator = mss::kIntegrators.parse(integrator);
   opt.dt = dt;
   opt.steps = steps;
   opt.alpha = alpha;
   opt.beta = beta;
   opt.linear = mss::kLinearSolvers.parse(linear);
   const auto model = registry::model_registry().build(name, p, settings(corrective, mc_base));
-  const Eigen::VectorXd f_ext = mss::flatten(mesh::consistent_nodal_loads(p));
+  const mss::DynamicsProblem held = mss::DynamicsProblem::held(
+      mesh::dirichlet_dofs(p), mss::flatten(mesh::consistent_nodal_loads(p)));
   const Eigen::VectorXd X = model->rest_positions();
   std::vector<double> time, kinetic, strain, total;
   std::vector<Eigen::VectorXd> u;
@@ -83,7 +84,7 @@ py::dict simulate(const std::string& name, const mesh::Problem& p, const std::st
   mss::DynamicsResult r;
   {
     py::gil_scoped_release release;
-    r = mss::simulate(*model, f_ext, mesh::dirichlet_dofs(p), opt);
+    r = mss::simulate(*model, held, opt);
   }
   return py::dict(py::arg("time") = time, py::arg("u") = frames(u, p.mesh.num_nodes()),
                   py::arg("kinetic") = kinetic, py::arg("strain_energy") = strain,
@@ -138,7 +139,7 @@ void bind_dynamics(py::module_& m) {
         models::TransientRequest q;
         q.duration = duration;
         q.dt = dt;
-        q.integrator = mss::parse_integrator(integrator);
+        q.integrator = mss::kIntegrators.parse(integrator);
         q.mass = parse_mass(mass);
         q.nodes = nodes;
         models::TransientRun r;

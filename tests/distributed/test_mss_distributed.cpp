@@ -118,7 +118,7 @@ void explicit_case(const mesh::Problem& p) {
   std::vector<int> fixed_dofs;
   for (const auto& [dof, value] : fixed) fixed_dofs.push_back(dof);
   dyn.dt = 0.5 * mss::stable_time_step(*model, fixed_dofs);
-  const auto serial = mss::simulate(*model, f, fixed, dyn);
+  const auto serial = mss::simulate(*model, mss::DynamicsProblem::held(fixed, f), dyn);
   const auto r = dist::simulate_explicit(p, factory(p, o), dyn.dt, dyn.steps);
   const Eigen::MatrixX3d u_s = mss::unflatten(serial.x - model->rest_positions());
   const Eigen::MatrixX3d v_s = mss::unflatten(serial.v);

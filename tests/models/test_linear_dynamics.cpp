@@ -53,7 +53,8 @@ Outcome run(mss::Integrator integrator, double dt_factor, int steps) {
       min_uy = std::min(min_uy, (*s.x)(3 * n + 1) - model.rest_positions()(3 * n + 1));
     return true;
   };
-  mss::simulate(model, f, mesh::dirichlet_dofs(p), o);  // released from rest, load applied at t = 0
+  // Released from rest, the load applied at t = 0.
+  mss::simulate(model, mss::DynamicsProblem::held(mesh::dirichlet_dofs(p), f), o);
   double drift = 0;
   for (double v : e) drift = std::max(drift, std::abs(v - e.front()));
   return {drift / scale, min_uy};
@@ -89,9 +90,18 @@ TEST(LinearDynamics, NewmarkNeedsAStepAndIsRefusedForDrivenMotions) {
   o.integrator = mss::Integrator::newmark;
   o.steps = 1;
   o.dt = 0;
-  EXPECT_THROW(mss::simulate(model, Eigen::VectorXd::Zero(model.num_dofs()), mesh::dirichlet_dofs(p), o),
-               InputError);
-  EXPECT_EQ(mss::parse_integrator("newmark"), mss::Integrator::newmark);
+  const mss::DynamicsProblem held =
+      mss::DynamicsProblem::held(mesh::dirichlet_dofs(p), Eigen::VectorXd::Zero(model.num_dofs()));
+  EXPECT_THROW(mss::simulate(model, held, o), InputError);
+  EXPECT_EQ(mss::kIntegrators.parse("newmark"), mss::Integrator::newmark);
+  // A moving drive: Newmark's step has no acceleration of the driven DOFs.
+  mss::DynamicsProblem dragged = held;
+  dragged.prescribed.values.resize(0);
+  dragged.prescribed.displacement = [&](double t) {
+    return Eigen::VectorXd::Constant(static_cast<Eigen::Index>(held.prescribed.dofs.size()), t);
+  };
+  o.dt = 1e-3;
+  EXPECT_THROW(mss::simulate(model, dragged, o), InputError);
 }
 
 }  // namespace

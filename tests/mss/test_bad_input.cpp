@@ -115,11 +115,12 @@ TEST(BadInput, ExplicitTimeStepAboveStableIsRefused) {
   const Eigen::VectorXd f = Eigen::VectorXd::Zero(model->num_dofs());
   for (Integrator in : {Integrator::symplectic_euler, Integrator::velocity_verlet}) {
     o.integrator = in;
-    const std::string w = error_of<InputError>([&] { simulate(*model, f, {}, o); });
+    const std::string w =
+        error_of<InputError>([&] { simulate(*model, DynamicsProblem::held({}, f), o); });
     EXPECT_TRUE(has(w, "exceeds the stable explicit step")) << w;
   }
   o.allow_unstable = true;
-  EXPECT_TRUE(simulate(*model, f, {}, o).unstable_dt);
+  EXPECT_TRUE(simulate(*model, DynamicsProblem::held({}, f), o).unstable_dt);
   // Zero density: no explicit dynamics.
   auto massless = make_model(m, mesh::Material{1000.0, 0.3, 0.0});
   const std::string w = error_of<InputError>([&] { stable_time_step(*massless, {}); });
@@ -204,7 +205,8 @@ TEST(BadInput, ExplicitEnergyBlowUpIsStoppedWithStep) {
   };
   for (Integrator in : {Integrator::symplectic_euler, Integrator::velocity_verlet}) {
     o.integrator = in;
-    const std::string w = error_of<SolverError>([&] { simulate(*model, f, bc, o); });
+    const std::string w =
+        error_of<SolverError>([&] { simulate(*model, DynamicsProblem::held(bc, f), o); });
     EXPECT_TRUE(has(w, "energy blow-up") && has(w, "simulate: step ")) << w;
     EXPECT_FALSE(has(w, "NaN")) << w;
     EXPECT_LT(last, 5000) << w;
@@ -214,9 +216,9 @@ TEST(BadInput, ExplicitEnergyBlowUpIsStoppedWithStep) {
   o.allow_unstable = false;
   o.steps = 20000;
   o.integrator = Integrator::velocity_verlet;
-  EXPECT_NO_THROW(simulate(*model, f, bc, o));
+  EXPECT_NO_THROW(simulate(*model, DynamicsProblem::held(bc, f), o));
   o.integrator = Integrator::symplectic_euler;
-  EXPECT_NO_THROW(simulate(*model, f, bc, o));
+  EXPECT_NO_THROW(simulate(*model, DynamicsProblem::held(bc, f), o));
 }
 
 }  // namespace

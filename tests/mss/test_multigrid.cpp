@@ -216,7 +216,10 @@ TEST(Multigrid, ImplicitDynamicsTakesTheMultigridOnLargeLattices) {
     o.dt = 50 * stable_time_step(*model, {});
     o.newton_rtol = 1e-9;
     o.linear = linear;
-    return simulate(*model, flatten(mesh::consistent_nodal_loads(p)), mesh::dirichlet_dofs(p), o);
+    return simulate(
+        *model,
+        DynamicsProblem::held(mesh::dirichlet_dofs(p), flatten(mesh::consistent_nodal_loads(p))),
+        o);
   };
   const mesh::Problem small = cantilever(8, 2, 2, 1.0);    // 216 free DOFs
   const mesh::Problem large = cantilever(24, 6, 6, 10.0);  // 3,528 free DOFs

@@ -5,7 +5,6 @@
 #include "mss_test_util.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
-#include "mssfem/mss/dynamics/driven_dynamics.hpp"
 #include "mssfem/mss/dynamics/dynamics.hpp"
 #include "mssfem/mss/solvers/reduced.hpp"
 
@@ -225,7 +224,9 @@ TEST(Dynamics, VelocityVerletConservesEnergyOfFreeVibration) {
   int calls = 0;
   o.callback = [&](const DynamicsState&) { return ++calls > 0; };
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model->num_dofs());
-  const DynamicsResult r = simulate(*model, zero, bc, o, &pre.x);
+  DynamicsProblem released = DynamicsProblem::held(bc, zero);
+  released.x0 = pre.x;
+  const DynamicsResult r = simulate(*model, released, o);
   EXPECT_EQ(r.steps, 1000);
   EXPECT_EQ(calls, 1001);
   const double E0 = r.total_energy.front();
@@ -249,7 +250,7 @@ TEST(Dynamics, ImplicitEulerAndDampingReachStaticEquilibrium) {
   o.integrator = Integrator::implicit_euler;
   o.dt = 200 * stable_time_step(*model, {});  // far above the explicit limit: implicit is fine
   o.steps = 300;
-  const DynamicsResult r = simulate(*model, f, bc, o);
+  const DynamicsResult r = simulate(*model, DynamicsProblem::held(bc, f), o);
   EXPECT_LT(rel_diff(unflatten(r.x - model->rest_positions()), st.displacements), 1e-6);
   // Mass- and stiffness-proportional damping with symplectic Euler also settles there.
   DynamicsOptions d;
@@ -257,7 +258,7 @@ TEST(Dynamics, ImplicitEulerAndDampingReachStaticEquilibrium) {
   d.alpha = 2.0;
   d.beta = 1e-3;
   d.steps = 20000;
-  const DynamicsResult s = simulate(*model, f, bc, d);
+  const DynamicsResult s = simulate(*model, DynamicsProblem::held(bc, f), d);
   EXPECT_LT(s.dt, stable_time_step(*model, {}, d.alpha, d.beta) + 1e-15);
   EXPECT_LT(rel_diff(unflatten(s.x - model->rest_positions()), st.displacements), 1e-4);
 }
@@ -276,15 +277,16 @@ TEST(Dynamics, ImplicitEulerFactorReuseMatchesFullNewton) {
   o.dt = 50 * stable_time_step(*model, {});
   o.steps = 20;
   o.reuse_factor_rate = 0;  // full Newton
-  const DynamicsResult full = simulate(*model, f, bc, o);
+  const DynamicsProblem held = DynamicsProblem::held(bc, f);
+  const DynamicsResult full = simulate(*model, held, o);
   o.reuse_factor_rate = 0.2;
-  const DynamicsResult reuse = simulate(*model, f, bc, o);
+  const DynamicsResult reuse = simulate(*model, held, o);
   EXPECT_EQ(full.factorizations, full.newton_iterations);
   EXPECT_LT(reuse.factorizations, reuse.newton_iterations / 2);
   const Eigen::VectorXd u = full.x - model->rest_positions();
   EXPECT_LT((reuse.x - full.x).norm(), 1e-6 * u.norm());
   o.reuse_factor_rate = 1.0;  // outside [0, 1)
-  EXPECT_THROW(simulate(*model, f, bc, o), mssfem::InputError);
+  EXPECT_THROW(simulate(*model, held, o), mssfem::InputError);
 }
 
 // The explicit driven run on a brick lattice goes through ExplicitStepper's one-pass step; with
@@ -313,13 +315,15 @@ TEST(Driven, LatticeStepperMatchesFlatSteps) {
     return f;
   };
   for (const Integrator in : {Integrator::velocity_verlet, Integrator::symplectic_euler}) {
-    DrivenOptions o;
+    DynamicsOptions o;
     o.integrator = in;
     o.steps = 300;
     o.alpha = 3;
-    const DrivenResult a = simulate_driven(*model, motion, load, o);
+    o.lattice_stepper = true;
+    const DynamicsProblem dragged{motion, {{}, load}, {}, {}};
+    const DynamicsResult a = simulate(*model, dragged, o);
     o.lattice_stepper = false;
-    const DrivenResult b = simulate_driven(*model, motion, load, o);
+    const DynamicsResult b = simulate(*model, dragged, o);
     EXPECT_TRUE(a.lattice_stepper);
     EXPECT_FALSE(b.lattice_stepper);
     ASSERT_EQ(a.steps, 300);

@@ -533,7 +533,9 @@ TEST(SpringsVolume, VelocityVerletConservesEnergy) {
     o.integrator = Integrator::velocity_verlet;
     o.dt = frac * stable_time_step(model, {});
     o.steps = steps;
-    const DynamicsResult r = simulate(model, f0, {}, o, &x0);
+    DynamicsProblem released = DynamicsProblem::held({}, f0);
+    released.x0 = x0;
+    const DynamicsResult r = simulate(model, released, o);
     const double E0 = r.total_energy.front();
     double err = 0, tail = 0;
     for (double e : r.total_energy) err = std::max(err, std::abs(e - E0) / E0);

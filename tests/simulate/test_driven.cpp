@@ -1,10 +1,10 @@
 // Dynamics with dragged nodes: rigid following of a free bar, energy conservation.
 #include <gtest/gtest.h>
 
-#include "mssfem/experiments/results/progress.hpp"
 #include "mssfem/experiments/drivers/simulate.hpp"
+#include "mssfem/experiments/results/progress.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/mss/dynamics/driven_dynamics.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
 #include "sim_test_util.hpp"
 
 using namespace mssfem;
@@ -105,19 +105,22 @@ TEST(Driven, LibraryRejectsBadOptions) {
   const auto s = sim_test::box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0.2, 0.2));
   const auto grid = mesh::voxelize(s, Eigen::Vector3d::Constant(0.1));
   auto model = mss::make_model(mesh::build_hex_mesh(grid), {1e5, 0.3, 1000});
-  mss::PrescribedMotion m;
+  mss::DynamicsProblem d;
+  mss::PrescribedMotion& m = d.prescribed;
   m.dofs = {0, 1, 2};
-  mss::DrivenOptions o;
+  mss::DynamicsOptions o;
+  o.integrator = mss::Integrator::implicit_euler;
+  o.steps = 100;
   o.dt = 0;  // implicit Euler needs dt
-  EXPECT_THROW(mss::simulate_driven(*model, m, {}, o), InputError);
+  EXPECT_THROW(mss::simulate(*model, d, o), InputError);
   o.dt = 0.01;
   m.dofs = {2, 1};
-  EXPECT_THROW(mss::simulate_driven(*model, m, {}, o), InputError);
+  EXPECT_THROW(mss::simulate(*model, d, o), InputError);
   m.dofs = {0};
   m.displacement = [](double) { return Eigen::VectorXd::Zero(2); };  // wrong size
-  EXPECT_THROW(mss::simulate_driven(*model, m, {}, o), InputError);
+  EXPECT_THROW(mss::simulate(*model, d, o), InputError);
   o.integrator = mss::Integrator::velocity_verlet;
   o.dt = 1.0;  // far above the stable step
   m.displacement = {};
-  EXPECT_THROW(mss::simulate_driven(*model, m, {}, o), InputError);
+  EXPECT_THROW(mss::simulate(*model, d, o), InputError);
 }

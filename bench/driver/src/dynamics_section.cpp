@@ -94,6 +94,7 @@ void dynamics_at(const std::string& res, int implicit_steps, bool main_rows,
   stepper.step(dt_e, explicit_steps);
   const double t_exp = since(t0);
   const Eigen::VectorXd x = stepper.positions();
+  const mss::DynamicsProblem held = mss::DynamicsProblem::held(dir, fext);
   mss::DynamicsOptions dop;
   dop.integrator = mss::Integrator::implicit_euler;
   dop.dt = dt_i;
@@ -102,11 +103,11 @@ void dynamics_at(const std::string& res, int implicit_steps, bool main_rows,
   // gravity load per node here: the default 1e-10 is out of reach.
   dop.newton_rtol = 1e-7;
   t0 = Clock::now();
-  const mss::DynamicsResult ir = mss::simulate(*model, fext, dir, dop);
+  const mss::DynamicsResult ir = mss::simulate(*model, held, dop);
   const double t_imp = since(t0);
   dop.linear = mss::LinearSolver::umfpack;
   t0 = Clock::now();
-  const mss::DynamicsResult dr = mss::simulate(*model, fext, dir, dop);
+  const mss::DynamicsResult dr = mss::simulate(*model, held, dop);
   const double t_dir = since(t0);
   std::printf("  %s: implicit %s %.2f s, umfpack %.2f s, explicit %.3f s\n", b.c_str(),
               ir.linear_solver.c_str(), t_imp, t_dir, t_exp);

@@ -17,7 +17,7 @@
 #include "mssfem/mesh/geometry.hpp"
 #include "mssfem/mesh/skin.hpp"
 #include "mssfem/mesh/vtk_io.hpp"
-#include "mssfem/mss/dynamics/driven_dynamics.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
 #include "input/parameter_text.hpp"
 
@@ -154,8 +154,7 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
     throw InputError("simulate: Drive '" + spec.drive + "' is unknown (displacement, force)");
   if (spec.frames < 2) throw InputError("simulate: Frames must be >= 2");
   if (spec.dragged.empty()) throw InputError("simulate: no Dragged box given");
-  mss::Integrator integ = spec.integrator == "explicit" ? mss::Integrator::velocity_verlet
-                                                        : mss::parse_integrator(spec.integrator);
+  mss::Integrator integ = mss::kIntegrators.parse(spec.integrator);
   std::string why_no_render;
   if (spec.render) {
     if (spec.width < 16 || spec.height < 16 || spec.width > 4096 || spec.height > 4096)
@@ -266,8 +265,10 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
   }
   if (motion.dofs.empty() && spec.gravity.norm() > 0)
     throw InputError("simulate: gravity with no fixed node: the body falls freely; add a Fixed box");
-  mss::DrivenOptions dopt;
+  mss::DynamicsOptions dopt;
   dopt.integrator = integ;
+  dopt.lattice_stepper = true;
+  dopt.newton_roundoff_floor = true;
   dopt.alpha = spec.alpha;
   dopt.beta = spec.beta;
   dopt.newton_rtol = spec.newton_rtol;
@@ -315,7 +316,7 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
   auto t_sim = Clock::now();
   auto last_note = Clock::now();
   int frame = 0;
-  dopt.callback = [&](const mss::DrivenState& st) {
+  dopt.callback = [&](const mss::DynamicsState& st) {
     if (st.step == 0) e0 = st.total_energy;
     double umax = 0;  // no per-step copies of the state: only frames need X and U
     for (Eigen::Index i = 0; i < mesh.nodes.rows(); ++i)
@@ -367,7 +368,7 @@ SimulateResult run_simulation(const SimulateSpec& spec, const std::string& out_r
     }
     return true;
   };
-  const mss::DrivenResult dr = mss::simulate_driven(*model, motion, load, dopt);
+  const mss::DynamicsResult dr = mss::simulate(*model, {motion, {{}, load}, {}, {}}, dopt);
   res.simulate_seconds = seconds_since(t_sim);
   res.steps_per_second = dr.steps / std::max(res.simulate_seconds, 1e-9);
   res.frames = frame;
