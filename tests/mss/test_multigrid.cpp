@@ -123,7 +123,7 @@ TEST(Multigrid, CycleDoesNotDependOnTheThreadCount) {
 TEST(Multigrid, StaticSolveMatchesTheDirectSolver) {
   const mesh::Problem p = cantilever(32, 8, 8, 40.0);  // tip deflection ~2 % of the length
   StaticOptions mg;
-  mg.linear = parse_linear_solver("multigrid");
+  mg.linear = kLinearSolvers.parse("multigrid");
   ASSERT_EQ(mg.linear, LinearSolver::multigrid);
   mg.gmres_forcing_start = 1e-2;
   const StaticResult a = solve_static(p, {}, mg);
@@ -216,7 +216,10 @@ TEST(Multigrid, ImplicitDynamicsTakesTheMultigridOnLargeLattices) {
     o.dt = 50 * stable_time_step(*model, {});
     o.newton_rtol = 1e-9;
     o.linear = linear;
-    return simulate(*model, flatten(mesh::consistent_nodal_loads(p)), mesh::dirichlet_dofs(p), o);
+    return simulate(
+        *model,
+        DynamicsProblem::held(mesh::dirichlet_dofs(p), flatten(mesh::consistent_nodal_loads(p))),
+        o);
   };
   const mesh::Problem small = cantilever(8, 2, 2, 1.0);    // 216 free DOFs
   const mesh::Problem large = cantilever(24, 6, 6, 10.0);  // 3,528 free DOFs
