@@ -15,6 +15,7 @@ add_library(mssfem_experiments
   src/drivers/modal_study.cpp
   src/drivers/poisson.cpp
   src/drivers/simulate.cpp
+  src/drivers/simulate_frames.cpp
   src/drivers/specs.cpp
   src/drivers/structural.cpp
   src/drivers/study_table.cpp

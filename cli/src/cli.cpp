@@ -52,6 +52,7 @@ struct Args {
   bool no_node_files = false, no_large = false, quiet = false, print_parameters = false;
   bool force = false;  ///< reproduce
   std::string sim_out = "results/simulate";
+  std::string sim_model;  ///< simulate --model (empty: the file's)
   bool sim_no_render = false;
   bench::BenchOptions bench;
 };
@@ -129,6 +130,12 @@ void add_simulate(CLI::App& app, Args& a) {
   sim->add_option("file", a.o.parameter_file, "Parameter file (.prm)");
   sim->add_option("--out", a.sim_out, "Output directory (the run goes into <out>/<Name>/)")
       ->capture_default_str();
+  const std::vector<std::string> models = experiments::simulate_models();
+  sim->add_option("--model", a.sim_model,
+                  "The model set in motion, instead of the file's Simulation/Model: " +
+                      join(models))
+      ->check(CLI::IsMember(models));
+  add_model_options(sim, a, false);
   sim->add_flag("--no-render", a.sim_no_render, "Skip the PNG frames and the contact sheet");
   sim->add_flag("--print-parameters", a.print_parameters,
                 "Print the annotated default parameters and exit");
@@ -209,6 +216,10 @@ void run_command(Args& a, const std::string& cmd) {
       throw InputError("simulate: a parameter file is required (see --print-parameters)");
     experiments::SimulateSpec spec = experiments::read_simulate_parameters(o.parameter_file);
     if (a.sim_no_render) spec.render = false;
+    // The command line's model and model options override the file's.
+    if (!a.sim_model.empty()) spec.model = a.sim_model;
+    for (const models::ModelOption& m : registry::model_registry().options())
+      if (o.model_settings.is_set(m)) spec.settings.set(m, o.model_settings.value(m));
     experiments::write_result_set(a.sim_out, "simulate", [&](const std::string& staging) {
       experiments::run_simulation(spec, staging);
     });

@@ -52,8 +52,7 @@ models::MassKind parse_mass(const std::string& name) {
 
 py::dict simulate(const std::string& name, const mesh::Problem& p, const std::string& integrator,
                   double dt, int steps, int every, double alpha, double beta,
-                  const std::string& corrective, const std::string& mc_base,
-                  const std::string& linear) {
+                  const std::string& linear, const py::kwargs& options) {
   mesh::validate(p);
   if (steps < 1) throw InputError("simulate: steps = " + std::to_string(steps) + " must be >= 1");
   if (every < 1)
@@ -65,7 +64,7 @@ py::dict simulate(const std::string& name, const mesh::Problem& p, const std::st
   opt.alpha = alpha;
   opt.beta = beta;
   opt.linear = mss::kLinearSolvers.parse(linear);
-  const auto model = registry::model_registry().build(name, p, settings(corrective, mc_base));
+  const auto model = registry::model_registry().build(name, p, settings(options, "simulate"));
   const mss::DynamicsProblem held = mss::DynamicsProblem::held(
       mesh::dirichlet_dofs(p), mss::flatten(mesh::consistent_nodal_loads(p)));
   const Eigen::VectorXd X = model->rest_positions();
@@ -102,7 +101,6 @@ void bind_dynamics(py::module_& m) {
   m.def("simulate", &simulate, py::arg("model"), py::arg("problem"),
         py::arg("integrator") = "velocity_verlet", py::arg("dt") = 0.0, py::arg("steps") = 1000,
         py::arg("record_every") = 1, py::arg("alpha") = 0.0, py::arg("beta") = 0.0,
-        py::arg("corrective") = "deformation", py::arg("mc_base") = "springs-volume",
         py::arg("linear") = "automatic",
         "Nonlinear dynamics of a registered model (lumped masses from rho) from rest under the "
         "problem's loads, applied at t = 0 and held, Dirichlet sets held at their values. "
@@ -110,32 +108,34 @@ void bind_dynamics(py::module_& m) {
         "the stable step (explicit schemes); alpha, beta: Rayleigh damping (1/s, s). Returns "
         "dict(time, u: #frames x N x 3 displacements in m, kinetic, strain_energy, total_energy "
         "in J, dt, stable_dt, steps, newton_iterations, linear_solver, ...), a frame every "
-        "record_every steps and the last one");
+        "record_every steps and the last one; keywords set the model's options (corrective=, "
+        "mc_base=, ...: `mssfem models`)");
   m.def(
       "modes",
       [](const std::string& name, const mesh::Problem& p, int n, const std::string& mass,
-         const std::string& corrective, const std::string& mc_base) {
+         const py::kwargs& options) {
         mesh::validate(p);
+        const models::ModelSettings s = settings(options, "modes");
         models::ModalRun r;
         {
           py::gil_scoped_release release;
-          r = registry::model_registry().modal(name, p, settings(corrective, mc_base),
-                                                  parse_mass(mass), n);
+          r = registry::model_registry().modal(name, p, s, parse_mass(mass), n);
         }
         return py::dict(py::arg("frequency_hz") = r.frequency_hz,
                         py::arg("shapes") = shapes(r.shapes, p.mesh.num_nodes()),
                         py::arg("info") = json_of(r.info));
       },
       py::arg("model"), py::arg("problem"), py::arg("n") = 6, py::arg("mass") = "lumped",
-      py::arg("corrective") = "deformation", py::arg("mc_base") = "springs-volume",
       "The n lowest natural modes about rest, Dirichlet sets held: dict(frequency_hz, shapes: "
-      "n x N x 3 mass-normalised, info); mass 'lumped' or 'consistent' (finite elements)");
+      "n x N x 3 mass-normalised, info); mass 'lumped' or 'consistent' (finite elements); "
+      "keywords set the model's options");
   m.def(
       "transient",
       [](const std::string& name, const mesh::Problem& p, double duration, double dt,
          const std::string& integrator, const std::string& mass, const std::vector<int>& nodes,
-         const std::string& corrective, const std::string& mc_base) {
+         const py::kwargs& options) {
         mesh::validate(p);
+        const models::ModelSettings s = settings(options, "transient");
         models::TransientRequest q;
         q.duration = duration;
         q.dt = dt;
@@ -145,7 +145,7 @@ void bind_dynamics(py::module_& m) {
         models::TransientRun r;
         {
           py::gil_scoped_release release;
-          r = registry::model_registry().transient(name, p, settings(corrective, mc_base), q);
+          r = registry::model_registry().transient(name, p, s, q);
         }
         return py::dict(py::arg("time") = r.time, py::arg("u") = r.u,
                         py::arg("total_energy") = r.energy, py::arg("strain_energy") = r.strain,
@@ -153,11 +153,10 @@ void bind_dynamics(py::module_& m) {
       },
       py::arg("model"), py::arg("problem"), py::arg("duration"), py::arg("dt") = 0.0,
       py::arg("integrator") = "newmark", py::arg("mass") = "lumped",
-      py::arg("nodes") = std::vector<int>{}, py::arg("corrective") = "deformation",
-      py::arg("mc_base") = "springs-volume",
+      py::arg("nodes") = std::vector<int>{},
       "The linear response from rest to the problem's body loads applied at t = 0 and held (as "
       "the transient study runs it): dict(time, u: #steps x 3 len(nodes) (u_x, u_y, u_z of each "
-      "node, m), total_energy, strain_energy, dt, info)");
+      "node, m), total_energy, strain_energy, dt, info); keywords set the model's options");
 }
 
 }  // namespace mssfem::python

@@ -17,8 +17,6 @@ void bind_dynamics(pybind11::module_& m);  ///< bind_dynamics.cpp: simulate, mod
 /// #frames x N x 3 from a list of flat 3N (node-major) vectors (bind_dynamics.cpp).
 pybind11::array_t<double> frames(const std::vector<Eigen::VectorXd>& u, int num_nodes);
 
-/// The study options a model reads (ModelSettings) from their command-line names.
-models::ModelSettings settings(const std::string& corrective, const std::string& mc_base);
 /// The model options of a call's keywords (corrective=, mc_base=, ...: ModelOption::field()):
 /// InputError naming `function` for a keyword that is no model option or a value it refuses.
 models::ModelSettings settings(const pybind11::kwargs& options, const std::string& function);

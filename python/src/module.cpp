@@ -31,14 +31,6 @@
 namespace py = pybind11;
 using namespace mssfem;
 
-models::ModelSettings python::settings(const std::string& corrective, const std::string& mc_base) {
-  models::ModelSettings s;
-  const models::Registry& r = registry::model_registry();
-  s.set(*r.option("corrective"), r.option("corrective")->parse(corrective, "corrective"));
-  s.set(*r.option("mc-base"), r.option("mc-base")->parse(mc_base, "mc_base"));
-  return s;
-}
-
 models::ModelSettings python::settings(const py::kwargs& options, const std::string& function) {
   const models::Registry& r = registry::model_registry();
   models::ModelSettings s;

@@ -148,6 +148,22 @@ class Motion(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "integrator 'rk4' is unknown"):
             mssfem.simulate("baudet", p, integrator="rk4")
 
+    def test_motion_reads_the_model_options(self):
+        # The keywords of simulate and transient are the model's options: Baudet without its
+        # corrective forces is a different model (its springs alone), and at equal settings the
+        # implicit motion settles to that model's own static solution.
+        p = self.cantilever()
+        u_none, _ = mssfem.solve("baudet", p, corrective="none")
+        u_def, _ = mssfem.solve("baudet", p)
+        self.assertGreater(np.abs(u_none - u_def).max(), 1e-6 * np.abs(u_def).max())
+        d = mssfem.simulate("baudet", p, integrator="implicit_euler", dt=0.01, steps=200,
+                            record_every=200, corrective="none")
+        self.assertLess(np.abs(d["u"][-1] - u_none).max(), 1e-7 * np.abs(u_none).max())
+        with self.assertRaisesRegex(ValueError, "simulate: 'corective' is not a model option"):
+            mssfem.simulate("baudet", p, steps=1, corective="none")
+        with self.assertRaisesRegex(ValueError, r"transient\(tets_per_brick=...\)"):
+            mssfem.transient("vangelder", p, duration=0.01, tets_per_brick=7)
+
     def test_lumped_mode_shapes_are_mass_normalised(self):
         # phi^T M phi = 1 with the model's own lumped masses, and the frequencies ascend.
         p = self.cantilever((8, 2, 2))

@@ -1,9 +1,13 @@
 // Dynamics with dragged nodes: rigid following of a free bar, energy conservation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+
 #include "mssfem/experiments/drivers/simulate.hpp"
 #include "mssfem/experiments/results/progress.hpp"
 #include "mssfem/mesh/error.hpp"
+#include "mssfem/models/baudet_options.hpp"
 #include "mssfem/mss/dynamics/dynamics.hpp"
 #include "sim_test_util.hpp"
 
@@ -30,7 +34,7 @@ TEST(Driven, FreeBarDraggedByOneEndTranslatesRigidly) {
   s.fixed.clear();                  // free bar
   s.dragged = {NodeBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 1, 1)}};  // the x = 0 end
   s.drag = Eigen::Vector3d(0.3, -0.2, 0.1);
-  s.path = "smooth-ramp";
+  s.path = experiments::LoadPath::smooth_ramp;
   s.path_time = 0.5;
   s.end_time = 0.6;
   s.dt = 0.02;
@@ -50,17 +54,85 @@ TEST(Driven, FreeBarDraggedByOneEndTranslatesRigidly) {
   EXPECT_LE((rest - r.node_frames.front()).cwiseAbs().maxCoeff(), 1e-8);
 }
 
+TEST(Driven, EveryModelFollowsARigidDragWithoutStrain) {
+  // A free bar whose end is translated: every model set in motion (springs and finite elements,
+  // linear or not) is translation invariant, so the bar follows without strain.
+  experiments::set_progress_quiet(true);
+  const std::vector<std::string> names = experiments::simulate_models();
+  EXPECT_GE(names.size(), 5u);
+  for (const std::string& name : names) {
+    auto s = bar_spec("rigid-" + name);
+    s.model = name;
+    s.material = {1e5, 0.3, 1e-6};
+    s.fixed.clear();
+    s.dragged = {NodeBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 1, 1)}};
+    s.drag = Eigen::Vector3d(0.3, -0.2, 0.1);
+    s.path_time = 0.5;
+    s.end_time = 0.6;
+    s.dt = 0.05;
+    s.newton_rtol = 1e-12;
+    const auto r = experiments::run_simulation(s, sim_test::fresh_dir("rigid-" + name));
+    ASSERT_FALSE(r.max_distance_change.empty()) << name;
+    double worst = 0;
+    for (double d : r.max_distance_change) worst = std::max(worst, d);
+    EXPECT_LE(worst, 1e-9) << name;
+    const Eigen::RowVector3d d = s.drag.transpose();
+    EXPECT_LE(((r.node_frames.back().rowwise() - d) - r.node_frames.front()).cwiseAbs().maxCoeff(),
+              1e-8)
+        << name;
+  }
+}
+
+TEST(Driven, ConservativeModelsConserveEnergyInMotion) {
+  // springs-volume and the St. Venant-Kirchhoff brick have a potential: an undamped explicit run
+  // under a constant tip load keeps the energy balance to the integrator's O(dt^2) error.
+  experiments::set_progress_quiet(true);
+  for (const char* name : {"springs-volume", "fem-q1-svk"}) {
+    auto s = bar_spec(std::string("energy-") + name);
+    s.model = name;
+    s.material = {1e5, 0.3, 1000};
+    s.fixed = {NodeBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 1, 1)}};
+    s.dragged = {NodeBox{Eigen::Vector3d(0.99, 0, 0), Eigen::Vector3d(1, 1, 1)}};
+    s.drive = experiments::Drive::force;
+    s.path = experiments::LoadPath::none;
+    s.drag = Eigen::Vector3d(0, -2, 0);
+    s.integrator = mss::Integrator::velocity_verlet;
+    s.dt = 0;  // 0.9 of the model's own stable step
+    s.end_time = 1.0;
+    const auto r = experiments::run_simulation(s, sim_test::fresh_dir(std::string("e-") + name));
+    EXPECT_GT(r.steps, 100) << name;
+    EXPECT_GT(r.max_displacement, 1e-3) << name;
+    EXPECT_LT(r.energy_drift, 0.01) << name;
+  }
+}
+
+TEST(Driven, AModelThatCannotMoveIsRefusedBeforeAnyOutput) {
+  experiments::set_progress_quiet(true);
+  auto s = bar_spec("fem-q2");
+  s.model = "fem-q2";  // solved by deal.II: no force model to integrate
+  s.dragged = {NodeBox{Eigen::Vector3d(0.99, 0, 0), Eigen::Vector3d(1, 1, 1)}};
+  const std::string out = sim_test::fresh_dir("refused");
+  try {
+    experiments::run_simulation(s, out + "/o");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fem-q2"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/o"));
+}
+
 TEST(Driven, UndampedExplicitRunConservesEnergy) {
   experiments::set_progress_quiet(true);
   auto s = bar_spec("energy");
   s.material = {1e5, 0.3, 1000};
-  s.corrective = "none";  // springs only: energy() is their potential (corrective forces have none there)
+  // springs only: energy() is their potential (corrective forces have none there)
+  s.settings.set(models::corrective_option(), mss::CorrectiveRule::none);
   s.fixed = {NodeBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 1, 1)}};
   s.dragged = {NodeBox{Eigen::Vector3d(0.99, 0, 0), Eigen::Vector3d(1, 1, 1)}};
-  s.drive = "force";
-  s.path = "none";  // a constant tip load applied at t = 0: the bar oscillates
+  s.drive = experiments::Drive::force;
+  s.path = experiments::LoadPath::none;  // a constant tip load applied at t = 0: the bar oscillates
   s.drag = Eigen::Vector3d(0, -2, 0);
-  s.integrator = "explicit";
+  s.integrator = mss::Integrator::velocity_verlet;
   s.dt = 0.002;  // about a third of the stable step (0.0063 s)
   s.end_time = 2.0;
   const auto r = experiments::run_simulation(s, sim_test::fresh_dir("energy"));

@@ -155,6 +155,40 @@ TEST(SimulateCli, SmallRunWritesSeriesFramesAndSheet) {
   }
 }
 
+TEST(SimulateCli, TheModelAndItsOptionsComeFromTheFileOrTheCommandLine) {
+  // Simulation/Model and the Material section's model options select what is set in motion; the
+  // command line's --model and option flags override them; the record names what ran.
+  const std::string dir = sim_test::fresh_dir("model");
+  mesh::write_stl(dir + "/bar.stl", sim_test::box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0.3, 0.3)));
+  std::string text = prm(dir + "/bar.stl", "", "  set Drag = 0.05, 0, 0\n");
+  text.replace(text.find("  set Name = t\n"), 15, "  set Name = t\n  set Model = vangelder\n");
+  text += "subsection Material\n  set Tetrahedra per brick = 5\nend\n";
+  const std::string p = write(dir, "vg.prm", text);
+  const auto record = [&](const std::string& out) {
+    std::ifstream f(fs::path(out) / "t" / "t.json");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  const ExeRun from_file = mssfem_exe("simulate " + p + " --quiet --out " + dir + "/a", dir);
+  ASSERT_EQ(from_file.status, 0) << from_file.err;
+  const std::string a = record(dir + "/a");
+  EXPECT_NE(a.find("\"model\": \"vangelder\""), std::string::npos) << a;
+  EXPECT_NE(a.find("\"tets_per_brick\": 5"), std::string::npos) << a;
+  const ExeRun from_cli = mssfem_exe(
+      "simulate " + p + " --quiet --model baudet --corrective none --out " + dir + "/b", dir);
+  ASSERT_EQ(from_cli.status, 0) << from_cli.err;
+  const std::string b = record(dir + "/b");
+  EXPECT_NE(b.find("\"model\": \"baudet\""), std::string::npos) << b;
+  EXPECT_NE(b.find("\"corrective\": \"none\""), std::string::npos) << b;
+  // A model option outside its range is refused by name, and nothing is written.
+  const ExeRun bad = mssfem_exe(
+      "simulate " + p + " --quiet --tets-per-brick 7 --out " + dir + "/c", dir);
+  EXPECT_EQ(bad.status, 2) << bad.err;
+  EXPECT_NE(bad.err.find("tets-per-brick"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir + "/c/t"));
+}
+
 namespace {
 /// The processes whose session is `sid` (field 6 of /proc/<pid>/stat), other than zombies.
 std::vector<int> session_members(int sid) {

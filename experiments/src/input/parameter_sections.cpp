@@ -56,40 +56,6 @@ long get_integer(ParameterHandler& prm, const char* section, const std::string& 
   }
 }
 
-/// A Selection keyword and the enum value it names.
-template <class E>
-struct Keyword {
-  E value;
-  const char* name;
-};
-
-const Keyword<Drive> kDrives[] = {{Drive::displacement, "displacement"}, {Drive::force, "force"}};
-const Keyword<LoadPath> kPaths[] = {{LoadPath::linear_ramp, "linear-ramp"},
-                                    {LoadPath::smooth_ramp, "smooth-ramp"},
-                                    {LoadPath::sine, "sine"},
-                                    {LoadPath::none, "none"}};
-const Keyword<TimeIntegrator> kIntegrators[] = {
-    {TimeIntegrator::implicit_euler, "implicit_euler"},
-    {TimeIntegrator::explicit_verlet, "explicit"},
-    {TimeIntegrator::velocity_verlet, "velocity_verlet"},
-    {TimeIntegrator::symplectic_euler, "symplectic_euler"}};
-
-/// The value of Selection key `key` (parse_input has already matched it against the pattern).
-template <class E, size_t N>
-E selection(ParameterHandler& prm, const std::string& key, const Keyword<E> (&table)[N]) {
-  const std::string text = prm.get(key);
-  for (const auto& k : table)
-    if (text == k.name) return k.value;
-  throw InputError("parameter '" + key + "' = '" + text + "' is not one of its choices");
-}
-
-template <class E, size_t N>
-std::string keyword(E value, const Keyword<E> (&table)[N]) {
-  for (const auto& k : table)
-    if (k.value == value) return k.name;
-  return "?";
-}
-
 /// 'name: value; ...' (run: Boundary/Sets, Boundary/Prescribed displacement, Loads/Traction
 /// resultant): the name is the first word before the colon.
 NamedItems named_items(const std::string& text, const std::string& key) {
@@ -189,15 +155,6 @@ std::string ParameterFile::short_json() const {
 
 std::string to_string(GeometryType t) {
   return kGeometryTypes.name(t);
-}
-std::string to_string(Drive d) {
-  return keyword(d, kDrives);
-}
-std::string to_string(LoadPath p) {
-  return keyword(p, kPaths);
-}
-std::string to_string(TimeIntegrator i) {
-  return keyword(i, kIntegrators);
 }
 
 // ---- Shared ----------------------------------------------------------------------------------
@@ -396,12 +353,18 @@ void Reference::parse_parameters(ParameterHandler& prm) {
 void Simulation::declare_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Simulation");
   prm.declare_entry("Name", "simulation", Anything(), "Output folder and stem: <out>/<Name>/");
+  std::string models;
+  for (const std::string& m : simulate_models()) models += (models.empty() ? "" : "|") + m;
+  prm.declare_entry("Model", "baudet", Selection(models),
+                    "The registered model set in motion (`mssfem models`; its options are keys "
+                    "of the Material section)");
   prm.leave_subsection();
 }
 
 void Simulation::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Simulation");
   name = detail::file_name(prm.get("Name"), "parameter 'Simulation/Name'");
+  model = prm.get("Model");
   prm.leave_subsection();
 }
 
@@ -426,21 +389,17 @@ void SimulateGeometry::parse_parameters(ParameterHandler& prm) {
 
 void SimulateBoundary::declare_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Boundary");
-  prm.declare_entry("Box coordinates", "relative", Selection("relative|absolute"),
-                    "relative: box corners in fractions of the surface's bounding box (0 = min, "
-                    "1 = max per axis); absolute: metres");
+  prm.declare_entry("Box coordinates", "relative", Selection(kBoxCoordinates.pattern()),
+                    kBoxCoordinates.help());
   prm.declare_entry("Fixed boxes", "0, 0, 0 : 1, 0.05, 1", Anything(),
                     "'x0, y0, z0 : x1, y1, z1; ...': brick nodes inside any box are held at rest "
                     "(empty: none)");
   prm.declare_entry("Dragged boxes", "0, 0.9, 0 : 1, 1, 1", Anything(),
                     "'x0, y0, z0 : x1, y1, z1; ...': brick nodes inside any box are dragged");
-  prm.declare_entry("Drive", "displacement", Selection("displacement|force"),
-                    "displacement: the dragged nodes move by Drag x p(t); force: Drag x p(t) is a "
-                    "total force shared equally by the dragged nodes");
+  prm.declare_entry("Drive", "displacement", Selection(kDrives.pattern()), kDrives.help());
   prm.declare_entry("Drag", "0.1, 0, 0", Anything(), "Drag vector: m (displacement) or N (force)");
-  prm.declare_entry("Path", "smooth-ramp", Selection("linear-ramp|smooth-ramp|sine|none"),
-                    "p(t): linear-ramp min(t/T, 1); smooth-ramp 3s^2 - 2s^3, s = min(t/T, 1); "
-                    "sine sin(2 pi t / T); none 1");
+  prm.declare_entry("Path", "smooth-ramp", Selection(kLoadPaths.pattern()),
+                    "p(t): " + kLoadPaths.help());
   prm.declare_entry("Path time", "1", Double(0.0), "T: ramp duration or sine period, s");
   prm.declare_entry("Gravity", "0, 0, 0", Anything(), "gx, gy, gz in m/s^2");
   prm.leave_subsection();
@@ -448,12 +407,12 @@ void SimulateBoundary::declare_parameters(ParameterHandler& prm) {
 
 void SimulateBoundary::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Boundary");
-  relative_boxes = prm.get("Box coordinates") == "relative";
+  relative_boxes = kBoxCoordinates.parse(prm.get("Box coordinates")) == BoxCoordinates::relative;
   fixed = boxes(prm.get("Fixed boxes"), "Boundary/Fixed boxes");
   dragged = boxes(prm.get("Dragged boxes"), "Boundary/Dragged boxes");
-  drive = selection(prm, "Drive", kDrives);
+  drive = kDrives.parse(prm.get("Drive"));
   drag = vec3(prm.get("Drag"), "Boundary/Drag");
-  path = selection(prm, "Path", kPaths);
+  path = kLoadPaths.parse(prm.get("Path"));
   path_time = get_double(prm, "Boundary", "Path time");
   gravity = vec3(prm.get("Gravity"), "Boundary/Gravity");
   prm.leave_subsection();
@@ -461,9 +420,8 @@ void SimulateBoundary::parse_parameters(ParameterHandler& prm) {
 
 void Time::declare_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Time");
-  prm.declare_entry("Integrator", "implicit_euler",
-                    Selection("implicit_euler|explicit|velocity_verlet|symplectic_euler"),
-                    "implicit_euler (Newton per step) or explicit (velocity Verlet)");
+  prm.declare_entry("Integrator", "implicit_euler", Selection(mss::kIntegrators.pattern()),
+                    mss::kIntegrators.help());
   prm.declare_entry("End time", "2", Double(0.0), "s");
   prm.declare_entry("Time step", "0.01", Double(0.0),
                     "s; 0 with an explicit integrator: 0.9 x the stable step");
@@ -471,13 +429,13 @@ void Time::declare_parameters(ParameterHandler& prm) {
   prm.declare_entry("Rayleigh beta", "0", Double(0.0), "Stiffness-proportional damping, s");
   prm.declare_entry(
       "Newton tolerance", "1e-6", Double(1e-14, 1e-2),
-      "Implicit Euler: |residual| <= tol (|inertia| + |internal| + |external forces|)");
+      "Implicit schemes: |residual| <= tol (|inertia| + |internal| + |external forces|)");
   prm.leave_subsection();
 }
 
 void Time::parse_parameters(ParameterHandler& prm) {
   prm.enter_subsection("Time");
-  integrator = selection(prm, "Integrator", kIntegrators);
+  integrator = mss::kIntegrators.parse(prm.get("Integrator"));
   end_time = get_double(prm, "Time", "End time");
   time_step = get_double(prm, "Time", "Time step");
   rayleigh_alpha = get_double(prm, "Time", "Rayleigh alpha");

@@ -145,7 +145,8 @@ struct Reference {
 
 /// Section "Simulation".
 struct Simulation {
-  std::string name;  ///< output folder and stem
+  std::string name;             ///< output folder and stem
+  std::string model = "baudet";  ///< a model of simulate_models()
   static void declare_parameters(ParameterHandler& prm);
   void parse_parameters(ParameterHandler& prm);
 };
@@ -158,11 +159,6 @@ struct SimulateGeometry {
   static void declare_parameters(ParameterHandler& prm);
   void parse_parameters(ParameterHandler& prm);
 };
-
-enum class Drive { displacement, force };                      ///< key "Boundary/Drive"
-enum class LoadPath { linear_ramp, smooth_ramp, sine, none };  ///< key "Boundary/Path"
-std::string to_string(Drive d);                                ///< the Selection keyword
-std::string to_string(LoadPath p);                             ///< the Selection keyword
 
 /// Section "Boundary" of the simulate file.
 struct SimulateBoundary {
@@ -177,13 +173,9 @@ struct SimulateBoundary {
   void parse_parameters(ParameterHandler& prm);
 };
 
-/// Key "Time/Integrator" ("explicit" is kept apart from "velocity_verlet": simulate.cpp names it).
-enum class TimeIntegrator { implicit_euler, explicit_verlet, velocity_verlet, symplectic_euler };
-std::string to_string(TimeIntegrator i);  ///< the Selection keyword
-
 /// Section "Time".
 struct Time {
-  TimeIntegrator integrator = TimeIntegrator::implicit_euler;
+  mss::Integrator integrator = mss::Integrator::implicit_euler;
   double end_time = 2;             ///< s
   double time_step = 0.01;         ///< s; 0 with an explicit integrator: 0.9 x the stable step
   double rayleigh_alpha = 0;       ///< mass-proportional damping, 1/s

@@ -8,7 +8,6 @@
 #include "input/parameter_text.hpp"
 #include "mssfem/experiments/drivers/simulate.hpp"
 #include "mssfem/mesh/error.hpp"
-#include "mssfem/models/baudet_options.hpp"
 
 namespace mssfem::experiments {
 namespace {
@@ -89,17 +88,17 @@ SimulateSpec read_simulate_parameters(const std::string& path) {
   s.scale = in.geometry.scale;
   s.brick_size = in.geometry.brick_size;
   s.material = in.material.material();
-  s.corrective = mss::kCorrectiveRules.name(
-      in.model_options.settings.get<mss::CorrectiveRule>(models::corrective_option()));
+  s.model = in.simulation.model;
+  s.settings = in.model_options.settings;
   s.relative_boxes = in.boundary.relative_boxes;
   s.fixed = in.boundary.fixed;
   s.dragged = in.boundary.dragged;
-  s.drive = parameters::to_string(in.boundary.drive);
+  s.drive = in.boundary.drive;
   s.drag = in.boundary.drag;
-  s.path = parameters::to_string(in.boundary.path);
+  s.path = in.boundary.path;
   s.path_time = in.boundary.path_time;
   s.gravity = in.boundary.gravity;
-  s.integrator = parameters::to_string(in.time.integrator);
+  s.integrator = in.time.integrator;
   s.end_time = in.time.end_time;
   s.dt = in.time.time_step;
   s.alpha = in.time.rayleigh_alpha;

@@ -1,15 +1,18 @@
 #pragma once
 // `mssfem simulate FILE.prm` (paper section 6.4 / Fig. 13): a triangle surface ->
-// bricks of a given size -> Baudet MSS -> fixed and dragged node sets -> dynamics with Rayleigh
-// damping -> .pvd series of the bricks and of the triangular skin they carry -> PNG frames and a
+// bricks of a given size -> a registered model (Baudet's MSS by default) -> fixed and dragged
+// node sets -> dynamics with Rayleigh damping -> .pvd series of the bricks and of the triangular skin they carry -> PNG frames and a
 // contact sheet (VTK off-screen rendering; an Xvfb server is started when there is no display).
 #include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "mssfem/mesh/choices.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/mesh/surface.hpp"
+#include "mssfem/models/model_options.hpp"
+#include "mssfem/mss/dynamics/dynamics.hpp"
 
 namespace mssfem::experiments {
 
@@ -19,6 +22,37 @@ struct NodeBox {
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Ones();
 };
 
+/// How the dragged nodes are driven (key "Boundary/Drive").
+enum class Drive { displacement, force };
+inline constexpr Choice<Drive> kDriveChoices[] = {
+    {Drive::displacement, "displacement", "the dragged nodes move by Drag x p(t)"},
+    {Drive::force, "force", "Drag x p(t) is a total force shared equally by the dragged nodes"}};
+inline constexpr Choices<Drive> kDrives{"drive", kDriveChoices};
+
+/// The drive's profile p(t), T the path time (key "Boundary/Path").
+enum class LoadPath { linear_ramp, smooth_ramp, sine, none };
+inline constexpr Choice<LoadPath> kLoadPathChoices[] = {
+    {LoadPath::linear_ramp, "linear-ramp", "min(t/T, 1)"},
+    {LoadPath::smooth_ramp, "smooth-ramp", "3s^2 - 2s^3, s = min(t/T, 1)"},
+    {LoadPath::sine, "sine", "sin(2 pi t / T)"},
+    {LoadPath::none, "none", "1"}};
+inline constexpr Choices<LoadPath> kLoadPaths{"path", kLoadPathChoices};
+/// p(t) of `path` with ramp duration or sine period T, s.
+double path_profile(LoadPath path, double t, double T);
+
+/// How the node boxes are given (key "Boundary/Box coordinates").
+enum class BoxCoordinates { relative, absolute };
+inline constexpr Choice<BoxCoordinates> kBoxCoordinateChoices[] = {
+    {BoxCoordinates::relative, "relative",
+     "box corners in fractions of the surface's bounding box (0 = min, 1 = max per axis)"},
+    {BoxCoordinates::absolute, "absolute", "box corners in metres"}};
+inline constexpr Choices<BoxCoordinates> kBoxCoordinates{"box coordinates",
+                                                         kBoxCoordinateChoices};
+
+/// The registered models `simulate` can put in motion (those with a force model), in the
+/// registry's order.
+std::vector<std::string> simulate_models();
+
 struct SimulateSpec {
   std::string name = "simulation";                  ///< output stem and folder
   std::string surface_file;                         ///< OFF/STL/OBJ/PLY (unless `surface` set)
@@ -26,19 +60,20 @@ struct SimulateSpec {
   double scale = 1.0;                               ///< surface units -> metres
   double brick_size = 0.05;                         ///< m (after scaling)
   mesh::Material material{1e5, 0.3, 1000};
-  std::string corrective = "deformation";           ///< deformation | trace | applied | none
-  bool relative_boxes = true;
+  std::string model = "baudet";                     ///< a name of simulate_models()
+  models::ModelSettings settings;                   ///< the model's options (unset: defaults)
+  bool relative_boxes = true;                       ///< BoxCoordinates::relative
   std::vector<NodeBox> fixed, dragged;              ///< unions of boxes
-  std::string drive = "displacement";               ///< displacement | force
+  Drive drive = Drive::displacement;
   Eigen::Vector3d drag = Eigen::Vector3d::Zero();   ///< m (displacement) or N (total force)
-  std::string path = "smooth-ramp";                 ///< linear-ramp | smooth-ramp | sine | none
+  LoadPath path = LoadPath::smooth_ramp;
   double path_time = 1.0;                           ///< ramp duration or sine period, s
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s^2
-  std::string integrator = "implicit_euler";        ///< implicit_euler | explicit | symplectic_euler
+  mss::Integrator integrator = mss::Integrator::implicit_euler;
   double end_time = 2.0;                            ///< s
   double dt = 0.01;                                 ///< s; 0: explicit stable step x safety
   double alpha = 0.0, beta = 0.0;                   ///< Rayleigh damping
-  double newton_rtol = 1e-6;                        ///< implicit Euler: relative residual
+  double newton_rtol = 1e-6;                        ///< implicit schemes: relative residual
   int frames = 25;                                  ///< series entries (step 0 and the last included)
   bool render = true;
   int width = 640, height = 480;                    ///< frame size, pixels
