@@ -21,7 +21,7 @@ flags="-std=c++20 -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-saniti
   -I$root/mesh/include -isystem /usr/include/eigen3 -DNDEBUG"
 # The mesh sources the readers need (no VTK): compiled once, reused by every target.
 objs=""
-for src in geometry hex_mesh surface winding off_check ply_check surface_io atomic_file; do
+for src in geometry hex_mesh trilinear surface winding off_check ply_check surface_io atomic_file; do
   o="$out/obj/$src.o"
   if [ ! -f "$o" ] || [ "$root/mesh/src/$src.cpp" -nt "$o" ]; then
     echo "fuzz: compiling mesh/src/$src.cpp"
