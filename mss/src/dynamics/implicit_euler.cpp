@@ -27,14 +27,7 @@ class ImplicitEuler final : public TimeIntegrator {
     body_.advance_load();
   }
 
-  IntegratorReport report() const override {
-    IntegratorReport r;
-    r.newton_iterations = newton_.newton_iterations();
-    r.factorizations = newton_.factorizations();
-    r.linear_iterations = newton_.linear_iterations();
-    r.linear_solver = newton_.linear_solver();
-    return r;
-  }
+  IntegratorReport report() const override { return newton_.report(); }
 
  private:
   ImplicitNewton newton_;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "dynamics/moving_body.hpp"
+#include "dynamics/time_integrator.hpp"
 #include "mssfem/mss/solvers/reduced.hpp"
 #include "mssfem/mss/solvers/static_solver.hpp"
 
@@ -71,6 +72,15 @@ class ImplicitNewton {
   long long factorizations() const { return factorizations_; }
   long long linear_iterations() const { return linear_iterations_; }
   std::string linear_solver() const;
+  /// The four counts above as an integrator's report.
+  IntegratorReport report() const {
+    IntegratorReport r;
+    r.newton_iterations = newton_iterations_;
+    r.factorizations = factorizations_;
+    r.linear_iterations = linear_iterations_;
+    r.linear_solver = linear_solver();
+    return r;
+  }
 
  private:
   /// J = K(x) + beta dvdx K0 + M (c / dt^2 + alpha dvdx) on the free DOFs, factored (or its
