@@ -222,7 +222,7 @@ TransientRun Registry::transient(const std::string& name, const mesh::Problem& p
 }
 
 std::string to_string(MassKind m) {
-  return m == MassKind::lumped ? "lumped" : "consistent";
+  return kMassKinds.name(m);
 }
 
 ModalRun Registry::modal(const std::string& name, const mesh::Problem& problem,

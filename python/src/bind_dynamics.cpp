@@ -44,12 +44,6 @@ py::array_t<double> shapes(const Eigen::MatrixXd& s, int num_nodes) {
   return frames(cols, num_nodes);
 }
 
-models::MassKind parse_mass(const std::string& name) {
-  if (name == "lumped") return models::MassKind::lumped;
-  if (name == "consistent") return models::MassKind::consistent;
-  throw InputError("mass '" + name + "' is unknown; expected lumped or consistent");
-}
-
 py::dict simulate(const std::string& name, const mesh::Problem& p, const std::string& integrator,
                   double dt, int steps, int every, double alpha, double beta,
                   const std::string& linear, const py::kwargs& options) {
@@ -119,7 +113,7 @@ void bind_dynamics(py::module_& m) {
         models::ModalRun r;
         {
           py::gil_scoped_release release;
-          r = registry::model_registry().modal(name, p, s, parse_mass(mass), n);
+          r = registry::model_registry().modal(name, p, s, models::kMassKinds.parse(mass), n);
         }
         return py::dict(py::arg("frequency_hz") = r.frequency_hz,
                         py::arg("shapes") = shapes(r.shapes, p.mesh.num_nodes()),
@@ -140,7 +134,7 @@ void bind_dynamics(py::module_& m) {
         q.duration = duration;
         q.dt = dt;
         q.integrator = mss::kIntegrators.parse(integrator);
-        q.mass = parse_mass(mass);
+        q.mass = models::kMassKinds.parse(mass);
         q.nodes = nodes;
         models::TransientRun r;
         {

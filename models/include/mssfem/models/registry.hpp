@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "mssfem/mesh/choices.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/models/model_options.hpp"
 #include "mssfem/mss/dynamics/dynamics.hpp"
@@ -39,7 +40,11 @@ struct StaticRun {
 /// The mass matrix of a modal analysis: the model's lumped point masses (every model built by
 /// make()), or the consistent mass of its displacement interpolation (finite elements).
 enum class MassKind { lumped, consistent };
-std::string to_string(MassKind m);  ///< "lumped", "consistent"
+inline constexpr Choice<MassKind> kMassKindChoices[] = {
+    {MassKind::lumped, "lumped", "the model's point masses (every model built by make())"},
+    {MassKind::consistent, "consistent", "the displacement interpolation's mass (finite elements)"}};
+inline constexpr Choices<MassKind> kMassKinds{"mass", kMassKindChoices};
+std::string to_string(MassKind m);  ///< kMassKinds.name(m)
 
 /// A model's lowest natural modes about rest: K phi = omega^2 M phi with the problem's
 /// Dirichlet DOFs held at zero.
