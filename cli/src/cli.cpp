@@ -131,9 +131,9 @@ void add_simulate(CLI::App& app, Args& a) {
   sim->add_option("--out", a.sim_out, "Output directory (the run goes into <out>/<Name>/)")
       ->capture_default_str();
   const std::vector<std::string> models = experiments::simulate_models();
-  sim->add_option("--model", a.sim_model,
-                  "The model set in motion, instead of the file's Simulation/Model: " +
-                      join(models))
+  sim->add_option(
+         "--model", a.sim_model,
+         "The model set in motion, instead of the file's Simulation/Model: " + join(models))
       ->check(CLI::IsMember(models));
   add_model_options(sim, a, false);
   sim->add_flag("--no-render", a.sim_no_render, "Skip the PNG frames and the contact sheet");
@@ -161,6 +161,17 @@ void add_bench(CLI::App& app, Args& a) {
       ->capture_default_str();
 }
 
+/// "table1, tensile and shear-element": the studies that compare several corrective rules.
+std::string rule_comparing_studies() {
+  std::vector<std::string> names;
+  for (const StudyEntry& s : experiments::study_table())
+    if (s.compares_rules) names.push_back(s.name);
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+  return out;
+}
+
 /// The typed options of command `cmd` (a study, reproduce, simulate, ...): resolutions, the
 /// material's range, the model options (several values only for the rules an element study
 /// compares), the output folders.
@@ -181,7 +192,7 @@ void resolve(Args& a, const std::string& cmd) {
     if (given.size() > 1 && !(m.name == corrective.name && study && study->compares_rules))
       throw InputError("--" + m.name + " " + join(given, ",") + ": `mssfem " + cmd + "` runs one " +
                        (m.name == corrective.name ? std::string("corrective rule") : "value") +
-                       " (only table1, tensile and shear-element compare several)");
+                       " (only " + rule_comparing_studies() + " compare several)");
     o.model_settings.set_text(m, given.front());
     if (m.name == corrective.name)
       for (const auto& g : given) o.rules.push_back(mss::kCorrectiveRules.parse(g));

@@ -12,9 +12,8 @@ ModelEntry spring_model_entry(const std::string& name, SpringOptions options) {
                      const ModelSettings& s) -> std::unique_ptr<mss::ForceModel> {
     return mss::make_model(p, options(s));
   };
-  e.brick_model = [options = std::move(options)](const mesh::Problem& p,
-                                                 const mesh::HexMesh& bricks,
-                                                 const ModelSettings& s) {
+  e.brick_model = [options = std::move(options)](
+                      const mesh::Problem& p, const mesh::HexMesh& bricks, const ModelSettings& s) {
     return mss::make_brick_model(p, bricks, options(s));
   };
   return e;

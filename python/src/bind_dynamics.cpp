@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "bindings.hpp"
-#include "mssfem/registry/model_list.hpp"
 #include "mssfem/mesh/error.hpp"
 #include "mssfem/mesh/problem.hpp"
 #include "mssfem/mss/dynamics/dynamics.hpp"
 #include "mssfem/mss/forces/force_model.hpp"
+#include "mssfem/registry/model_list.hpp"
 
 namespace py = pybind11;
 

@@ -93,16 +93,14 @@ Body voxelize_body(const SimulateSpec& spec, SimulateResult& res, Progress& prog
   res.nodes = b.mesh.num_nodes();
   prog.note("surface '" + b.source + "': " + std::to_string(b.surface.vertices.rows()) +
             " vertices, " + std::to_string(b.surface.triangles.rows()) + " triangles, " +
-            std::to_string(sr.components) + " components, " +
-            std::to_string(sr.boundary_edges) + " boundary edges, " +
-            std::to_string(sr.nonmanifold_edges) + " non-manifold edges, enclosed volume " +
-            fmt(sr.enclosed_volume) + " m^3");
+            std::to_string(sr.components) + " components, " + std::to_string(sr.boundary_edges) +
+            " boundary edges, " + std::to_string(sr.nonmanifold_edges) +
+            " non-manifold edges, enclosed volume " + fmt(sr.enclosed_volume) + " m^3");
   prog.note("bricks: " + std::to_string(res.bricks) + " of size " + fmt(spec.brick_size) +
             " m (grid " + std::to_string(b.grid.n[0]) + "x" + std::to_string(b.grid.n[1]) + "x" +
             std::to_string(b.grid.n[2]) + ", volume " +
-            fmt(res.bricks * std::pow(spec.brick_size, 3)) + " m^3), " +
-            std::to_string(res.nodes) + " nodes; voxelized in " +
-            fmt(res.voxelize_seconds, 3) + " s");
+            fmt(res.bricks * std::pow(spec.brick_size, 3)) + " m^3), " + std::to_string(res.nodes) +
+            " nodes; voxelized in " + fmt(res.voxelize_seconds, 3) + " s");
   return b;
 }
 
@@ -228,32 +226,30 @@ Motion set_in_motion(const SimulateSpec& spec, const NodeSets& sets, mss::ForceM
   double dt = spec.dt;
   if (dt == 0) {
     if (!is_explicit(spec.integrator))
-      throw InputError(std::string("simulate: Integrator ") + integrator +
-                       " needs Time step > 0");
+      throw InputError(std::string("simulate: Integrator ") + integrator + " needs Time step > 0");
     dt = 0.9 * res.stable_dt;
   }
   if (is_explicit(spec.integrator) && dt > res.stable_dt)
     throw InputError("simulate: Time step " + fmt(dt) + " s exceeds the stable explicit step " +
                      fmt(res.stable_dt) + " s; use Time step <= " + fmt(res.stable_dt) +
                      " (or 0 for automatic) or Integrator = implicit_euler");
-  const int steps = checked_count(spec.end_time / dt, "simulate: steps = End time " +
-                                                         fmt(spec.end_time) + " s / Time step " +
-                                                         fmt(dt) + " s");
+  const int steps =
+      checked_count(spec.end_time / dt, "simulate: steps = End time " + fmt(spec.end_time) +
+                                            " s / Time step " + fmt(dt) + " s");
   o.dt = dt;
   o.steps = steps;
   res.dt = dt;
   res.steps = steps;
-  m.every = std::max(
-      1, static_cast<int>(std::round(static_cast<double>(steps) / (spec.frames - 1))));
+  m.every =
+      std::max(1, static_cast<int>(std::round(static_cast<double>(steps) / (spec.frames - 1))));
   const models::ModelEntry& entry = registry::model_registry().at(spec.model);
   prog.note("model: " + spec.model + " " + spec.settings.json(entry.options).dump() +
             ", E = " + fmt(spec.material.E) + " Pa, nu = " + fmt(spec.material.nu) +
-            ", rho = " + fmt(spec.material.rho) + " kg/m^3; " +
-            std::to_string(sets.fixed.size()) + " fixed, " + std::to_string(sets.dragged.size()) +
-            " dragged nodes (" + kDrives.name(spec.drive) + ", " + kLoadPaths.name(spec.path) +
-            "); " + integrator + ", dt = " + fmt(dt) + " s (stable explicit " +
-            fmt(res.stable_dt) + " s), " + std::to_string(steps) + " steps, a frame every " +
-            std::to_string(m.every));
+            ", rho = " + fmt(spec.material.rho) + " kg/m^3; " + std::to_string(sets.fixed.size()) +
+            " fixed, " + std::to_string(sets.dragged.size()) + " dragged nodes (" +
+            kDrives.name(spec.drive) + ", " + kLoadPaths.name(spec.path) + "); " + integrator +
+            ", dt = " + fmt(dt) + " s (stable explicit " + fmt(res.stable_dt) + " s), " +
+            std::to_string(steps) + " steps, a frame every " + std::to_string(m.every));
   return m;
 }
 
@@ -298,7 +294,9 @@ std::string expand_path(const std::string& path) {
         var = path.substr(j + 1, close - j - 1);
         j = close + 1;
       } else {
-        while (j < path.size() && (std::isalnum(static_cast<unsigned char>(path[j])) || path[j] == '_')) ++j;
+        while (j < path.size() &&
+               (std::isalnum(static_cast<unsigned char>(path[j])) || path[j] == '_'))
+          ++j;
         var = path.substr(i + 1, j - i - 1);
       }
       const char* val = std::getenv(var.c_str());

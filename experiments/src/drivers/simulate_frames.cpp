@@ -61,8 +61,8 @@ std::string describe_boxes(const std::vector<NodeBox>& boxes, bool relative) {
 }
 
 FrameWriter::FrameWriter(const SimulateSpec& spec, const Body& body, const NodeSets& sets,
-                         const mesh::SkinBinding& skin, const std::filesystem::path& out,
-                         int every, SimulateResult& res, Progress& prog)
+                         const mesh::SkinBinding& skin, const std::filesystem::path& out, int every,
+                         SimulateResult& res, Progress& prog)
     : spec_(spec),
       body_(body),
       sets_(sets),
@@ -90,8 +90,8 @@ bool FrameWriter::step(const mss::DynamicsState& st) {
     umax = std::max(umax, (st.x->segment<3>(3 * i) - mesh.nodes.row(i).transpose()).norm());
   res_.max_displacement = std::max(res_.max_displacement, umax);
   const double balance = st.total_energy - e0_ - st.drive_work + st.dissipated;
-  emax_ = std::max({emax_, std::abs(st.total_energy), std::abs(st.drive_work),
-                    st.kinetic + st.spring_energy});
+  emax_ = std::max(
+      {emax_, std::abs(st.total_energy), std::abs(st.drive_work), st.kinetic + st.spring_energy});
   balance_max_ = std::max(balance_max_, std::abs(balance));
   res_.total_energy.push_back(st.total_energy);
   energy_csv_.add({static_cast<long long>(st.step), st.time, st.kinetic, st.spring_energy,

@@ -42,7 +42,8 @@ struct StaticRun {
 enum class MassKind { lumped, consistent };
 inline constexpr Choice<MassKind> kMassKindChoices[] = {
     {MassKind::lumped, "lumped", "the model's point masses (every model built by make())"},
-    {MassKind::consistent, "consistent", "the displacement interpolation's mass (finite elements)"}};
+    {MassKind::consistent, "consistent",
+     "the displacement interpolation's mass (finite elements)"}};
 inline constexpr Choices<MassKind> kMassKinds{"mass", kMassKindChoices};
 std::string to_string(MassKind m);  ///< kMassKinds.name(m)
 
